@@ -1,0 +1,33 @@
+//! `somersault build` and `somersault validate`.
+
+use crate::source;
+use std::path::Path;
+
+/// Builds a spec into a network file and prints what was built.
+pub fn build(spec: &Path, out: &Path, sets: &[String]) -> Result<(), String> {
+    let (_, net) = source::build_spec(spec, sets)?;
+    network::file::write(&net, out).map_err(|e| e.to_string())?;
+    let r = &net.report;
+    println!(
+        "built {}: {} beads, {} springs, k0 = {:.6} su, alpha = {}, stored energy {:.3} su (shoulder {:.3}), dt = {:.5} su, {} steps, elastogravity M g L^2/B = {:.3}",
+        out.display(),
+        net.bead_count(),
+        net.springs.len(),
+        r.k0,
+        r.alpha,
+        r.pose_energy,
+        r.pose_energy_shoulder,
+        net.plan.time_step,
+        net.plan.steps,
+        r.elastogravity_body
+    );
+    Ok(())
+}
+
+/// Validates a spec (and that it builds), printing the resolved spec.
+pub fn validate(spec: &Path, sets: &[String]) -> Result<(), String> {
+    let (resolved, _) = source::build_spec(spec, sets)?;
+    println!("# {}: valid", spec.display());
+    print!("{}", resolved.to_toml());
+    Ok(())
+}

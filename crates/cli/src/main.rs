@@ -1,0 +1,102 @@
+//! `somersault`: the command line. Each verb is one pipeline stage:
+//! spec → `build` → network → `run` → trajectory (MCAP) → `inspect`.
+
+mod cmd_build;
+mod cmd_inspect;
+mod cmd_run;
+mod cmd_units;
+mod source;
+mod summary;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Simulations of the Hydra somersault (and, later, wormlike micelles) from data-first specs.
+#[derive(Parser)]
+#[command(name = "somersault", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build a network file from a spec.
+    Build {
+        /// The spec (TOML).
+        spec: PathBuf,
+        /// Where to write the network (postcard with a versioned header).
+        #[arg(long)]
+        out: PathBuf,
+        /// Override a spec field: --set elasticity.alpha=1 (repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Run a spec or a built network and record the trajectory (MCAP).
+    Run {
+        /// A spec (TOML) or a network file from `build`.
+        input: PathBuf,
+        /// Where to write the trajectory (.mcap).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Number of steps (default: the spec's duration / time step).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Override a spec field (specs only; repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+        /// Also write the observables as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print only the final summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a spec and print the resolved form, or the first error.
+    Validate {
+        /// The spec (TOML).
+        spec: PathBuf,
+        /// Override a spec field (repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Print the simulation-unit table (Table 2.2) derived from a spec's units (default: the built-in inputs).
+    Units {
+        /// A spec whose `units` table to use.
+        spec: Option<PathBuf>,
+        /// Override a spec field (repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
+    Inspect {
+        /// The .mcap file (or a .mcap.part left by an interrupted run).
+        file: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),
+        Command::Run {
+            input,
+            out,
+            steps,
+            sets,
+            csv,
+            quiet,
+        } => cmd_run::run(&input, out.as_deref(), steps, &sets, csv.as_deref(), quiet),
+        Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
+        Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
+        Command::Inspect { file } => cmd_inspect::inspect(&file),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

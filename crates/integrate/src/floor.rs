@@ -1,0 +1,62 @@
+//! The substrate: a WCA wall that pushes beads up only (eq. 2.10–2.12).
+//!
+//! With h = z − z₀ the height above the plane and r_c = 2^(1/6) σ,
+//! U(h) = 4ε[(σ/h)¹² − (σ/h)⁶] + ε and F_z(h) = 24ε/h [2(σ/h)¹² − (σ/h)⁶] for h < r_c, else 0.
+//! The force is continuous and zero at r_c (eq. 2.12's shift F_LJ(2^(1/6)σ) is zero).
+//! A bead at or below the plane gets the force at h = σ/10⁴ (huge, finite), so the run's
+//! blow-up checks see it rather than a division by zero.
+
+use crate::Vec3;
+use crate::force::Force;
+
+/// The WCA floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WcaFloor {
+    /// Height of the plane z₀.
+    pub height: f64,
+    /// σ.
+    pub sigma: f64,
+    /// ε.
+    pub epsilon: f64,
+}
+
+impl WcaFloor {
+    /// Cut-off height above the plane, 2^(1/6) σ (the rest height of a bead under a tiny load).
+    pub fn cutoff(&self) -> f64 {
+        2f64.powf(1.0 / 6.0) * self.sigma
+    }
+
+    /// (energy, upward force) at height h above the plane.
+    pub fn at(&self, h: f64) -> (f64, f64) {
+        if h >= self.cutoff() {
+            return (0.0, 0.0);
+        }
+        let h = h.max(self.sigma * 1e-4);
+        let s6 = (self.sigma / h).powi(6);
+        let s12 = s6 * s6;
+        (
+            4.0 * self.epsilon * (s12 - s6) + self.epsilon,
+            24.0 * self.epsilon / h * (2.0 * s12 - s6),
+        )
+    }
+}
+
+impl Force for WcaFloor {
+    fn name(&self) -> &'static str {
+        "floor"
+    }
+
+    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
+        let cutoff = self.cutoff();
+        let mut energy = 0.0;
+        for (xi, fi) in x.iter().zip(f.iter_mut()) {
+            let h = xi[2] - self.height;
+            if h < cutoff {
+                let (e, fz) = self.at(h);
+                energy += e;
+                fi[2] += fz;
+            }
+        }
+        energy
+    }
+}

@@ -1,0 +1,178 @@
+//! Forces and integrators: the physics engine, with no file I/O.
+//!
+//! A [`Simulation`] is a [`State`] plus an integrator ([`verlet::DampedVerlet`]) plus a
+//! [`force::ForceSet`] of conservative forces. Velocity-dependent drag belongs to the
+//! integrator, because eq. 2.17 treats it semi-implicitly.
+//!
+//! Per-step order (written down so that recorded data can be interpreted):
+//! 1. positions of free beads advance with x += Δt v + ½Δt² (F − γv)/m (eq. 2.16);
+//! 2. all forces are evaluated at the new positions;
+//! 3. velocities of free beads advance with eq. 2.17 (force indices per [`verlet::Variant`]);
+//!    anchored beads keep x and v = 0;
+//! 4. the step counter and time advance; the potential energy of step 2 is checked for NaN
+//!    or infinity, which stops the run with [`BlowUp`].
+//!
+//! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
+//! formats. Hot loops do not allocate.
+
+pub mod floor;
+pub mod force;
+pub mod gravity;
+pub mod springs;
+pub mod verlet;
+
+use force::ForceSet;
+use verlet::DampedVerlet;
+
+/// A 3-vector.
+pub type Vec3 = [f64; 3];
+
+/// Positions and velocities of all beads at one step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Positions.
+    pub x: Vec<Vec3>,
+    /// Velocities.
+    pub v: Vec<Vec3>,
+    /// Steps taken since t = 0.
+    pub step: u64,
+    /// Time [su].
+    pub time: f64,
+}
+
+impl State {
+    /// Beads at rest at `x`, at step 0.
+    pub fn at_rest(x: Vec<Vec3>) -> Self {
+        let v = vec![[0.0; 3]; x.len()];
+        Self {
+            x,
+            v,
+            step: 0,
+            time: 0.0,
+        }
+    }
+}
+
+/// The run produced a non-finite or runaway state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("blow-up at step {step} (t = {time:.6} su), bead {bead}: {cause}")]
+pub struct BlowUp {
+    /// The step at which it was detected.
+    pub step: u64,
+    /// Time of that step.
+    pub time: f64,
+    /// The first bead found with a non-finite or out-of-bounds position or velocity.
+    pub bead: usize,
+    /// What was seen and the likely reason.
+    pub cause: String,
+}
+
+/// A state, an integrator and forces.
+pub struct Simulation {
+    /// The current state.
+    pub state: State,
+    /// The integrator.
+    pub integrator: DampedVerlet,
+    /// The conservative forces.
+    pub forces: ForceSet,
+    /// Positions beyond this distance from the origin count as a blow-up [su].
+    pub bound: f64,
+}
+
+impl Simulation {
+    /// Assembles a simulation and evaluates the forces of the initial state.
+    pub fn new(
+        state: State,
+        mut integrator: DampedVerlet,
+        mut forces: ForceSet,
+        bound: f64,
+    ) -> Self {
+        integrator.prime(&state, &mut forces);
+        Self {
+            state,
+            integrator,
+            forces,
+            bound,
+        }
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) -> Result<(), BlowUp> {
+        self.integrator.step(&mut self.state, &mut self.forces);
+        let pe = self.forces.potential();
+        if !pe.is_finite() {
+            return Err(self.diagnose(format!("potential energy is {pe}")));
+        }
+        Ok(())
+    }
+
+    /// Advances `n` steps, checking the bounds every `check_every` steps.
+    pub fn advance(&mut self, n: u64, check_every: u64) -> Result<(), BlowUp> {
+        for k in 0..n {
+            self.step()?;
+            if check_every > 0 && (k + 1) % check_every == 0 {
+                self.check_bounds()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Fails when any bead is non-finite or beyond `bound`.
+    pub fn check_bounds(&self) -> Result<(), BlowUp> {
+        let b2 = self.bound * self.bound;
+        for (i, (x, v)) in self.state.x.iter().zip(&self.state.v).enumerate() {
+            let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+            if !(r2 <= b2) || !v.iter().all(|c| c.is_finite()) {
+                return Err(self.blow_up_at(
+                    i,
+                    format!(
+                        "bead {i} at {x:?} with velocity {v:?} left the bound {} su",
+                        self.bound
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy ½ Σ m v² of free beads.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.integrator.kinetic_energy(&self.state)
+    }
+
+    /// Potential energy of the last force evaluation, total.
+    pub fn potential_energy(&self) -> f64 {
+        self.forces.potential()
+    }
+
+    fn diagnose(&self, what: String) -> BlowUp {
+        let bead = self
+            .state
+            .x
+            .iter()
+            .zip(&self.state.v)
+            .position(|(x, v)| !x.iter().chain(v.iter()).all(|c| c.is_finite()))
+            .unwrap_or(0);
+        self.blow_up_at(bead, what)
+    }
+
+    fn blow_up_at(&self, bead: usize, what: String) -> BlowUp {
+        let dt = self.integrator.dt;
+        let limit = self.integrator.stability_hint;
+        let cause = if dt >= 0.5 * limit {
+            format!(
+                "{what}; the time step {dt} su is close to or above the stability limit {limit:.4} su of the stiffest spring: reduce the time step"
+            )
+        } else {
+            format!(
+                "{what}; the time step {dt} su is well inside the stability limit {limit:.4} su, so look for overlapping beads, a floor too stiff for the impact speed, or a non-physical parameter"
+            )
+        };
+        BlowUp {
+            step: self.state.step,
+            time: self.state.time,
+            bead,
+            cause,
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! Builds a [`network::Network`] from a [`spec::hydra::HydraSpec`].
+//!
+//! The steps, each in its own module:
+//! 1. [`topology`]: rings of beads and the four spring families with rest lengths from the
+//!    unstretched straight tube, and each spring's region;
+//! 2. [`pose`]: the stretched, bent initial pose (straight shoulder at the shoulder angle from
+//!    the clamped head ring, a circular bend, a straight stretched body down to the floor);
+//! 3. [`normalise`]: the equal-energy normalisation — k₀ chosen so that the pose stores the
+//!    energy of the reference tube, whatever α;
+//! 4. environment: per-bead drag, effective gravity, floor, time step.
+//!
+//! Architecture invariant: model-build produces data. It does not integrate (the optional
+//! pre-release relaxation is done by the runner) and does no file I/O.
+
+pub mod normalise;
+pub mod pose;
+pub mod topology;
+
+use network::{BuildReport, Floor, ForceIndices, Network, RunPlan};
+use spec::hydra::{ForceIndicesSpec, GravityReading, HydraSpec};
+
+/// Why a network could not be built from a valid spec.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// The unit derivation failed.
+    #[error("units: {0}")]
+    Units(String),
+    /// The pose cannot be constructed with these lengths and angles.
+    #[error("pose: {0}")]
+    Pose(String),
+    /// The derived numbers are out of range.
+    #[error("{0}")]
+    Derived(String),
+}
+
+/// The code version recorded in built networks and runs.
+pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"));
+
+/// Builds the network for `spec`.
+pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
+    let units = spec
+        .units
+        .derive()
+        .map_err(|e| BuildError::Units(e.to_string()))?;
+    let geometry = topology::Geometry::from_spec(spec, &units);
+    let mut springs = topology::springs(&geometry, spec);
+    let (eps_shoulder, eps_body) = pose::strain_split(spec, &geometry);
+    let positions = pose::initial_pose(spec, &geometry, eps_shoulder, eps_body)?;
+    let target = normalise::target_energy(spec, &units, &geometry);
+    let (k0, pose_energy, pose_energy_shoulder) =
+        normalise::apply(&mut springs, &positions, target)?;
+
+    let n = geometry.bead_count();
+    let bead_mass = spec.tube.bead_mass;
+    let masses = vec![bead_mass; n];
+    let drag_per_bead = units.drag_sim / n as f64 * spec.environment.drag_scale;
+    let drag = vec![drag_per_bead; n];
+    let anchored_beads = (spec.pose.anchored_rings * spec.tube.beads_per_ring) as usize;
+    let anchored: Vec<bool> = (0..n).map(|b| b < anchored_beads).collect();
+
+    // Effective gravity: buoyancy-corrected g_eff = g (ρ − ρ_w)/ρ = g Δ/(1 + Δ).
+    let delta = spec.environment.density_excess;
+    let g_eff = if spec.environment.gravity {
+        units.gravity_sim * delta / (1.0 + delta)
+    } else {
+        0.0
+    };
+    let per_bead_g = match spec.environment.gravity_reading {
+        GravityReading::BeadWeight => g_eff,
+        GravityReading::OneOverN => g_eff / n as f64,
+    };
+    // Weight uses the Hydra's own mass per bead (sim_mass / N), not the inertial bead mass, so
+    // that choosing a small inertial mass (the overdamped limit) leaves the weight unchanged.
+    let weight_mass = spec.units.sim_mass / n as f64;
+    let external_force = vec![[0.0, 0.0, -weight_mass * per_bead_g]; n];
+
+    let stability_limit = topology::stability_limit(&springs, &masses);
+    let time_step = if spec.integrator.time_step > 0.0 {
+        spec.integrator.time_step
+    } else {
+        spec.integrator.stability_fraction * stability_limit
+    };
+    if time_step >= stability_limit {
+        return Err(BuildError::Derived(format!(
+            "integrator.time_step = {time_step} is at or above the stability limit {stability_limit:.4} su of the stiffest bead; use a smaller step or time_step = 0 (auto)"
+        )));
+    }
+    let every = |interval: f64| ((interval / time_step).round() as u64).max(1);
+    let steps = (spec.integrator.duration / time_step).ceil() as u64;
+    let plan = RunPlan {
+        time_step,
+        steps,
+        state_every: every(spec.output.state_interval),
+        observables_every: every(spec.output.observables_interval),
+        scene_every: every(spec.output.scene_interval),
+        force_indices: match spec.integrator.force_indices {
+            ForceIndicesSpec::Corrected => ForceIndices::Corrected,
+            ForceIndicesSpec::AsPrinted => ForceIndices::AsPrinted,
+        },
+        relax_steps: spec.pose.relax_steps,
+    };
+    let bending_body = topology::bending_stiffness(&geometry, k0, spec);
+    let total_weight = n as f64 * weight_mass * per_bead_g;
+    let report = BuildReport {
+        k0,
+        alpha: spec.elasticity.alpha,
+        target_energy: target,
+        pose_energy,
+        pose_energy_shoulder,
+        strain_shoulder: eps_shoulder,
+        strain_body: eps_body,
+        length: geometry.length,
+        radius: geometry.radius,
+        stability_limit,
+        gravity_per_bead: per_bead_g,
+        elastogravity_body: total_weight * geometry.length.powi(2) / bending_body,
+    };
+    let network = Network {
+        rings: spec.tube.rings,
+        beads_per_ring: spec.tube.beads_per_ring,
+        shoulder_rings: spec.tube.shoulder_rings,
+        positions,
+        masses,
+        drag,
+        anchored,
+        external_force,
+        springs,
+        floor: Some(Floor {
+            height: 0.0,
+            sigma: spec.environment.floor.sigma,
+            epsilon: spec.environment.floor.epsilon,
+        }),
+        plan,
+        units,
+        report,
+        criteria: network::Criteria {
+            stand_fraction: spec.analysis.stand_fraction,
+            stand_hold: spec.analysis.stand_hold,
+            kink_angle_deg: spec.analysis.kink_angle_deg,
+        },
+        spec_toml: spec.to_toml(),
+        code_version: CODE_VERSION.to_string(),
+    };
+    network.check().map_err(BuildError::Derived)?;
+    Ok(network)
+}

@@ -1,0 +1,80 @@
+//! MCAP trajectories.
+//!
+//! One run writes one MCAP file ([`writer::Recorder`]): chunked and zstd-compressed, written
+//! as the run goes, to `NAME.part` until [`writer::Recorder::finish`] writes the summary and
+//! renames it, so a half-written file is never passed off as complete. A run killed at any
+//! moment leaves every finished chunk readable; [`reader::read`] recovers them and says so.
+//!
+//! Channels (topics) and encodings:
+//! - [`TOPIC_STATE`]: full-precision [`trajectory::StateFrame`], postcard-encoded;
+//! - [`TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
+//!   per sample, for Foxglove's Plot panel.
+//!
+//! Log times are physical time in nanoseconds (simulation time × the time unit), so Foxglove's
+//! timeline reads in real milliseconds. Metadata records: `run` (resolved spec, seed, code
+//! version), `units`, `build`, and `status` (written last; absent in a file that was cut off).
+//!
+//! Architecture invariant: record knows data types and file layout, not physics; it never
+//! runs the integrator.
+
+pub mod reader;
+pub mod writer;
+
+/// Topic of full-precision states.
+pub const TOPIC_STATE: &str = "/hydra/state";
+/// Topic of observables.
+pub const TOPIC_OBSERVABLES: &str = "/hydra/observables";
+/// Message encoding of state frames.
+pub const STATE_ENCODING: &str = "postcard";
+/// Schema name of state frames.
+pub const STATE_SCHEMA: &str = "somersault.StateFrame";
+/// Schema name of observables.
+pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
+/// Metadata record written last by a finished run.
+pub const STATUS_METADATA: &str = "status";
+
+/// A description of the postcard state layout, stored as the state channel's schema.
+pub const STATE_SCHEMA_TEXT: &str = "postcard (serde) encoding of struct StateFrame { step: u64 (varint), time: f64, x: Vec<[f64; 3]>, v: Vec<[f64; 3]> }; positions and velocities in simulation units, bead index = ring * beads_per_ring + position in ring";
+
+/// Errors of recording or reading.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// File system error.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// MCAP library error.
+    #[error("{path}: MCAP: {source}")]
+    Mcap {
+        /// The file.
+        path: String,
+        /// The error.
+        source: mcap::McapError,
+    },
+    /// A message could not be decoded.
+    #[error("{path}: message {index} on {topic}: {detail}")]
+    Decode {
+        /// The file.
+        path: String,
+        /// Topic.
+        topic: String,
+        /// Index of the message on that topic.
+        index: usize,
+        /// Decoder message.
+        detail: String,
+    },
+}
+
+/// Physical log time in nanoseconds for a simulation time and time unit [s].
+pub fn log_time_ns(time_su: f64, time_unit_s: f64) -> u64 {
+    let ns = time_su * time_unit_s * 1e9;
+    if ns.is_finite() && ns > 0.0 {
+        ns.round() as u64
+    } else {
+        0
+    }
+}

@@ -1,0 +1,146 @@
+//! Reading a recorded run back, finished or cut off.
+
+use crate::{RecordError, STATUS_METADATA, TOPIC_OBSERVABLES, TOPIC_STATE};
+use std::collections::BTreeMap;
+use std::path::Path;
+use trajectory::{Observables, StateFrame};
+
+/// Messages seen on one channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelSummary {
+    /// Topic.
+    pub topic: String,
+    /// Message encoding.
+    pub encoding: String,
+    /// Schema name.
+    pub schema: String,
+    /// Number of messages read.
+    pub messages: usize,
+    /// First and last log time [ns].
+    pub span_ns: Option<(u64, u64)>,
+}
+
+/// A recorded run as read back.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Attachments by name.
+    pub attachments: BTreeMap<String, Vec<u8>>,
+    /// States in order.
+    pub states: Vec<StateFrame>,
+    /// Observables in order.
+    pub observables: Vec<Observables>,
+    /// Channels with message counts.
+    pub channels: Vec<ChannelSummary>,
+    /// True when the file has its summary and end magic (it was finished).
+    pub finished: bool,
+    /// Where reading stopped early in a damaged or cut-off file.
+    pub damage: Option<String>,
+}
+
+impl Recording {
+    /// The `status` metadata, present only in a finished run.
+    pub fn status(&self) -> Option<&BTreeMap<String, String>> {
+        self.metadata.get(STATUS_METADATA)
+    }
+}
+
+/// Reads a run from `path`, recovering every complete chunk of a cut-off file.
+pub fn read(path: &Path) -> Result<Recording, RecordError> {
+    let shown = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+        path: shown.clone(),
+        source,
+    })?;
+    read_bytes(&bytes, &shown)
+}
+
+/// Reads a run from bytes; `shown` names the source in errors.
+pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
+    let mut rec = Recording::default();
+    let mcap_err = |source| RecordError::Mcap {
+        path: shown.to_string(),
+        source,
+    };
+    // Pass 1: records outside chunks (metadata, attachments). Stops at the first damage.
+    let reader = mcap::read::LinearReader::new_with_options(
+        bytes,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    )
+    .map_err(mcap_err)?;
+    for record in reader {
+        match record {
+            Ok(mcap::records::Record::Metadata(m)) => {
+                rec.metadata.insert(m.name, m.metadata);
+            }
+            Ok(mcap::records::Record::Attachment { header, data, .. }) => {
+                rec.attachments.insert(header.name, data.into_owned());
+            }
+            Ok(mcap::records::Record::Footer(_)) => rec.finished = true,
+            Ok(_) => {}
+            Err(e) => {
+                rec.damage = Some(format!("records readable up to damage: {e}"));
+                break;
+            }
+        }
+    }
+    rec.finished =
+        rec.finished && rec.damage.is_none() && mcap::Summary::read(bytes).ok().flatten().is_some();
+    // Pass 2: messages, chunk by chunk, until the end or the damage.
+    let stream =
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(mcap_err)?;
+    let mut channels: BTreeMap<u16, ChannelSummary> = BTreeMap::new();
+    for message in stream {
+        let message = match message {
+            Ok(m) => m,
+            Err(e) => {
+                rec.damage
+                    .get_or_insert_with(|| format!("messages readable up to damage: {e}"));
+                break;
+            }
+        };
+        let topic = message.channel.topic.clone();
+        let entry = channels
+            .entry(message.channel.id)
+            .or_insert_with(|| ChannelSummary {
+                topic: topic.clone(),
+                encoding: message.channel.message_encoding.clone(),
+                schema: message
+                    .channel
+                    .schema
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default(),
+                messages: 0,
+                span_ns: None,
+            });
+        let index = entry.messages;
+        entry.messages += 1;
+        entry.span_ns = Some(match entry.span_ns {
+            None => (message.log_time, message.log_time),
+            Some((a, b)) => (a.min(message.log_time), b.max(message.log_time)),
+        });
+        let decode_err = |detail: String| RecordError::Decode {
+            path: shown.to_string(),
+            topic: topic.clone(),
+            index,
+            detail,
+        };
+        match topic.as_str() {
+            TOPIC_STATE => rec
+                .states
+                .push(postcard::from_bytes(&message.data).map_err(|e| decode_err(e.to_string()))?),
+            TOPIC_OBSERVABLES => rec.observables.push(
+                serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
+            ),
+            _ => {}
+        }
+    }
+    rec.channels = channels.into_values().collect();
+    if rec.damage.is_some() {
+        rec.finished = false;
+    }
+    Ok(rec)
+}

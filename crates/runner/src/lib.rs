@@ -1,0 +1,189 @@
+//! Runs a [`network::Network`]: the glue between the built model, the engine and the writers.
+//!
+//! [`assemble`] turns the network into an [`integrate::Simulation`] (springs, effective
+//! gravity, floor; damped Verlet with the network's drag and anchors). [`run`] then steps it,
+//! and on its triggers (every `state_every`, `observables_every`, `scene_every` steps, and at
+//! step 0 and the last step) hands frames to a [`trajectory::Sink`].
+//!
+//! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
+
+pub mod observe;
+
+use integrate::floor::WcaFloor;
+use integrate::force::{Force, ForceSet};
+use integrate::gravity::ConstantForce;
+use integrate::springs::HarmonicSprings;
+use integrate::verlet::{DampedVerlet, Variant};
+use integrate::{BlowUp, Simulation, State};
+use network::{ForceIndices, Network, Region};
+use observe::Observer;
+use trajectory::{Sink, StateFrame};
+
+/// Energy group of shoulder springs in [`HarmonicSprings`].
+pub const GROUP_SHOULDER: u8 = 0;
+/// Energy group of body springs.
+pub const GROUP_BODY: u8 = 1;
+
+/// The network's springs as a force.
+pub fn springs_of(net: &Network) -> HarmonicSprings {
+    let mut springs = HarmonicSprings::new();
+    for s in &net.springs {
+        let group = if s.region == Region::Shoulder {
+            GROUP_SHOULDER
+        } else {
+            GROUP_BODY
+        };
+        springs.add(s.i, s.j, s.stiffness, s.rest_length, group);
+    }
+    springs
+}
+
+/// The standard forces of a network: springs, effective gravity (if any), floor (if any).
+pub fn forces_of(net: &Network) -> Vec<Box<dyn Force>> {
+    let mut forces: Vec<Box<dyn Force>> = vec![Box::new(springs_of(net))];
+    forces.push(Box::new(ConstantForce::new(net.external_force.clone())));
+    if let Some(floor) = net.floor {
+        forces.push(Box::new(WcaFloor {
+            height: floor.height,
+            sigma: floor.sigma,
+            epsilon: floor.epsilon,
+        }));
+    }
+    forces
+}
+
+/// Builds the simulation of a network at its initial pose, with `extra` forces added.
+pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
+    let mut forces = ForceSet::new(forces_of(net));
+    for f in extra {
+        forces.push(f);
+    }
+    let variant = match net.plan.force_indices {
+        ForceIndices::Corrected => Variant::Corrected,
+        ForceIndices::AsPrinted => Variant::AsPrinted,
+    };
+    let mut integrator = DampedVerlet::new(
+        net.plan.time_step,
+        net.masses.clone(),
+        net.drag.clone(),
+        net.anchored.clone(),
+        variant,
+    );
+    integrator.stability_hint = net.report.stability_limit;
+    let bound = 100.0 * net.report.length.max(1.0);
+    Simulation::new(
+        State::at_rest(net.positions.clone()),
+        integrator,
+        forces,
+        bound,
+    )
+}
+
+/// Options of one run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Run this many steps instead of the network's plan.
+    pub steps: Option<u64>,
+}
+
+/// How a run ended.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The state blew up.
+    #[error(transparent)]
+    BlowUp(#[from] BlowUp),
+    /// A writer failed.
+    #[error("writing output failed at step {step}: {source}")]
+    Sink {
+        /// Step at which it failed.
+        step: u64,
+        /// The writer's error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+/// What a finished run leaves.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The final state.
+    pub state: State,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// Runs `net` and feeds `sink`; `progress(step, total)` is called about every 1 % of the run.
+pub fn run<S: Sink>(
+    net: &Network,
+    sink: &mut S,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutcome, RunError> {
+    let mut sim = assemble(net, Vec::new());
+    if net.plan.relax_steps > 0 {
+        relax(net, &mut sim, net.plan.relax_steps)?;
+    }
+    let observer = Observer::new(net);
+    let total = options.steps.unwrap_or(net.plan.steps);
+    let plan = &net.plan;
+    let sink_err = |step: u64| {
+        move |e: S::Error| RunError::Sink {
+            step,
+            source: Box::new(e),
+        }
+    };
+    let report_every = (total / 100).max(1);
+    let check_every = 100;
+    let emit = |sim: &Simulation, sink: &mut S, force_all: bool| -> Result<(), RunError> {
+        let step = sim.state.step;
+        if force_all || step % plan.observables_every == 0 {
+            sink.observables(&observer.sample(sim, &net.units))
+                .map_err(sink_err(step))?;
+        }
+        if force_all || step % plan.scene_every == 0 {
+            sink.scene(sim.state.time, &sim.state.x)
+                .map_err(sink_err(step))?;
+        }
+        if force_all || step % plan.state_every == 0 {
+            let frame = StateFrame {
+                step,
+                time: sim.state.time,
+                x: sim.state.x.clone(),
+                v: sim.state.v.clone(),
+            };
+            sink.state(&frame).map_err(sink_err(step))?;
+        }
+        Ok(())
+    };
+    emit(&sim, sink, true)?;
+    for k in 1..=total {
+        sim.step()?;
+        if k % check_every == 0 {
+            sim.check_bounds()?;
+        }
+        emit(&sim, sink, k == total)?;
+        if k % report_every == 0 {
+            progress(k, total);
+        }
+    }
+    Ok(RunOutcome {
+        state: sim.state.clone(),
+        steps: total,
+    })
+}
+
+/// Relaxes the pose with the basal ring held as well as the anchors, then zeroes velocities
+/// and restarts the clock: "both ends held until the basal ring is released at t = 0".
+fn relax(net: &Network, sim: &mut Simulation, steps: u64) -> Result<(), BlowUp> {
+    let mut held = net.anchored.clone();
+    for b in net.basal_ring() {
+        held[b] = true;
+    }
+    sim.integrator.set_frozen(held, &mut sim.state);
+    sim.advance(steps, 100)?;
+    sim.integrator
+        .set_frozen(net.anchored.clone(), &mut sim.state);
+    sim.state.v.iter_mut().for_each(|v| *v = [0.0; 3]);
+    sim.state.step = 0;
+    sim.state.time = 0.0;
+    Ok(())
+}

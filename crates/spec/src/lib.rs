@@ -1,0 +1,190 @@
+//! Run specs: the human-written TOML files under `data/` and what they mean.
+//!
+//! A spec is loaded in three steps, each with its own error that names the file and the
+//! field: parse the TOML, apply `--set path=value` overrides ([`overrides`]), deserialize into
+//! the typed spec (unknown fields are refused), then [`hydra::HydraSpec::validate`] checks every
+//! number against its allowed range. Every spec kind has a JSON Schema generated from these types
+//! ([`schema`]) and kept in `schemas/`.
+//!
+//! Architecture invariant: specs are data. This crate does not build networks or run anything.
+
+pub mod hydra;
+pub mod overrides;
+pub mod schema;
+
+use std::path::Path;
+
+/// The spec format version this code reads.
+pub const SPEC_VERSION: u32 = 1;
+
+/// A spec that could not be loaded, naming the file, the field and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {detail}")]
+    Read {
+        /// The file.
+        file: String,
+        /// The I/O error.
+        detail: String,
+    },
+    /// The text is not valid TOML.
+    #[error("{file}: not valid TOML: {detail}")]
+    Syntax {
+        /// The file.
+        file: String,
+        /// Parser message.
+        detail: String,
+    },
+    /// A `--set` override is malformed or names no field.
+    #[error("{file}: --set {assignment}: {detail}")]
+    Override {
+        /// The file.
+        file: String,
+        /// The override as typed.
+        assignment: String,
+        /// What is wrong.
+        detail: String,
+    },
+    /// A field is unknown, missing or has the wrong type.
+    #[error("{file}: field `{field}`: {detail}")]
+    Shape {
+        /// The file.
+        file: String,
+        /// Dotted path of the field.
+        field: String,
+        /// Deserializer message.
+        detail: String,
+    },
+    /// A field's value is out of its allowed range.
+    #[error("{file}: field `{field}` = {value}: allowed {allowed}")]
+    Range {
+        /// The file.
+        file: String,
+        /// Dotted path of the field.
+        field: String,
+        /// The value as found.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}
+
+impl SpecError {
+    /// The dotted field path this error is about, if any.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            SpecError::Shape { field, .. } | SpecError::Range { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// Reads a file to a string, mapping failures to [`SpecError::Read`].
+pub fn read_text(path: &Path) -> Result<String, SpecError> {
+    std::fs::read_to_string(path).map_err(|e| SpecError::Read {
+        file: path.display().to_string(),
+        detail: e.to_string(),
+    })
+}
+
+/// Parses TOML text, applies overrides and deserializes into `T`, with errors naming `file`.
+pub fn parse_with_overrides<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+    sets: &[String],
+) -> Result<(T, toml::Table), SpecError> {
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| SpecError::Syntax {
+            file: file.into(),
+            detail: e.to_string().trim().to_string(),
+        })?;
+    check_version(&table, file)?;
+    for assignment in sets {
+        overrides::apply(&mut table, assignment).map_err(|detail| SpecError::Override {
+            file: file.into(),
+            assignment: assignment.clone(),
+            detail,
+        })?;
+    }
+    let value = toml::Value::Table(table.clone());
+    let typed = serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        SpecError::Shape {
+            file: file.into(),
+            field: path,
+            detail: e.into_inner().to_string().trim().to_string(),
+        }
+    })?;
+    Ok((typed, table))
+}
+
+fn check_version(table: &toml::Table, file: &str) -> Result<(), SpecError> {
+    match table.get("version") {
+        Some(toml::Value::Integer(v)) if *v == i64::from(SPEC_VERSION) => Ok(()),
+        Some(other) => Err(SpecError::Range {
+            file: file.into(),
+            field: "version".into(),
+            value: other.to_string(),
+            allowed: format!("{SPEC_VERSION} (the spec format this build reads)"),
+        }),
+        None => Err(SpecError::Shape {
+            file: file.into(),
+            field: "version".into(),
+            detail: format!("missing; every spec starts with `version = {SPEC_VERSION}`"),
+        }),
+    }
+}
+
+/// Collects range checks for one file; the first failure is returned.
+pub struct Checker<'a> {
+    file: &'a str,
+}
+
+impl<'a> Checker<'a> {
+    /// A checker whose errors name `file`.
+    pub fn new(file: &'a str) -> Self {
+        Self { file }
+    }
+
+    /// Fails unless `ok`, naming the field, its value and what is allowed.
+    pub fn require(
+        &self,
+        ok: bool,
+        field: &str,
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> Result<(), SpecError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(SpecError::Range {
+                file: self.file.into(),
+                field: field.into(),
+                value: value.to_string(),
+                allowed: allowed.into(),
+            })
+        }
+    }
+
+    /// A finite number in the closed range [lo, hi].
+    pub fn range(&self, field: &str, value: f64, lo: f64, hi: f64) -> Result<(), SpecError> {
+        self.require(
+            value.is_finite() && value >= lo && value <= hi,
+            field,
+            value,
+            &format!("a number in [{lo}, {hi}]"),
+        )
+    }
+
+    /// A finite number > 0 and at most `hi`.
+    pub fn positive(&self, field: &str, value: f64, hi: f64) -> Result<(), SpecError> {
+        self.require(
+            value.is_finite() && value > 0.0 && value <= hi,
+            field,
+            value,
+            &format!("a number in (0, {hi}]"),
+        )
+    }
+}

@@ -1,0 +1,16 @@
+//! JSON Schemas of every spec kind, generated from the Rust types.
+//!
+//! `schemas/*.schema.json` are written by `cargo xtask schemas` and a test in `tests/`
+//! fails when they are out of date.
+
+/// (file name, schema JSON) for every spec kind.
+pub fn all() -> Vec<(&'static str, String)> {
+    let hydra = schemars::schema_for!(crate::hydra::HydraSpec);
+    vec![("hydra-spec.schema.json", pretty(&hydra))]
+}
+
+fn pretty(schema: &schemars::Schema) -> String {
+    let mut s = serde_json::to_string_pretty(schema).unwrap_or_default();
+    s.push('\n');
+    s
+}

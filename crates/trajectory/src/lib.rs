@@ -1,0 +1,101 @@
+//! What a run produces, as plain data: [`StateFrame`] (full precision, for analysis and
+//! restart), [`Observables`] (one sample of the measured quantities, plottable), and the
+//! [`Sink`] trait that writers implement and the runner feeds.
+//!
+//! Architecture invariant: data types only. No integration, no file formats.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Full-precision state of every bead at one step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateFrame {
+    /// Step index.
+    pub step: u64,
+    /// Time [su].
+    pub time: f64,
+    /// Positions [su].
+    pub x: Vec<[f64; 3]>,
+    /// Velocities [su].
+    pub v: Vec<[f64; 3]>,
+}
+
+/// One sample of the run's observables (all in simulation units; `time_ms` in milliseconds).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Observables {
+    /// Step index.
+    pub step: u64,
+    /// Time [su].
+    pub time: f64,
+    /// Physical time [ms].
+    pub time_ms: f64,
+    /// Kinetic energy of the free beads.
+    pub kinetic: f64,
+    /// Total potential energy: springs + gravity + floor.
+    pub potential: f64,
+    /// Spring energy of the shoulder springs.
+    pub potential_shoulder: f64,
+    /// Spring energy of the body (basal) springs, junction springs included.
+    pub potential_basal: f64,
+    /// Effective-gravity potential energy (zero at z = 0).
+    pub potential_gravity: f64,
+    /// WCA floor energy.
+    pub potential_floor: f64,
+    /// Height H of the basal tip's centre of mass (mean of the last ring's beads).
+    pub tip_height: f64,
+    /// Horizontal position L of the basal tip's centre of mass along the body's initial direction (x).
+    pub tip_x: f64,
+    /// Sideways position of the basal tip (y).
+    pub tip_y: f64,
+    /// Magnitude of the total force the junction springs exert on the last shoulder ring.
+    pub junction_force: f64,
+    /// Component of that force along the body axis at the junction (positive: pulls the
+    /// shoulder towards the body, i.e. tension; negative: pushes it, compression).
+    pub junction_force_axial: f64,
+    /// Centre-of-mass velocity of the shoulder beads [x, y, z].
+    pub shoulder_velocity: [f64; 3],
+    /// Centre-of-mass velocity of the body (basal region) beads [x, y, z].
+    pub basal_velocity: [f64; 3],
+    /// Momentum of the basal region minus momentum of the shoulder region, x component.
+    pub momentum_difference_x: f64,
+}
+
+/// Receives what a run produces. Each call may fail (a full disk); the runner stops at the
+/// first failure and reports it.
+pub trait Sink {
+    /// The writer's error type.
+    type Error: std::error::Error + Send + Sync + 'static;
+    /// A full-precision state.
+    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error>;
+    /// An observables sample.
+    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error>;
+    /// Positions for a 3-D scene frame at `time` [su].
+    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error>;
+}
+
+/// A sink that keeps everything in memory (tests, quick summaries).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MemorySink {
+    /// States received.
+    pub states: Vec<StateFrame>,
+    /// Observables received.
+    pub observables: Vec<Observables>,
+    /// Number of scene frames received.
+    pub scenes: usize,
+}
+
+impl Sink for MemorySink {
+    type Error = std::convert::Infallible;
+    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
+        self.states.push(frame.clone());
+        Ok(())
+    }
+    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
+        self.observables.push(sample.clone());
+        Ok(())
+    }
+    fn scene(&mut self, _time: f64, _x: &[[f64; 3]]) -> Result<(), Self::Error> {
+        self.scenes += 1;
+        Ok(())
+    }
+}
