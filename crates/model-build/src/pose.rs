@@ -159,3 +159,23 @@ pub fn initial_pose(
     }
     Ok(out)
 }
+
+/// Bead positions of the unstretched straight tube along +x (ring 0 at x = 0), with its axis at
+/// height `axis_height`; the rest state of every spring.
+pub fn straight_tube(g: &Geometry, axis_height: f64) -> Vec<[f64; 3]> {
+    let a = g.spacing();
+    let n = g.per_ring as usize;
+    let mut out = Vec::with_capacity(g.bead_count());
+    for ring in 0..g.rings {
+        for j in 0..n {
+            let beta = std::f64::consts::TAU * j as f64 / n as f64;
+            let (sb, cb) = beta.sin_cos();
+            out.push([
+                f64::from(ring) * a,
+                g.radius * sb,
+                axis_height + g.radius * cb,
+            ]);
+        }
+    }
+    out
+}

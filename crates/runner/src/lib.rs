@@ -8,6 +8,7 @@
 //! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
 
 pub mod observe;
+pub mod stretch;
 
 use integrate::floor::WcaFloor;
 use integrate::force::{Force, ForceSet};
@@ -186,4 +187,14 @@ fn relax(net: &Network, sim: &mut Simulation, steps: u64) -> Result<(), BlowUp> 
     sim.state.step = 0;
     sim.state.time = 0.0;
     Ok(())
+}
+
+/// Largest Σk over the springs on one bead (the stiffest local mode's stiffness).
+pub(crate) fn topology_stability(springs: &[network::Spring], beads: usize) -> f64 {
+    let mut sum = vec![0.0; beads];
+    for s in springs {
+        sum[s.i as usize] += s.stiffness;
+        sum[s.j as usize] += s.stiffness;
+    }
+    sum.into_iter().fold(0.0, f64::max)
 }

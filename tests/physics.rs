@@ -1,0 +1,183 @@
+//! Physics tests of the engine against what is known exactly: a damped spring, a bead in Stokes
+//! drag, a bead resting on the WCA floor, energy conservation without drag.
+//! Tolerances come from the method's error, stated next to each assertion.
+
+use integrate::floor::WcaFloor;
+use integrate::force::{Force, ForceSet};
+use integrate::gravity::ConstantForce;
+use integrate::springs::HarmonicSprings;
+use integrate::verlet::{DampedVerlet, Variant};
+use integrate::{Simulation, State};
+
+/// A bead on a spring to an anchored bead, along x: largest deviation from the analytic
+/// damped oscillation over 0 ≤ t ≤ 10.
+fn damped_spring_error(dt: f64, variant: Variant) -> f64 {
+    let (m, k, gamma, l0, u0) = (1.0, 4.0, 0.4, 1.0, 0.3);
+    let mut springs = HarmonicSprings::new();
+    springs.add(0, 1, k, l0, 0);
+    let forces: Vec<Box<dyn Force>> = vec![Box::new(springs)];
+    let integrator =
+        DampedVerlet::new(dt, vec![m, m], vec![0.0, gamma], vec![true, false], variant);
+    let state = State::at_rest(vec![[0.0; 3], [l0 + u0, 0.0, 0.0]]);
+    let mut sim = Simulation::new(state, integrator, ForceSet::new(forces), 1e6);
+    let beta = gamma / (2.0 * m);
+    let wd = (k / m - beta * beta).sqrt();
+    let exact =
+        |t: f64| (-beta * t).exp() * (u0 * (wd * t).cos() + beta * u0 / wd * (wd * t).sin());
+    let steps = (10.0 / dt).round() as u64;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        sim.step().expect("stable");
+        let t = sim.state.time;
+        worst = worst.max((sim.state.x[1][0] - l0 - exact(t)).abs());
+    }
+    worst
+}
+
+#[test]
+fn damped_spring_matches_analytic_solution_with_second_order_error() {
+    let e: Vec<f64> = [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&dt| damped_spring_error(dt, Variant::Corrected))
+        .collect();
+    // A second-order method: halving dt divides the error by 4 (asymptotically; allow 3.6–4.4).
+    for w in e.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((3.6..4.4).contains(&ratio), "errors {e:?}, ratio {ratio}");
+    }
+    assert!(e[2] < 1e-4, "error at dt = 0.005: {}", e[2]);
+}
+
+#[test]
+fn printed_force_indices_are_first_order() {
+    // Eq. 2.17 as printed uses F_{n-1} + F_n: the force lags a step, which makes the scheme
+    // first order (halving dt only halves the error) and less accurate than the corrected one.
+    let printed: Vec<f64> = [0.01, 0.005]
+        .iter()
+        .map(|&dt| damped_spring_error(dt, Variant::AsPrinted))
+        .collect();
+    let corrected = damped_spring_error(0.01, Variant::Corrected);
+    let ratio = printed[0] / printed[1];
+    assert!(
+        (1.6..2.4).contains(&ratio),
+        "printed errors {printed:?}, ratio {ratio}"
+    );
+    assert!(
+        printed[0] > 10.0 * corrected,
+        "printed {} vs corrected {corrected}",
+        printed[0]
+    );
+}
+
+#[test]
+fn free_bead_in_stokes_drag_decays_exponentially() {
+    let (m, gamma, v0, dt) = (2.0, 0.5, 1.5, 0.01);
+    let integrator = DampedVerlet::new(dt, vec![m], vec![gamma], vec![false], Variant::Corrected);
+    let mut state = State::at_rest(vec![[0.0; 3]]);
+    state.v[0] = [v0, 0.0, 0.0];
+    let mut sim = Simulation::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
+    let steps = 800; // t = 8 = 2 m/γ
+    sim.advance(steps, 0).expect("stable");
+    let t = sim.state.time;
+    let c = 0.5 * dt * gamma / m;
+    let v_exact = v0 * (-gamma * t / m).exp();
+    // The update multiplies v by (1 − c)/(1 + c) each step: ln of that is −2c − 2c³/3 − …, so
+    // the relative error of v after time t is (γt/m)·c²/3 to leading order.
+    let predicted = gamma * t / m * c * c / 3.0;
+    let rel = (sim.state.v[0][0] - v_exact).abs() / v_exact;
+    assert!(
+        (rel - predicted).abs() <= 0.02 * predicted,
+        "relative error {rel}, predicted {predicted}"
+    );
+    // Position: x = (m v0/γ)(1 − e^{−γt/m}) up to a relative O(c²).
+    let x_exact = m * v0 / gamma * (1.0 - (-gamma * t / m).exp());
+    assert!(
+        (sim.state.x[0][0] - x_exact).abs() <= 2.0 * c * c * m * v0 / gamma,
+        "x {} vs {x_exact}",
+        sim.state.x[0][0]
+    );
+}
+
+#[test]
+fn bead_under_gravity_comes_to_rest_at_the_floor_minimum() {
+    let floor = WcaFloor {
+        height: 0.0,
+        sigma: 0.2,
+        epsilon: 1.0,
+    };
+    let weight = 0.01;
+    let forces: Vec<Box<dyn Force>> = vec![
+        Box::new(ConstantForce::new(vec![[0.0, 0.0, -weight]])),
+        Box::new(floor),
+    ];
+    let integrator =
+        DampedVerlet::new(0.001, vec![1.0], vec![2.0], vec![false], Variant::Corrected);
+    let mut sim = Simulation::new(
+        State::at_rest(vec![[0.0, 0.0, 0.5]]),
+        integrator,
+        ForceSet::new(forces),
+        1e6,
+    );
+    sim.advance(200_000, 1000).expect("stable");
+    let h = sim.state.x[0][2];
+    let (_, up) = floor.at(h);
+    assert!(
+        (up - weight).abs() < 1e-9,
+        "floor force {up} vs weight {weight} at h = {h}"
+    );
+    assert!(sim.state.v[0][2].abs() < 1e-9);
+    // Linearised about the WCA minimum r_c = 2^(1/6)σ: F ≈ κ (r_c − h), κ = U''(r_c) = 36·2^(2/3) ε/σ².
+    let rc = floor.cutoff();
+    let kappa = 36.0 * 2f64.powf(2.0 / 3.0) * floor.epsilon / floor.sigma.powi(2);
+    let predicted = rc - weight / kappa;
+    // The quadratic correction is of order (w/κ)² · U'''/U'' ~ (7e-6)² · 10/σ: well below 1e-8.
+    assert!(
+        (h - predicted).abs() < 1e-8,
+        "h = {h}, linearised prediction {predicted}"
+    );
+}
+
+/// Total energy of a small undamped tube (10 rings, no gravity, no floor force) over `steps`.
+fn undamped_tube_energy(dt_scale: f64, steps: u64) -> (Vec<f64>, f64) {
+    let net = workspace_tests::default_network(&[
+        "tube.rings=10",
+        "tube.shoulder_rings=3",
+        "tube.bead_mass=1.0",
+        "environment.drag_scale=0",
+        "environment.gravity=false",
+        "environment.floor.epsilon=0",
+    ]);
+    let mut sim = runner::assemble(&net, Vec::new());
+    sim.integrator.dt *= dt_scale;
+    let mut energies = Vec::with_capacity(steps as usize);
+    for _ in 0..steps {
+        sim.step().expect("stable");
+        energies.push(sim.kinetic_energy() + sim.potential_energy());
+    }
+    (energies, net.report.pose_energy)
+}
+
+#[test]
+fn energy_is_conserved_without_drag_to_second_order() {
+    // dt = 0.1 and 0.05 of the stiffest bead's stability limit 2/ω_max (the default spec uses 0.25).
+    let (e1, e0) = undamped_tube_energy(0.4, 100_000);
+    let (e2, _) = undamped_tube_energy(0.2, 200_000); // the same physical time
+    let spread = |e: &[f64]| e.iter().map(|x| (x - e0).abs()).fold(0.0, f64::max) / e0;
+    let rms =
+        |e: &[f64]| (e.iter().map(|x| (x - e0).powi(2)).sum::<f64>() / e.len() as f64).sqrt() / e0;
+    let d1 = spread(&e1);
+    // Velocity Verlet is symplectic: the energy error is bounded and O(dt²).
+    // Leading error (ω dt)²/8 with ω dt ≤ 0.2: at most 0.5 %.
+    assert!(d1 < 5e-3, "relative energy fluctuation {d1}");
+    let (r1, r2) = (rms(&e1), rms(&e2));
+    assert!(
+        (3.0..5.0).contains(&(r1 / r2)),
+        "rms energy errors {r1} and {r2} at dt and dt/2"
+    );
+    // No drift over 10⁵ steps: the mean energy of the last tenth equals that of the first tenth
+    // to within a fraction of the fluctuation amplitude.
+    let n = e1.len() / 10;
+    let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+    let drift = (mean(&e1[e1.len() - n..]) - mean(&e1[..n])).abs() / e0;
+    assert!(drift < 0.5 * d1, "drift {drift} vs fluctuation {d1}");
+}

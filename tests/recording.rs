@@ -1,0 +1,105 @@
+//! Recording: a run written to MCAP reads back bit for bit, and a cut-off file is recovered.
+
+use record::writer::{Recorder, RunHeader, RunStatus};
+use trajectory::{MemorySink, Observables, Sink, StateFrame};
+
+/// Feeds a recorder and a memory sink together.
+struct Both<'a> {
+    recorder: &'a mut Recorder,
+    memory: MemorySink,
+}
+
+impl Sink for Both<'_> {
+    type Error = record::RecordError;
+    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
+        let _ = self.memory.state(frame);
+        self.recorder.state(frame)
+    }
+    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
+        let _ = self.memory.observables(sample);
+        self.recorder.observables(sample)
+    }
+    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error> {
+        self.recorder.scene(time, x)
+    }
+}
+
+fn short_run(path: &std::path::Path) -> MemorySink {
+    let net =
+        workspace_tests::default_network(&["integrator.duration=40", "output.state_interval=0.5"]);
+    let header = RunHeader {
+        metadata: vec![(
+            "run".into(),
+            [("spec_toml".to_string(), net.spec_toml.clone())].into(),
+        )],
+        attachments: vec![(
+            "spec.toml".into(),
+            "application/toml".into(),
+            net.spec_toml.clone().into_bytes(),
+        )],
+        time_unit_s: net.units.time_s,
+    };
+    let mut recorder = Recorder::create(path, &header).expect("create");
+    let mut both = Both {
+        recorder: &mut recorder,
+        memory: MemorySink::default(),
+    };
+    let outcome = runner::run(
+        &net,
+        &mut both,
+        &runner::RunOptions::default(),
+        &mut |_, _| {},
+    )
+    .expect("run");
+    let memory = both.memory;
+    recorder
+        .finish(&RunStatus {
+            outcome: "completed".into(),
+            steps: outcome.steps,
+            message: String::new(),
+        })
+        .expect("finish");
+    memory
+}
+
+#[test]
+fn states_read_back_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("somersault-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let path = dir.join("run.mcap");
+    let memory = short_run(&path);
+    assert!(
+        !Recorder::partial_path(&path).exists(),
+        "the .part file is renamed on finish"
+    );
+    let rec = record::reader::read(&path).expect("read");
+    assert!(rec.finished && rec.damage.is_none());
+    assert_eq!(
+        rec.status()
+            .and_then(|s| s.get("outcome"))
+            .map(String::as_str),
+        Some("completed")
+    );
+    assert_eq!(rec.states.len(), memory.states.len());
+    for (a, b) in rec.states.iter().zip(&memory.states) {
+        assert_eq!(a.step, b.step);
+        assert_eq!(a.time.to_bits(), b.time.to_bits());
+        let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.x), bits(&b.x));
+        assert_eq!(bits(&a.v), bits(&b.v));
+    }
+    assert_eq!(rec.observables, memory.observables);
+    assert!(rec.metadata["run"].contains_key("spec_toml"));
+    assert!(rec.attachments.contains_key("spec.toml"));
+
+    // Cut the file in the middle: what was in complete chunks is recovered, and it says so.
+    let bytes = std::fs::read(&path).expect("bytes");
+    let cut = &bytes[..bytes.len() / 2];
+    let partial = record::reader::read_bytes(cut, "cut.mcap").expect("recover");
+    assert!(!partial.finished && partial.damage.is_some());
+    assert!(!partial.states.is_empty() && partial.states.len() < rec.states.len());
+    for (a, b) in partial.states.iter().zip(&rec.states) {
+        assert_eq!(a, b);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,28 @@
+//! Shared helpers of the workspace tests: paths and spec loading.
+
+use std::path::PathBuf;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(PathBuf::from)
+        .unwrap_or_default()
+}
+
+/// The default Hydra spec with overrides.
+pub fn default_spec(sets: &[&str]) -> spec::hydra::HydraSpec {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    match spec::hydra::HydraSpec::load(&root().join("data/hydra/default.toml"), &sets) {
+        Ok(s) => s,
+        Err(e) => panic!("default spec with {sets:?}: {e}"),
+    }
+}
+
+/// Builds the default network with overrides.
+pub fn default_network(sets: &[&str]) -> network::Network {
+    match model_build::build(&default_spec(sets)) {
+        Ok(n) => n,
+        Err(e) => panic!("build with {sets:?}: {e}"),
+    }
+}

@@ -1,0 +1,176 @@
+//! Tidy checks, run by `cargo test`: generated files are current, every module says what it
+//! is, and the architecture invariants of ARCHITECTURE.md hold.
+
+use std::path::{Path, PathBuf};
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let p = entry.path();
+        if p.is_dir() {
+            if p.file_name()
+                .is_some_and(|n| n == "target" || n == "fixtures")
+            {
+                continue;
+            }
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+fn sources(sub: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    rust_files(&workspace_tests::root().join(sub), &mut out);
+    out.sort();
+    out
+}
+
+#[test]
+fn schemas_are_current() {
+    let dir = workspace_tests::root().join("schemas");
+    for (name, text) in spec::schema::all() {
+        let path = dir.join(name);
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            on_disk == text,
+            "{} is out of date: run `cargo xtask schemas`",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn every_rust_file_starts_with_a_module_doc() {
+    for sub in ["crates", "xtask", "tests"] {
+        for path in sources(sub) {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            let first = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or_default();
+            assert!(
+                first.starts_with("//!"),
+                "{} does not start with a `//!` module doc",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn integrate_does_no_io() {
+    for path in sources("crates/integrate/src") {
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        for forbidden in ["std::fs", "std::io", "println!", "eprintln!", "File::"] {
+            assert!(
+                !text.contains(forbidden),
+                "{} uses `{forbidden}`: integrate does no I/O",
+                path.display()
+            );
+        }
+    }
+}
+
+fn dependencies(krate: &str) -> toml::Table {
+    let path = workspace_tests::root()
+        .join("crates")
+        .join(krate)
+        .join("Cargo.toml");
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    let manifest: toml::Table = text
+        .parse()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    manifest
+        .get("dependencies")
+        .and_then(|d| d.as_table())
+        .cloned()
+        .unwrap_or_default()
+}
+
+#[test]
+fn crate_boundaries_hold() {
+    // analyze reads recorded data and never calls the integrator.
+    let analyze = dependencies("analyze");
+    for forbidden in ["integrate", "runner", "model-build"] {
+        assert!(
+            !analyze.contains_key(forbidden),
+            "analyze depends on {forbidden}"
+        );
+    }
+    // integrate knows nothing of specs, networks or file formats.
+    let integrate = dependencies("integrate");
+    for forbidden in [
+        "spec",
+        "network",
+        "record",
+        "mcap",
+        "toml",
+        "serde_json",
+        "postcard",
+    ] {
+        assert!(
+            !integrate.contains_key(forbidden),
+            "integrate depends on {forbidden}"
+        );
+    }
+    // specs are data: spec does not build or run.
+    let spec = dependencies("spec");
+    for forbidden in ["model-build", "integrate", "runner", "network"] {
+        assert!(!spec.contains_key(forbidden), "spec depends on {forbidden}");
+    }
+    // record knows file layout, not physics.
+    let record = dependencies("record");
+    for forbidden in ["integrate", "runner", "model-build"] {
+        assert!(
+            !record.contains_key(forbidden),
+            "record depends on {forbidden}"
+        );
+    }
+}
+
+#[test]
+fn no_package_registry_host_names_in_the_tree() {
+    // Built from parts so that this file does not itself contain them.
+    let hosts = [
+        ["crates", ".io"].concat(),
+        ["pypi", ".org"].concat(),
+        ["npmjs", ".com"].concat(),
+        ["deb", ".debian.org"].concat(),
+    ];
+    let mut files = Vec::new();
+    for sub in ["crates", "xtask", "tests", "docs", "data", "schemas", ".ci"] {
+        let mut stack = vec![workspace_tests::root().join(sub)];
+        while let Some(dir) = stack.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            for e in entries.flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    stack.push(p)
+                } else {
+                    files.push(p)
+                }
+            }
+        }
+    }
+    for name in ["README.md", "ARCHITECTURE.md", "Cargo.toml"] {
+        files.push(workspace_tests::root().join(name));
+    }
+    for path in files {
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        for host in &hosts {
+            assert!(
+                !text.contains(host.as_str()),
+                "{} names a package registry host",
+                path.display()
+            );
+        }
+    }
+}
