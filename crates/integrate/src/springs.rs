@@ -1,17 +1,31 @@
 //! Harmonic springs U = ½ k (r − l₀)², r = |x_j − x_i|, F_i = k (r − l₀) (x_j − x_i)/r.
 //!
-//! Stored as flat arrays (structure of arrays) so the per-step loop is one pass over memory.
+//! Springs are kept as a flat list (for per-spring queries and energy groups) and, for speed,
+//! compiled into a [`plan`] on first use: springs whose bead indices differ by the same offset d
+//! over a dense range of i become a *band* (`i → i + d` for i in a contiguous range, with k = 0
+//! fillers for missing pairs), which is evaluated on contiguous structure-of-arrays slices and
+//! vectorises; the rest stay in a generic list. A tube's springs are almost all bands (offsets
+//! 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both paths and
+//! on every instruction set (no fused multiply-add), and sums run in a fixed order, so results
+//! do not depend on the CPU's vector width.
+//!
+//! Separations are floored at the smallest positive double before dividing, so two beads at the
+//! same point (or a k = 0 filler) give zero force instead of NaN.
+
+mod plan;
 
 use crate::Vec3;
 use crate::force::Force;
+use plan::Plan;
 
 /// A list of harmonic springs, each tagged with an energy group (e.g. shoulder / body).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct HarmonicSprings {
     ij: Vec<[u32; 2]>,
     k: Vec<f64>,
     rest: Vec<f64>,
     group: Vec<u8>,
+    plan: Option<Plan>,
 }
 
 impl HarmonicSprings {
@@ -26,6 +40,7 @@ impl HarmonicSprings {
         self.k.push(k);
         self.rest.push(rest);
         self.group.push(group);
+        self.plan = None;
     }
 
     /// Number of springs.
@@ -49,8 +64,15 @@ impl HarmonicSprings {
     /// Force that spring `s` exerts on its first bead i (towards j when stretched).
     pub fn force_on_first(&self, x: &[Vec3], s: usize) -> Vec3 {
         let (d, r) = self.delta(x, s);
-        let m = self.k[s] * (r - self.rest[s]) / r;
+        let m = self.k[s] * (r - self.rest[s]) / r.max(f64::MIN_POSITIVE);
         [m * d[0], m * d[1], m * d[2]]
+    }
+
+    /// Fraction of springs evaluated in vectorised bands (after the first evaluation).
+    pub fn banded_fraction(&self) -> Option<f64> {
+        self.plan
+            .as_ref()
+            .map(|p| p.banded_springs() as f64 / self.len().max(1) as f64)
     }
 
     fn delta(&self, x: &[Vec3], s: usize) -> (Vec3, f64) {
@@ -67,25 +89,12 @@ impl Force for HarmonicSprings {
     }
 
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
-        let mut energy = 0.0;
-        for ((&[i, j], &k), &l0) in self.ij.iter().zip(&self.k).zip(&self.rest) {
-            let (i, j) = (i as usize, j as usize);
-            let (a, b) = (x[i], x[j]);
-            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-            let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let stretch = r - l0;
-            energy += 0.5 * k * stretch * stretch;
-            let m = k * stretch / r;
-            let g = [m * d[0], m * d[1], m * d[2]];
-            let fi = &mut f[i];
-            fi[0] += g[0];
-            fi[1] += g[1];
-            fi[2] += g[2];
-            let fj = &mut f[j];
-            fj[0] -= g[0];
-            fj[1] -= g[1];
-            fj[2] -= g[2];
+        if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
+            self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
         }
-        energy
+        match self.plan.as_mut() {
+            Some(plan) => plan.accumulate(x, f),
+            None => 0.0,
+        }
     }
 }

@@ -23,6 +23,11 @@ pub enum Variant {
 }
 
 /// The damped velocity Verlet integrator and its force buffers.
+///
+/// Per-bead coefficients are precomputed, so a step is two branch-free passes over the beads:
+/// x += p_v·v + p_f·F with p_v = Δt(1 − Δtγ/2m), p_f = Δt²/2m, and
+/// v ← q_v·v + q_f·(F_a + F_b) with q_v = (1 − c)/(1 + c), q_f = (Δt/2m)/(1 + c), c = Δtγ/2m.
+/// Anchored beads have all four coefficients zero, which keeps x and v = 0 without a branch.
 pub struct DampedVerlet {
     /// Time step Δt.
     pub dt: f64,
@@ -32,6 +37,8 @@ pub struct DampedVerlet {
     gamma: Vec<f64>,
     frozen: Vec<bool>,
     variant: Variant,
+    coef: Vec<[f64; 4]>,
+    coef_dt: f64,
     f_prev: Vec<Vec3>,
     f_now: Vec<Vec3>,
     f_new: Vec<Vec3>,
@@ -47,17 +54,44 @@ impl DampedVerlet {
         variant: Variant,
     ) -> Self {
         let n = mass.len();
-        Self {
+        let mut out = Self {
             dt,
             stability_hint: f64::INFINITY,
             mass,
             gamma,
             frozen,
             variant,
+            coef: Vec::new(),
+            coef_dt: f64::NAN,
             f_prev: vec![[0.0; 3]; n],
             f_now: vec![[0.0; 3]; n],
             f_new: vec![[0.0; 3]; n],
-        }
+        };
+        out.update_coefficients();
+        out
+    }
+
+    fn update_coefficients(&mut self) {
+        let dt = self.dt;
+        self.coef = self
+            .mass
+            .iter()
+            .zip(&self.gamma)
+            .zip(&self.frozen)
+            .map(|((&m, &g), &frozen)| {
+                if frozen {
+                    return [0.0; 4];
+                }
+                let c = 0.5 * dt * g / m;
+                [
+                    dt * (1.0 - c),
+                    0.5 * dt * dt / m,
+                    (1.0 - c) / (1.0 + c),
+                    0.5 * dt / m / (1.0 + c),
+                ]
+            })
+            .collect();
+        self.coef_dt = dt;
     }
 
     /// Evaluates the forces of the initial state (F_0, and F_{−1} = F_0).
@@ -79,6 +113,7 @@ impl DampedVerlet {
             }
         }
         self.frozen = frozen;
+        self.update_coefficients();
     }
 
     /// Bead masses.
@@ -105,48 +140,41 @@ impl DampedVerlet {
 
     /// One step of the scheme; see the module docs for the order.
     pub fn step(&mut self, state: &mut State, forces: &mut ForceSet) {
-        let dt = self.dt;
-        for (((x, v), (&m, &g)), (f, &frozen)) in state
-            .x
-            .iter_mut()
-            .zip(&state.v)
-            .zip(self.mass.iter().zip(&self.gamma))
-            .zip(self.f_now.iter().zip(&self.frozen))
-        {
-            if frozen {
-                continue;
-            }
-            let h = 0.5 * dt * dt / m;
-            for c in 0..3 {
-                x[c] += dt * v[c] + h * (f[c] - g * v[c]);
-            }
+        if self.coef_dt != self.dt {
+            // the public time step was changed since the coefficients were computed
+            self.update_coefficients();
         }
+        advance_positions(&mut state.x, &state.v, &self.f_now, &self.coef);
         forces.compute(&state.x, &mut self.f_new);
         let (fa, fb) = match self.variant {
             Variant::Corrected => (&self.f_now, &self.f_new),
             Variant::AsPrinted => (&self.f_prev, &self.f_now),
         };
-        for ((v, (&m, &g)), ((a, b), &frozen)) in state
-            .v
-            .iter_mut()
-            .zip(self.mass.iter().zip(&self.gamma))
-            .zip(fa.iter().zip(fb.iter()).zip(&self.frozen))
-        {
-            if frozen {
-                *v = [0.0; 3];
-                continue;
-            }
-            let c = 0.5 * dt * g / m;
-            let inv = 1.0 / (1.0 + c);
-            let h = 0.5 * dt / m;
-            for k in 0..3 {
-                v[k] = (v[k] * (1.0 - c) + h * (a[k] + b[k])) * inv;
-            }
-        }
+        advance_velocities(&mut state.v, fa, fb, &self.coef);
         // rotate buffers: prev <- now <- new
         std::mem::swap(&mut self.f_prev, &mut self.f_now);
         std::mem::swap(&mut self.f_now, &mut self.f_new);
         state.step += 1;
-        state.time = state.step as f64 * dt;
+        state.time = state.step as f64 * self.dt;
+    }
+}
+
+/// x += p_v·v + p_f·F for every bead (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn advance_positions(x: &mut [Vec3], v: &[Vec3], f: &[Vec3], coef: &[[f64; 4]]) {
+    for ((x, v), (f, c)) in x.iter_mut().zip(v).zip(f.iter().zip(coef)) {
+        for k in 0..3 {
+            x[k] += c[0] * v[k] + c[1] * f[k];
+        }
+    }
+}
+
+/// v ← q_v·v + q_f·(F_a + F_b) for every bead (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn advance_velocities(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], coef: &[[f64; 4]]) {
+    for ((v, c), (a, b)) in v.iter_mut().zip(coef).zip(fa.iter().zip(fb)) {
+        for k in 0..3 {
+            v[k] = c[2] * v[k] + c[3] * (a[k] + b[k]);
+        }
     }
 }
