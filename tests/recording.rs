@@ -38,6 +38,7 @@ fn short_run(path: &std::path::Path) -> MemorySink {
             net.spec_toml.clone().into_bytes(),
         )],
         time_unit_s: net.units.time_s,
+        scene: Some(record::hydra::scene_style(&net)),
     };
     let mut recorder = Recorder::create(path, &header).expect("create");
     let mut both = Both {
@@ -102,4 +103,43 @@ fn states_read_back_bit_for_bit() {
         assert_eq!(a, b);
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn shipped_foxglove_layout_names_recorded_topics_and_fields() {
+    let path = workspace_tests::root().join("data/foxglove/hydra-layout.json");
+    let text = std::fs::read_to_string(&path).expect("layout");
+    let layout: serde_json::Value = serde_json::from_str(&text).expect("layout is JSON");
+    let configs = layout["configById"].as_object().expect("configById");
+    let schema = serde_json::to_value(schemars::schema_for!(Observables)).expect("schema");
+    let fields = schema["properties"].as_object().expect("observable fields");
+    let mut plotted = 0;
+    for (id, config) in configs {
+        if id.starts_with("3D!") {
+            assert!(
+                config["topics"].get(record::scene::TOPIC_SCENE).is_some(),
+                "{id} does not show the scene"
+            );
+        }
+        for p in config["paths"].as_array().into_iter().flatten() {
+            let value = p["value"].as_str().expect("path value");
+            let field = value
+                .strip_prefix(&format!("{}.", record::TOPIC_OBSERVABLES))
+                .expect("plots an observable");
+            assert!(
+                fields.contains_key(field),
+                "{id} plots unknown field {field}"
+            );
+            plotted += 1;
+        }
+    }
+    assert!(plotted >= 5, "energies and tip plots");
+    // every panel of the mosaic exists
+    let mosaic = layout["layout"].to_string();
+    for id in configs.keys() {
+        assert!(
+            mosaic.contains(id.as_str()),
+            "{id} is not placed in the layout"
+        );
+    }
 }

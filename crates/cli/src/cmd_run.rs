@@ -1,8 +1,7 @@
 //! `somersault run`: spec or network → MCAP trajectory, with a printed summary.
 
 use crate::{source, summary};
-use record::writer::{Recorder, RunHeader, RunStatus};
-use std::collections::BTreeMap;
+use record::writer::{Recorder, RunStatus};
 use std::path::Path;
 use trajectory::{MemorySink, Observables, Sink, StateFrame};
 
@@ -28,91 +27,6 @@ impl Sink for Tee {
     }
 }
 
-/// The metadata and attachments recorded with every run.
-pub fn run_header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
-    let run = BTreeMap::from([
-        ("kind".to_string(), "hydra".to_string()),
-        ("spec_toml".to_string(), net.spec_toml.clone()),
-        (
-            "seed".to_string(),
-            "none (the Hydra model has no random numbers)".to_string(),
-        ),
-        ("code_version".to_string(), net.code_version.clone()),
-        (
-            "network_format_version".to_string(),
-            network::file::FORMAT_VERSION.to_string(),
-        ),
-        (
-            "time_step_su".to_string(),
-            format!("{:e}", net.plan.time_step),
-        ),
-        ("steps_planned".to_string(), net.plan.steps.to_string()),
-    ]);
-    let u = &net.units;
-    let mut units = BTreeMap::new();
-    for row in u.table() {
-        units.insert(
-            format!("{} [{}]", row.dimension, row.unit),
-            format!("{:e}", row.si),
-        );
-    }
-    units.insert("xi".into(), format!("{:e}", u.xi));
-    units.insert("drag_sim".into(), format!("{:e}", u.drag_sim));
-    units.insert("gravity_sim".into(), format!("{:e}", u.gravity_sim));
-    units.insert("log_time".into(), "nanoseconds of physical time".into());
-    let r = &net.report;
-    let build = BTreeMap::from([
-        ("k0".to_string(), format!("{:e}", r.k0)),
-        ("alpha".to_string(), format!("{}", r.alpha)),
-        (
-            "target_energy".to_string(),
-            format!("{:e}", r.target_energy),
-        ),
-        ("pose_energy".to_string(), format!("{:e}", r.pose_energy)),
-        (
-            "pose_energy_shoulder".to_string(),
-            format!("{:e}", r.pose_energy_shoulder),
-        ),
-        (
-            "strain_shoulder".to_string(),
-            format!("{}", r.strain_shoulder),
-        ),
-        ("strain_body".to_string(), format!("{}", r.strain_body)),
-        ("length".to_string(), format!("{}", r.length)),
-        ("radius".to_string(), format!("{}", r.radius)),
-        (
-            "elastogravity_body".to_string(),
-            format!("{}", r.elastogravity_body),
-        ),
-        ("beads".to_string(), net.bead_count().to_string()),
-        ("springs".to_string(), net.springs.len().to_string()),
-    ]);
-    let mut attachments = vec![(
-        "network.toml".to_string(),
-        "application/toml".to_string(),
-        net.spec_toml.clone().into_bytes(),
-    )];
-    if let Some(text) = spec_text {
-        attachments.insert(
-            0,
-            (
-                "spec.toml".to_string(),
-                "application/toml".to_string(),
-                text.as_bytes().to_vec(),
-            ),
-        );
-    }
-    RunHeader {
-        metadata: vec![
-            ("run".into(), run),
-            ("units".into(), units),
-            ("build".into(), build),
-        ],
-        attachments,
-        time_unit_s: u.time_s,
-    }
-}
-
 /// Runs and records.
 pub fn run(
     input: &Path,
@@ -125,7 +39,7 @@ pub fn run(
     let (net, spec_text) = source::network_from(input, sets)?;
     let recorder = match out {
         Some(path) => Some(
-            Recorder::create(path, &run_header(&net, spec_text.as_deref()))
+            Recorder::create(path, &record::hydra::header(&net, spec_text.as_deref()))
                 .map_err(|e| e.to_string())?,
         ),
         None => None,

@@ -93,6 +93,10 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
         state_every: every(spec.output.state_interval),
         observables_every: every(spec.output.observables_interval),
         scene_every: every(spec.output.scene_interval),
+        early_until_step: (spec.output.early_until / time_step).round() as u64,
+        state_every_early: every(spec.output.state_interval_early),
+        observables_every_early: every(spec.output.observables_interval_early),
+        scene_every_early: every(spec.output.scene_interval_early),
         force_indices: match spec.integrator.force_indices {
             ForceIndicesSpec::Corrected => ForceIndices::Corrected,
             ForceIndicesSpec::AsPrinted => ForceIndices::AsPrinted,

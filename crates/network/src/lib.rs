@@ -76,6 +76,21 @@ pub enum ForceIndices {
     AsPrinted,
 }
 
+impl RunPlan {
+    /// (state, observables, scene) cadences in steps at `step`.
+    pub fn cadence(&self, step: u64) -> (u64, u64, u64) {
+        if step < self.early_until_step {
+            (
+                self.state_every_early,
+                self.observables_every_early,
+                self.scene_every_early,
+            )
+        } else {
+            (self.state_every, self.observables_every, self.scene_every)
+        }
+    }
+}
+
 /// How long to run and how often to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunPlan {
@@ -89,6 +104,14 @@ pub struct RunPlan {
     pub observables_every: u64,
     /// Record a 3-D scene frame every this many steps.
     pub scene_every: u64,
+    /// Before this step the `*_early` cadences apply.
+    pub early_until_step: u64,
+    /// State cadence before `early_until_step`.
+    pub state_every_early: u64,
+    /// Observables cadence before `early_until_step`.
+    pub observables_every_early: u64,
+    /// Scene cadence before `early_until_step`.
+    pub scene_every_early: u64,
     /// Velocity-update variant.
     pub force_indices: ForceIndices,
     /// Steps of relaxation with both end rings held before the release at t = 0.

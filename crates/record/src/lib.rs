@@ -8,7 +8,9 @@
 //! Channels (topics) and encodings:
 //! - [`TOPIC_STATE`]: full-precision [`trajectory::StateFrame`], postcard-encoded;
 //! - [`TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
-//!   per sample, for Foxglove's Plot panel.
+//!   per sample, for Foxglove's Plot panel;
+//! - [`scene::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
+//!   beads as spheres coloured by region, springs as lines, the floor.
 //!
 //! Log times are physical time in nanoseconds (simulation time × the time unit), so Foxglove's
 //! timeline reads in real milliseconds. Metadata records: `run` (resolved spec, seed, code
@@ -17,7 +19,9 @@
 //! Architecture invariant: record knows data types and file layout, not physics; it never
 //! runs the integrator.
 
+pub mod hydra;
 pub mod reader;
+pub mod scene;
 pub mod writer;
 
 /// Topic of full-precision states.
@@ -54,6 +58,12 @@ pub enum RecordError {
         path: String,
         /// The error.
         source: mcap::McapError,
+    },
+    /// The file is not an MCAP file at all.
+    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap {
+        /// The file.
+        path: String,
     },
     /// A message could not be decoded.
     #[error("{path}: message {index} on {topic}: {detail}")]

@@ -58,6 +58,11 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
 
 /// Reads a run from bytes; `shown` names the source in errors.
 pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(RecordError::NotMcap {
+            path: shown.to_string(),
+        });
+    }
     let mut rec = Recording::default();
     let mcap_err = |source| RecordError::Mcap {
         path: shown.to_string(),

@@ -20,6 +20,8 @@ pub struct RunHeader {
     pub attachments: Vec<(String, String, Vec<u8>)>,
     /// Time unit [s] for log times.
     pub time_unit_s: f64,
+    /// How the 3-D scene is drawn; `None` writes no scene channel.
+    pub scene: Option<crate::scene::SceneStyle>,
 }
 
 /// How the run ended, written as the `status` metadata record.
@@ -40,8 +42,11 @@ pub struct Recorder {
     path: PathBuf,
     state_channel: u16,
     observables_channel: u16,
+    scene_channel: Option<u16>,
+    scene_style: Option<crate::scene::SceneStyle>,
     state_seq: u32,
     observables_seq: u32,
+    scene_seq: u32,
     time_unit_s: f64,
     scratch: Vec<u8>,
 }
@@ -87,6 +92,20 @@ impl Recorder {
         let observables_channel = writer
             .add_channel(obs_schema, TOPIC_OBSERVABLES, "json", &BTreeMap::new())
             .map_err(mcap_err)?;
+        let scene_channel = match &header.scene {
+            Some(_) => {
+                let (name, encoding, data) = crate::scene::schema();
+                let id = writer
+                    .add_schema(&name, &encoding, &data)
+                    .map_err(mcap_err)?;
+                Some(
+                    writer
+                        .add_channel(id, crate::scene::TOPIC_SCENE, "protobuf", &BTreeMap::new())
+                        .map_err(mcap_err)?,
+                )
+            }
+            None => None,
+        };
         for (name, map) in &header.metadata {
             writer
                 .write_metadata(&Metadata {
@@ -113,8 +132,11 @@ impl Recorder {
             path: path.to_path_buf(),
             state_channel,
             observables_channel,
+            scene_channel,
+            scene_style: header.scene.clone(),
             state_seq: 0,
             observables_seq: 0,
+            scene_seq: 0,
             time_unit_s: header.time_unit_s,
             scratch: Vec::with_capacity(64 * 1024),
         })
@@ -210,7 +232,22 @@ impl Sink for Recorder {
         self.write(self.observables_channel, seq, sample.time)
     }
 
-    fn scene(&mut self, _time: f64, _x: &[[f64; 3]]) -> Result<(), RecordError> {
-        Ok(())
+    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), RecordError> {
+        let (Some(channel), Some(style)) = (self.scene_channel, self.scene_style.as_ref()) else {
+            return Ok(());
+        };
+        let mut buf = std::mem::take(&mut self.scratch);
+        let encoded =
+            crate::scene::encode_frame(style, x, log_time_ns(time, self.time_unit_s), &mut buf);
+        self.scratch = buf;
+        encoded.map_err(|detail| RecordError::Decode {
+            path: self.partial.display().to_string(),
+            topic: crate::scene::TOPIC_SCENE.into(),
+            index: self.scene_seq as usize,
+            detail,
+        })?;
+        let seq = self.scene_seq;
+        self.scene_seq += 1;
+        self.write(channel, seq, time)
     }
 }

@@ -136,15 +136,16 @@ pub fn run<S: Sink>(
     let check_every = 100;
     let emit = |sim: &Simulation, sink: &mut S, force_all: bool| -> Result<(), RunError> {
         let step = sim.state.step;
-        if force_all || step % plan.observables_every == 0 {
+        let (state_every, observables_every, scene_every) = plan.cadence(step);
+        if force_all || step % observables_every == 0 {
             sink.observables(&observer.sample(sim, &net.units))
                 .map_err(sink_err(step))?;
         }
-        if force_all || step % plan.scene_every == 0 {
+        if force_all || step % scene_every == 0 {
             sink.scene(sim.state.time, &sim.state.x)
                 .map_err(sink_err(step))?;
         }
-        if force_all || step % plan.state_every == 0 {
+        if force_all || step % state_every == 0 {
             let frame = StateFrame {
                 step,
                 time: sim.state.time,

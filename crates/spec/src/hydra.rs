@@ -195,6 +195,14 @@ pub struct OutputSpec {
     pub observables_interval: f64,
     /// Interval between 3-D scene frames [su].
     pub scene_interval: f64,
+    /// Until this time the `*_interval_early` cadences apply (the fast contraction) [su].
+    pub early_until: f64,
+    /// Interval between full-precision states before `early_until` [su].
+    pub state_interval_early: f64,
+    /// Interval between observable samples before `early_until` [su].
+    pub observables_interval_early: f64,
+    /// Interval between 3-D scene frames before `early_until` [su].
+    pub scene_interval_early: f64,
 }
 
 impl HydraSpec {
@@ -304,6 +312,14 @@ impl HydraSpec {
         c.positive("output.state_interval", o.state_interval, 1e9)?;
         c.positive("output.observables_interval", o.observables_interval, 1e9)?;
         c.positive("output.scene_interval", o.scene_interval, 1e9)?;
+        c.range("output.early_until", o.early_until, 0.0, 1e9)?;
+        c.positive("output.state_interval_early", o.state_interval_early, 1e9)?;
+        c.positive(
+            "output.observables_interval_early",
+            o.observables_interval_early,
+            1e9,
+        )?;
+        c.positive("output.scene_interval_early", o.scene_interval_early, 1e9)?;
         let a = &self.analysis;
         c.range("analysis.stand_fraction", a.stand_fraction, 0.0, 1.5)?;
         c.range("analysis.stand_hold", a.stand_hold, 0.0, 1e9)?;

@@ -1,0 +1,154 @@
+//! The command line end to end: a run killed with SIGKILL leaves a recoverable file; the default
+//! run's file is small enough and `inspect` summarises it; bad input exits non-zero with a message.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_somersault")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("somersault-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+fn inspect(path: &Path) -> String {
+    let out = Command::new(exe())
+        .arg("inspect")
+        .arg(path)
+        .output()
+        .expect("inspect");
+    assert!(
+        out.status.success(),
+        "inspect failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn sigkill_leaves_every_finished_chunk_readable() {
+    let dir = tmp("kill");
+    let out = dir.join("run.mcap");
+    let partial = record::writer::Recorder::partial_path(&out);
+    let mut child = Command::new(exe())
+        .args(["run", "--quiet", "--out"])
+        .arg(&out)
+        .arg(root().join("data/hydra/default.toml"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    // wait until a few chunks are on disk, then kill without warning
+    let start = Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1_500_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run wrote too little"
+        );
+        assert!(
+            child.try_wait().expect("poll").is_none(),
+            "the run ended before it was killed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().expect("SIGKILL");
+    child.wait().expect("reap");
+    assert!(
+        !out.exists(),
+        "an unfinished run must not appear under the final name"
+    );
+    let summary = inspect(&partial);
+    assert!(summary.contains("state: recovered"), "{summary}");
+    assert!(summary.contains("status: none recorded"), "{summary}");
+    let rec = record::reader::read(&partial).expect("reader recovers");
+    assert!(!rec.finished && !rec.states.is_empty() && !rec.observables.is_empty());
+    // what was recovered is a prefix of the run: states in order, from step 0
+    assert_eq!(rec.states[0].step, 0);
+    assert!(rec.states.windows(2).all(|w| w[0].step < w[1].step));
+    assert!(rec.metadata.contains_key("run") && rec.attachments.contains_key("spec.toml"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn default_run_file_is_at_most_20_mb_and_inspect_summarises_it() {
+    let dir = tmp("default");
+    let out = dir.join("run.mcap");
+    let run = Command::new(exe())
+        .args(["run", "--quiet", "--out"])
+        .arg(&out)
+        .arg(root().join("data/hydra/default.toml"))
+        .output()
+        .expect("run");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        stdout.contains("final shape: clean") && stdout.contains("stands inverted: yes"),
+        "{stdout}"
+    );
+    let size = std::fs::metadata(&out).expect("file").len();
+    assert!(size <= 20_000_000, "default run file is {size} bytes");
+    let summary = inspect(&out);
+    for needle in [
+        "state: finished",
+        "status: completed",
+        "/hydra/scene",
+        "/hydra/observables",
+        "/hydra/state",
+        "spec_toml",
+        "spec.toml",
+        "code_version",
+    ] {
+        assert!(
+            summary.contains(needle),
+            "inspect lacks {needle}:\n{summary}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_exits_nonzero_with_a_message_and_no_panic() {
+    let bad = root().join("tests/fixtures/specs/bad/alpha_zero.toml");
+    let out = Command::new(exe())
+        .arg("validate")
+        .arg(&bad)
+        .output()
+        .expect("validate");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("elasticity.alpha")
+            && err.contains("alpha_zero.toml")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = Command::new(exe())
+        .args(["run", "--out", "/nonexistent-dir/x.mcap"])
+        .arg(root().join("data/hydra/default.toml"))
+        .output()
+        .expect("run");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent-dir/x.mcap.part") && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = Command::new(exe())
+        .arg("inspect")
+        .arg(&bad)
+        .output()
+        .expect("inspect");
+    assert!(!out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}

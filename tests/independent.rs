@@ -1,0 +1,99 @@
+//! The files we write, read by an independent reader: Python's `mcap`, `mcap-protobuf-support`
+//! and `jsonschema` (installed in `.venv` by `scripts/test`). Every JSON message must validate
+//! against its schema, every protobuf scene must decode, every postcard state must decode from
+//! its documented layout, every spec must validate against its JSON Schema.
+
+use record::writer::{Recorder, RunStatus};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn python() -> PathBuf {
+    if let Ok(p) = std::env::var("SOMERSAULT_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let venv = workspace_tests::root().join(".venv/bin/python");
+    assert!(
+        venv.exists(),
+        "no independent reader: run `scripts/test` (it creates .venv with mcap, mcap-protobuf-support, jsonschema) or set SOMERSAULT_PYTHON"
+    );
+    venv
+}
+
+fn check(files: &[PathBuf], extra: &[&str]) -> Vec<String> {
+    let script = workspace_tests::root().join("tests/independent/check_files.py");
+    let out = Command::new(python())
+        .arg(&script)
+        .args(extra)
+        .args(files)
+        .output()
+        .expect("run python");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "independent reader failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout.lines().map(String::from).collect()
+}
+
+fn record_short_run(path: &Path) {
+    let net = workspace_tests::default_network(&["integrator.duration=60"]);
+    let mut recorder =
+        Recorder::create(path, &record::hydra::header(&net, Some("# spec text"))).expect("create");
+    let outcome = runner::run(
+        &net,
+        &mut recorder,
+        &runner::RunOptions::default(),
+        &mut |_, _| {},
+    )
+    .expect("run");
+    recorder
+        .finish(&RunStatus {
+            outcome: "completed".into(),
+            steps: outcome.steps,
+            message: String::new(),
+        })
+        .expect("finish");
+}
+
+#[test]
+fn independent_reader_validates_every_file_kind() {
+    let dir = std::env::temp_dir().join(format!("somersault-indep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let run = dir.join("run.mcap");
+    record_short_run(&run);
+    let lines = check(std::slice::from_ref(&run), &[]);
+    assert!(
+        lines[0].contains("\"invalid\": 0")
+            && lines[0].contains("/hydra/scene")
+            && lines[0].contains("/hydra/state"),
+        "{lines:?}"
+    );
+
+    // A file cut in the middle (as after a crash): every complete chunk still reads and validates.
+    let bytes = std::fs::read(&run).expect("bytes");
+    let cut = dir.join("cut.mcap.part");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).expect("write cut");
+    let lines = check(std::slice::from_ref(&cut), &["--allow-truncated"]);
+    assert!(
+        lines[0].contains("\"invalid\": 0") && lines[0].contains("\"finished\": false"),
+        "{lines:?}"
+    );
+
+    // Every spec we ship validates against the generated JSON Schema.
+    let mut specs = vec![workspace_tests::root().join("data/hydra/default.toml")];
+    let good = workspace_tests::root().join("tests/fixtures/specs/good");
+    specs.extend(
+        std::fs::read_dir(good)
+            .expect("fixtures")
+            .flatten()
+            .map(|e| e.path()),
+    );
+    let lines = check(&specs, &[]);
+    assert_eq!(lines.len(), specs.len());
+    assert!(
+        lines.iter().all(|l| l.contains("\"invalid\": 0")),
+        "{lines:?}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
