@@ -36,8 +36,8 @@ fn check(files: &[PathBuf], extra: &[&str]) -> Vec<String> {
     stdout.lines().map(String::from).collect()
 }
 
-fn record_short_run(path: &Path) {
-    let net = workspace_tests::default_network(&["integrator.duration=60"]);
+fn record_default_run(path: &Path) {
+    let net = workspace_tests::default_network(&[]);
     let mut recorder =
         Recorder::create(path, &record::hydra::header(&net, Some("# spec text"))).expect("create");
     let outcome = runner::run(
@@ -61,7 +61,7 @@ fn independent_reader_validates_every_file_kind() {
     let dir = std::env::temp_dir().join(format!("somersault-indep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
     let run = dir.join("run.mcap");
-    record_short_run(&run);
+    record_default_run(&run);
     let lines = check(std::slice::from_ref(&run), &[]);
     assert!(
         lines[0].contains("\"invalid\": 0")
@@ -79,6 +79,14 @@ fn independent_reader_validates_every_file_kind() {
         lines[0].contains("\"invalid\": 0") && lines[0].contains("\"finished\": false"),
         "{lines:?}"
     );
+
+    // The analysis of the default run validates against its JSON Schema.
+    let rec = record::reader::read(&run).expect("read");
+    let result = analyze::run::analyze(&rec, "run.mcap").expect("analyze");
+    let json = dir.join("result.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&result).expect("json")).expect("write");
+    let lines = check(std::slice::from_ref(&json), &[]);
+    assert!(lines[0].contains("\"invalid\": 0"), "{lines:?}");
 
     // Every spec we ship validates against the generated JSON Schema.
     let mut specs = vec![workspace_tests::root().join("data/hydra/default.toml")];

@@ -32,7 +32,9 @@ fn sources(sub: &str) -> Vec<PathBuf> {
 #[test]
 fn schemas_are_current() {
     let dir = workspace_tests::root().join("schemas");
-    for (name, text) in spec::schema::all() {
+    let mut all = spec::schema::all();
+    all.push((analyze::result::SCHEMA_FILE, analyze::result::schema_json()));
+    for (name, text) in all {
         let path = dir.join(name);
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(

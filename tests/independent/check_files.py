@@ -8,6 +8,7 @@ Usage: check_files.py [--allow-truncated] FILE...
   decoded by hand from their documented layout. A file without a summary is read linearly and
   must yield at least one message; with --allow-truncated a read error at the end is accepted.
 - *.toml: parsed with tomllib and validated against schemas/<kind>-spec.schema.json.
+- *.json: an analysis result, validated against schemas/analysis-result.schema.json.
 
 Prints one JSON line per file and exits 1 if anything is invalid.
 """
@@ -142,6 +143,16 @@ def check_toml(path):
     return report
 
 
+def check_result(path):
+    report = {"file": str(path), "invalid": 0, "problems": []}
+    value = json.loads(Path(path).read_text())
+    schema = json.loads((ROOT / "schemas" / "analysis-result.schema.json").read_text())
+    errors = list(jsonschema.validators.validator_for(schema)(schema).iter_errors(value))
+    report["invalid"] = len(errors)
+    report["problems"] = [e.message for e in errors[:5]]
+    return report
+
+
 def main(argv):
     allow = "--allow-truncated" in argv
     files = [a for a in argv if not a.startswith("--")]
@@ -150,6 +161,8 @@ def main(argv):
         path = Path(name)
         if path.suffix == ".toml":
             r = check_toml(path)
+        elif path.suffix == ".json":
+            r = check_result(path)
         else:
             r = check_mcap(path, allow)
         bad += r["invalid"]

@@ -42,7 +42,9 @@ pub fn root() -> PathBuf {
 fn write_schemas() -> Result<(), String> {
     let dir = root().join("schemas");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (name, text) in spec::schema::all() {
+    let mut all = spec::schema::all();
+    all.push((analyze::result::SCHEMA_FILE, analyze::result::schema_json()));
+    for (name, text) in all {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());

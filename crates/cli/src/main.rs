@@ -1,6 +1,7 @@
 //! `somersault`: the command line. Each verb is one pipeline stage:
 //! spec → `build` → network → `run` → trajectory (MCAP) → `inspect`.
 
+mod cmd_analyze;
 mod cmd_build;
 mod cmd_inspect;
 mod cmd_run;
@@ -69,6 +70,17 @@ enum Command {
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
     },
+    /// Measure a recorded run: phases, rise fit, power, threshold energy, junction force, bending.
+    Analyze {
+        /// The .mcap trajectory (a recovered .mcap.part works too).
+        file: PathBuf,
+        /// Where to write the result (versioned JSON, schemas/analysis-result.schema.json).
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write observables.csv and bending.csv into this folder.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
     /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
     Inspect {
         /// The .mcap file (or a .mcap.part left by an interrupted run).
@@ -91,6 +103,7 @@ fn main() -> ExitCode {
         Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
         Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
         Command::Inspect { file } => cmd_inspect::inspect(&file),
+        Command::Analyze { file, out, csv } => cmd_analyze::analyze(&file, &out, csv.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

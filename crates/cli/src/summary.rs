@@ -72,38 +72,5 @@ pub fn print(
 
 /// Writes observables as CSV, one row per sample.
 pub fn write_csv(path: &std::path::Path, series: &[Observables]) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        w,
-        "step,time,time_ms,kinetic,potential,potential_shoulder,potential_basal,potential_gravity,potential_floor,tip_height,tip_x,tip_y,junction_force,junction_force_axial,shoulder_vx,shoulder_vy,shoulder_vz,basal_vx,basal_vy,basal_vz,momentum_difference_x"
-    )?;
-    for s in series {
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.step,
-            s.time,
-            s.time_ms,
-            s.kinetic,
-            s.potential,
-            s.potential_shoulder,
-            s.potential_basal,
-            s.potential_gravity,
-            s.potential_floor,
-            s.tip_height,
-            s.tip_x,
-            s.tip_y,
-            s.junction_force,
-            s.junction_force_axial,
-            s.shoulder_velocity[0],
-            s.shoulder_velocity[1],
-            s.shoulder_velocity[2],
-            s.basal_velocity[0],
-            s.basal_velocity[1],
-            s.basal_velocity[2],
-            s.momentum_difference_x
-        )?;
-    }
-    w.flush()
+    std::fs::write(path, analyze::csv::observables(series))
 }

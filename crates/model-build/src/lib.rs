@@ -34,7 +34,7 @@ pub enum BuildError {
 }
 
 /// The code version recorded in built networks and runs.
-pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"));
+pub const CODE_VERSION: &str = concat!("somersault ", env!("CARGO_PKG_VERSION"));
 
 /// Builds the network for `spec`.
 pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
@@ -141,6 +141,10 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             stand_fraction: spec.analysis.stand_fraction,
             stand_hold: spec.analysis.stand_hold,
             kink_angle_deg: spec.analysis.kink_angle_deg,
+            contraction_speed_fraction: spec.analysis.contraction_speed_fraction,
+            completion_fraction: spec.analysis.completion_fraction,
+            junction_window_ms: spec.analysis.junction_window_ms,
+            min_rise_fraction: spec.analysis.min_rise_fraction,
         },
         spec_toml: spec.to_toml(),
         code_version: CODE_VERSION.to_string(),

@@ -156,6 +156,14 @@ pub struct Criteria {
     pub stand_hold: f64,
     /// Kink threshold between consecutive segments [deg].
     pub kink_angle_deg: f64,
+    /// End-of-contraction rule: tip speed below this fraction of its peak.
+    pub contraction_speed_fraction: f64,
+    /// Completion rule: fraction of the rise covered.
+    pub completion_fraction: f64,
+    /// Half-width of the junction-force window around t_c [ms].
+    pub junction_window_ms: f64,
+    /// Smallest rise (fraction of the straight-tube height) that counts as rising.
+    pub min_rise_fraction: f64,
 }
 
 /// The built network and everything needed to run it.

@@ -5,6 +5,10 @@ use crate::writer::RunHeader;
 use network::{Network, Region};
 use std::collections::BTreeMap;
 
+/// Name of the attachment that holds the built network (network file format), so analysis
+/// needs nothing but the recording.
+pub const NETWORK_ATTACHMENT: &str = "network.bin";
+
 /// Bead colours: shoulder, body, anchored head ring, basal ring (RGBA).
 pub const SHOULDER: [f64; 4] = [0.95, 0.55, 0.15, 1.0];
 /// Body bead colour.
@@ -102,11 +106,18 @@ pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
         ("beads".to_string(), net.bead_count().to_string()),
         ("springs".to_string(), net.springs.len().to_string()),
     ]);
-    let mut attachments = vec![(
-        "network.toml".to_string(),
-        "application/toml".to_string(),
-        net.spec_toml.clone().into_bytes(),
-    )];
+    let mut attachments = vec![
+        (
+            "resolved-spec.toml".to_string(),
+            "application/toml".to_string(),
+            net.spec_toml.clone().into_bytes(),
+        ),
+        (
+            NETWORK_ATTACHMENT.to_string(),
+            "application/octet-stream".to_string(),
+            network::file::to_bytes(net),
+        ),
+    ];
     if let Some(text) = spec_text {
         attachments.insert(
             0,

@@ -324,6 +324,19 @@ impl HydraSpec {
         c.range("analysis.stand_fraction", a.stand_fraction, 0.0, 1.5)?;
         c.range("analysis.stand_hold", a.stand_hold, 0.0, 1e9)?;
         c.range("analysis.kink_angle_deg", a.kink_angle_deg, 1.0, 179.0)?;
+        c.positive(
+            "analysis.contraction_speed_fraction",
+            a.contraction_speed_fraction,
+            1.0,
+        )?;
+        c.positive("analysis.completion_fraction", a.completion_fraction, 1.0)?;
+        c.range(
+            "analysis.junction_window_ms",
+            a.junction_window_ms,
+            0.0,
+            1e6,
+        )?;
+        c.range("analysis.min_rise_fraction", a.min_rise_fraction, 0.0, 1.0)?;
         Ok(())
     }
 }
@@ -339,4 +352,14 @@ pub struct AnalysisSpec {
     pub stand_hold: f64,
     /// Angle between consecutive ring-to-ring segments above which the centre line has a kink [deg].
     pub kink_angle_deg: f64,
+    /// End of contraction t_c: the first time after the tip's peak speed along the body at which
+    /// that speed has fallen below this fraction of its peak.
+    pub contraction_speed_fraction: f64,
+    /// Completion t_f: the first time the tip has covered this fraction of its rise from H(t_c)
+    /// to its final height.
+    pub completion_fraction: f64,
+    /// The junction force is averaged over t_c ± this [ms] (fig. 3.6: "50 ms before and after").
+    pub junction_window_ms: f64,
+    /// A rise smaller than this fraction of the straight-tube height counts as "did not rise".
+    pub min_rise_fraction: f64,
 }

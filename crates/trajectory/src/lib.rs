@@ -58,6 +58,9 @@ pub struct Observables {
     pub basal_velocity: [f64; 3],
     /// Momentum of the basal region minus momentum of the shoulder region, x component.
     pub momentum_difference_x: f64,
+    /// Power dissipated by Stokes drag, Σ γ_i |v_i|² over free beads (its time integral is the
+    /// drag work of eq. 3.2).
+    pub drag_power: f64,
 }
 
 /// Receives what a run produces. Each call may fail (a full disk); the runner stops at the

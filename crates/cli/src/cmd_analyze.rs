@@ -1,0 +1,107 @@
+//! `somersault analyze`: a recorded run → versioned JSON result (+ CSV series).
+
+use std::path::Path;
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.4} {unit}"))
+}
+
+/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers.
+pub fn analyze(file: &Path, out: &Path, csv: Option<&Path>) -> Result<(), String> {
+    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    let source = file.display().to_string();
+    let result = analyze::run::analyze(&rec, &source).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+    std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+    if let Some(dir) = csv {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let write = |name: &str, text: String| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+        };
+        write(
+            "observables.csv",
+            analyze::csv::observables(&rec.observables),
+        )?;
+        write(
+            "bending.csv",
+            analyze::csv::bending(&result.bending.samples),
+        )?;
+    }
+    let r = &result;
+    if !r.recording.finished {
+        println!(
+            "note: the recording was not finished ({}); numbers cover what was recovered",
+            r.recording.damage.as_deref().unwrap_or("no summary")
+        );
+    }
+    println!(
+        "run: {} (alpha {}, strain {}, density +{:.1} %)",
+        r.run.name,
+        r.run.alpha,
+        r.run.strain,
+        100.0 * r.run.density_excess
+    );
+    println!(
+        "end of contraction t_c: {} ({})",
+        opt(r.contraction.t_c, "su"),
+        opt(r.contraction.t_c_ms, "ms")
+    );
+    match (&r.rise.fit, &r.rise.fit_failure) {
+        (Some(f), _) => println!(
+            "rise: tau = {:.4} +- {:.4} su ({:.3} ms), R^2 = {:.5}; completion t_f: {}",
+            f.tau,
+            f.tau_sigma,
+            r.rise.tau_ms.unwrap_or(f64::NAN),
+            f.r_squared,
+            opt(r.rise.t_f, "su")
+        ),
+        (None, Some(why)) => println!(
+            "rise: no tau ({why}); completion t_f: {}",
+            opt(r.rise.t_f, "su")
+        ),
+        (None, None) => println!("rise: no tau"),
+    }
+    println!(
+        "energy: E_tot = {:.4} su, power P = E_tot/tau = {} ({})",
+        r.energy.total_initial,
+        opt(r.energy.power, "su"),
+        r.energy
+            .power_w
+            .map_or("-".into(), |w| format!("{w:.4e} W"))
+    );
+    match &r.energy.threshold {
+        Some(t) => println!(
+            "threshold (eq. 3.4): drag work {:.4} + gravity {:.4} = {:.4} su; E_shoulder(t_c) = {:.4} su ({})",
+            t.drag_work,
+            t.gravity_potential,
+            t.threshold,
+            t.shoulder_energy_at_contraction_end,
+            if r.energy.shoulder_exceeds_threshold == Some(true) {
+                "above"
+            } else {
+                "below"
+            }
+        ),
+        None => println!("threshold (eq. 3.4): - (needs t_c and t_f)"),
+    }
+    println!(
+        "junction force: {} at t_c, {} averaged over t_c +- window",
+        opt(r.junction.at_contraction_end, "su"),
+        opt(r.junction.window_mean, "su")
+    );
+    println!(
+        "bending energy: peak {:.4} su at t = {:.2} su ({} frames)",
+        r.bending.peak_energy,
+        r.bending.peak_time,
+        r.bending.samples.len()
+    );
+    println!(
+        "stands inverted: {} (final tip {:.3} su, threshold {:.3} su)",
+        if r.stands.stands { "yes" } else { "no" },
+        r.stands.final_height,
+        r.stands.threshold
+    );
+    println!("result: {}", out.display());
+    Ok(())
+}
