@@ -1,7 +1,7 @@
 //! `cargo xtask`: the project's automation (the xtask pattern: an alias in `.cargo/config.toml`).
 //!
-//! - `cargo xtask reproduce [--quick]`: the thesis reproduction (at this stage: the default Hydra
-//!   run and its summary);
+//! - `cargo xtask reproduce [--quick] [--only FIG] [--out DIR] [--shard K/N] [--merge DIR...]`:
+//!   the thesis reproduction, figures and report;
 //! - `cargo xtask schemas`: regenerates `schemas/*.schema.json` from the spec types;
 //! - `cargo xtask bench`: times the bare integration loop of the default network.
 

@@ -1,0 +1,138 @@
+//! The two passes of a reproduction: figures first *declare* the runs they need (collect), then,
+//! once every run is done or cached, *render* from the same code with the outputs at hand.
+
+use super::manifest::Manifest;
+use super::runs::{self, Output, Request};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// A number or verdict a figure found, used by the claims table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fact {
+    Num(f64),
+    Flag(bool),
+    Text(String),
+}
+
+/// What a figure contributes to the report.
+#[derive(Debug, Clone, Default)]
+pub struct FigureDoc {
+    pub id: String,
+    pub title: String,
+    /// Markdown: what was run and what was measured.
+    pub text: String,
+    /// Picture base names (without extension) under `figures/`.
+    pub pictures: Vec<String>,
+    /// CSV files under `figures/`.
+    pub csv: Vec<String>,
+}
+
+/// Shared state of both passes.
+pub struct Ctx {
+    pub manifest: Manifest,
+    pub base: PathBuf,
+    pub out: PathBuf,
+    pub quick: bool,
+    collecting: bool,
+    pub requests: Vec<Request>,
+    outputs: BTreeMap<String, Output>,
+    keys: BTreeMap<String, String>,
+    pub facts: BTreeMap<String, Fact>,
+    /// `--only`: a figure id prefix; other figures declare and draw nothing.
+    pub only: Option<String>,
+}
+
+impl Ctx {
+    pub fn new(manifest: Manifest, base: PathBuf, out: PathBuf, quick: bool) -> Self {
+        Self {
+            manifest,
+            base,
+            out,
+            quick,
+            collecting: true,
+            requests: Vec::new(),
+            outputs: BTreeMap::new(),
+            keys: BTreeMap::new(),
+            facts: BTreeMap::new(),
+            only: None,
+        }
+    }
+
+    /// True when `--only` excludes every figure id starting with one of `ids`.
+    pub fn skip(&self, ids: &[&str]) -> bool {
+        self.only.as_ref().is_some_and(|o| {
+            !ids.iter()
+                .any(|id| id.starts_with(o.as_str()) || o.starts_with(id))
+        })
+    }
+
+    pub fn collecting(&self) -> bool {
+        self.collecting
+    }
+
+    /// Switches to rendering with these outputs (by key).
+    pub fn render_with(&mut self, outputs: BTreeMap<String, Output>) -> Result<(), String> {
+        for r in &self.requests {
+            let spec =
+                spec::hydra::HydraSpec::load(&self.base, &r.sets).map_err(|e| e.to_string())?;
+            self.keys
+                .insert(format!("{:?}", r), runs::key(&spec.to_toml(), r));
+        }
+        self.outputs = outputs;
+        self.collecting = false;
+        Ok(())
+    }
+
+    /// The output of a run with these overrides (plus the --quick ones); None while collecting.
+    pub fn run(&mut self, sets: &[String], series: bool, snapshots: &[f64]) -> Option<&Output> {
+        let mut all = sets.to_vec();
+        if self.quick {
+            all.extend(self.manifest.quick.sets.iter().cloned());
+        }
+        let request = Request {
+            sets: all,
+            series,
+            snapshots: snapshots.to_vec(),
+        };
+        if self.collecting {
+            if !self.requests.contains(&request) {
+                self.requests.push(request);
+            }
+            return None;
+        }
+        let key = self.keys.get(&format!("{:?}", request))?;
+        self.outputs.get(key)
+    }
+
+    pub fn fact(&mut self, name: &str, value: Fact) {
+        self.facts.insert(name.to_string(), value);
+    }
+
+    pub fn num(&self, name: &str) -> Option<f64> {
+        match self.facts.get(name) {
+            Some(Fact::Num(v)) if v.is_finite() => Some(*v),
+            _ => None,
+        }
+    }
+
+    pub fn figures_dir(&self) -> PathBuf {
+        self.out.join("figures")
+    }
+}
+
+/// `--set` helpers.
+pub fn alpha(a: f64) -> String {
+    format!("elasticity.alpha={a}")
+}
+pub fn density(percent: f64) -> String {
+    format!("environment.density_excess={}", percent / 100.0)
+}
+pub fn strain(e: f64) -> String {
+    format!("elasticity.strain={e}")
+}
+pub fn reading(r: &str) -> String {
+    format!("environment.gravity_reading={r}")
+}
+pub fn young(pa: f64) -> String {
+    format!("elasticity.reference.young_body_pa={pa}")
+}

@@ -1,0 +1,128 @@
+//! `data/reproduce/reproduce.toml`: which runs make which figure, as data.
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The whole manifest.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub version: u32,
+    pub base: String,
+    pub alphas: Vec<f64>,
+    pub densities_percent: Vec<f64>,
+    pub gravity_readings: Vec<String>,
+    pub no_gravity: Vec<String>,
+    pub quick: Quick,
+    pub fig2_3: Fig23,
+    pub fig2_5: Times,
+    pub fig2_6: Fig26,
+    pub fig3_2: AlphasStrains,
+    pub fig3_3: Strains,
+    pub fig3_4: Alphas,
+    pub appendix_c: Strains,
+    pub fig_a2: FigA2,
+    pub fig3_9a: Sets,
+    pub fig3_9b: Sets,
+    pub extremes: Extremes,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Quick {
+    pub sets: Vec<String>,
+    pub alphas: Vec<f64>,
+    pub densities_percent: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fig23 {
+    pub strains: Vec<f64>,
+    pub k_scales: Vec<f64>,
+    pub k_scale_strain: f64,
+    pub quick_strains: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Times {
+    pub times: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fig26 {
+    pub scales: Vec<f64>,
+    pub sets: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlphasStrains {
+    pub alphas: Vec<f64>,
+    pub strains: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Strains {
+    pub strains: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Alphas {
+    pub alphas: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigA2 {
+    pub low_energy_young_body_pa: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sets {
+    pub sets: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Extremes {
+    pub low_young_body_pa: f64,
+    pub high_young_body_pa: f64,
+    pub high_sets: Vec<String>,
+    pub alphas: Vec<f64>,
+    pub densities_percent: Vec<f64>,
+}
+
+impl Manifest {
+    /// Loads the manifest; errors name the file and the field.
+    pub fn load(path: &Path) -> Result<(Self, PathBuf), String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        if m.version != 1 {
+            return Err(format!(
+                "{}: version = {} is not supported (1)",
+                path.display(),
+                m.version
+            ));
+        }
+        let base = path.parent().unwrap_or(Path::new(".")).join(&m.base);
+        Ok((m, base))
+    }
+
+    /// The manifest reduced to the `--quick` subset.
+    pub fn quick(mut self) -> Self {
+        self.alphas = self.quick.alphas.clone();
+        self.densities_percent = self.quick.densities_percent.clone();
+        self.fig2_3.strains = self.fig2_3.quick_strains.clone();
+        self.fig2_3.k_scales.truncate(3);
+        self.fig2_5.times.retain(|t| *t <= 300.0);
+        self.extremes.alphas.truncate(2);
+        self.extremes.densities_percent.truncate(2);
+        self
+    }
+}

@@ -1,0 +1,178 @@
+//! `cargo xtask reproduce`: every figure of the thesis from run specs kept as data
+//! (`data/reproduce/`), with a report. Runs are cached by a hash of their resolved spec and the
+//! code version, so an interrupted reproduction resumes and a rerun with nothing changed only
+//! redraws. `--shard K/N` runs one slice of the runs; `--merge DIR...` assembles a report from
+//! the caches of shards.
+//!
+//! Usage: `cargo xtask reproduce [--quick] [--only FIGURE] [--out DIR] [--shard K/N] [--merge DIR...] [--quiet]`
+
+mod claims;
+mod context;
+mod figures;
+mod manifest;
+mod plot;
+mod report;
+mod runs;
+
+use context::Ctx;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+struct Args {
+    quick: bool,
+    only: Option<String>,
+    out: PathBuf,
+    shard: Option<(usize, usize)>,
+    merge: Vec<PathBuf>,
+    quiet: bool,
+}
+
+fn parse(args: &[String]) -> Result<Args, String> {
+    let mut a = Args {
+        quick: false,
+        only: None,
+        out: crate::root().join("target/reproduce"),
+        shard: None,
+        merge: Vec::new(),
+        quiet: false,
+    };
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--quick" => a.quick = true,
+            "--quiet" => a.quiet = true,
+            "--only" => {
+                a.only = Some(
+                    it.next()
+                        .ok_or("--only needs a figure id, e.g. fig3_8")?
+                        .clone(),
+                )
+            }
+            "--out" => a.out = PathBuf::from(it.next().ok_or("--out needs a folder")?),
+            "--shard" => {
+                let v = it.next().ok_or("--shard needs K/N")?;
+                let (k, n) = v
+                    .split_once('/')
+                    .ok_or(format!("--shard {v}: expected K/N, e.g. 1/4"))?;
+                let (k, n): (usize, usize) = (
+                    k.parse()
+                        .map_err(|_| format!("--shard {v}: K is not a number"))?,
+                    n.parse()
+                        .map_err(|_| format!("--shard {v}: N is not a number"))?,
+                );
+                if n == 0 || k == 0 || k > n {
+                    return Err(format!("--shard {v}: need 1 <= K <= N"));
+                }
+                a.shard = Some((k, n));
+            }
+            "--merge" => {
+                let rest: Vec<&String> = it.clone().take_while(|x| !x.starts_with("--")).collect();
+                for dir in &rest {
+                    a.merge.push(PathBuf::from(dir));
+                    it.next();
+                }
+                if a.merge.is_empty() {
+                    return Err("--merge needs one or more shard folders".into());
+                }
+            }
+            other => return Err(format!("reproduce: unknown argument {other}")),
+        }
+    }
+    Ok(a)
+}
+
+/// Runs the reproduction.
+pub fn run(args: &[String]) -> Result<(), String> {
+    let started = std::time::Instant::now();
+    let args = parse(args)?;
+    let (manifest, base) =
+        manifest::Manifest::load(&crate::root().join("data/reproduce/reproduce.toml"))?;
+    let manifest = if args.quick {
+        manifest.quick()
+    } else {
+        manifest
+    };
+    let mut ctx = Ctx::new(manifest, base.clone(), args.out.clone(), args.quick);
+    ctx.only = args.only.clone();
+    figures::all(&mut ctx)?;
+    let resolved = runs::resolve(&base, &ctx.requests)?;
+    let cache = args.out.join("cache");
+    std::fs::create_dir_all(&cache).map_err(|e| format!("{}: {e}", cache.display()))?;
+    let mut ran = 0;
+    if args.merge.is_empty() {
+        let all: Vec<&runs::Resolved> = resolved.values().collect();
+        let todo: Vec<&runs::Resolved> = match args.shard {
+            Some((k, n)) => all
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| i % n == k - 1)
+                .map(|(_, r)| r)
+                .collect(),
+            None => all,
+        };
+        ran = runs::run_missing(&cache, &todo, args.quiet)?;
+        if let Some((k, n)) = args.shard {
+            println!(
+                "shard {k}/{n}: {} runs ({ran} run now, {} cached) in {:.1} s; merge with `cargo xtask reproduce --merge DIR...`",
+                todo.len(),
+                todo.len() - ran,
+                started.elapsed().as_secs_f64()
+            );
+            return Ok(());
+        }
+    } else {
+        for dir in &args.merge {
+            let from = dir.join("cache");
+            let entries =
+                std::fs::read_dir(&from).map_err(|e| format!("{}: {e}", from.display()))?;
+            for e in entries.flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == "json") {
+                    let to = cache.join(e.file_name());
+                    if p != to {
+                        std::fs::copy(&p, &to).map_err(|e| format!("{}: {e}", p.display()))?;
+                    }
+                }
+            }
+        }
+    }
+    let mut outputs = BTreeMap::new();
+    let mut missing = 0;
+    let mut failed = Vec::new();
+    for key in resolved.keys() {
+        match runs::cached(&cache, key) {
+            Some(o) => {
+                if let Some(e) = &o.error {
+                    failed.push(format!("{:?}: {e}", o.sets));
+                }
+                outputs.insert(key.clone(), o);
+            }
+            None => missing += 1,
+        }
+    }
+    if missing > 0 {
+        return Err(format!(
+            "{missing} of {} runs are missing from {} (run the missing shards, or without --merge)",
+            resolved.len(),
+            cache.display()
+        ));
+    }
+    ctx.render_with(outputs)?;
+    std::fs::create_dir_all(ctx.figures_dir())
+        .map_err(|e| format!("{}: {e}", ctx.figures_dir().display()))?;
+    let docs = figures::all(&mut ctx)?;
+    let claims = claims::evaluate(&ctx)?;
+    report::write(&ctx, &docs, &claims, &failed)?;
+    let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();
+    println!(
+        "reproduce: {} runs ({ran} run now), {} figures, claims {} reproduced / {} partly / {} not; report {} ({:.1} s)",
+        resolved.len(),
+        docs.iter().map(|d| d.pictures.len()).sum::<usize>(),
+        verdicts("reproduced"),
+        verdicts("partly"),
+        verdicts("not reproduced"),
+        args.out.join("report.md").display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,242 @@
+//! Runs: requests, the cache keyed by the resolved spec and code version, parallel execution.
+
+use analyze::result::AnalysisResult;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use trajectory::{Observables, Sink, StateFrame};
+
+/// One run the reproduction needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// Overrides on the base spec.
+    pub sets: Vec<String>,
+    /// Keep the observable series (for time-series figures).
+    pub series: bool,
+    /// Keep the states nearest these times (for snapshots).
+    pub snapshots: Vec<f64>,
+}
+
+/// A point of a kept series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub t: f64,
+    pub t_ms: f64,
+    pub h: f64,
+    pub l: f64,
+    pub ke: f64,
+    pub pe: f64,
+    pub pe_shoulder: f64,
+    pub pe_basal: f64,
+    pub junction: f64,
+    pub v_shoulder_x: f64,
+    pub v_basal_x: f64,
+    pub dp_x: f64,
+}
+
+/// What is kept of a run (the cache entry).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Output {
+    pub key: String,
+    pub sets: Vec<String>,
+    pub result: Option<AnalysisResult>,
+    pub error: Option<String>,
+    pub series: Vec<Point>,
+    pub snapshots: Vec<(f64, Vec<[f64; 3]>)>,
+    pub rings: u32,
+    pub beads_per_ring: u32,
+    pub shoulder_rings: u32,
+}
+
+/// The cache key of a request: FNV-1a of the resolved spec, the code version and what is kept.
+pub fn key(resolved_spec: &str, request: &Request) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let keep = format!(
+        "{}|{:?}|{}",
+        request.series,
+        request.snapshots,
+        model_build::CODE_VERSION
+    );
+    for b in resolved_spec.bytes().chain(keep.bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// A resolved request: its key and spec.
+pub struct Resolved {
+    pub key: String,
+    pub request: Request,
+    pub spec: spec::hydra::HydraSpec,
+}
+
+/// Resolves requests against the base spec; identical runs are merged.
+pub fn resolve(base: &Path, requests: &[Request]) -> Result<BTreeMap<String, Resolved>, String> {
+    let mut out = BTreeMap::new();
+    for r in requests {
+        let spec = spec::hydra::HydraSpec::load(base, &r.sets).map_err(|e| e.to_string())?;
+        let key = key(&spec.to_toml(), r);
+        out.entry(key.clone()).or_insert(Resolved {
+            key,
+            request: r.clone(),
+            spec,
+        });
+    }
+    Ok(out)
+}
+
+/// Keeps observables and states in memory.
+#[derive(Default)]
+struct Collect {
+    observables: Vec<Observables>,
+    states: Vec<StateFrame>,
+}
+
+impl Sink for Collect {
+    type Error = std::convert::Infallible;
+    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
+        self.states.push(frame.clone());
+        Ok(())
+    }
+    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
+        self.observables.push(sample.clone());
+        Ok(())
+    }
+    fn scene(&mut self, _t: f64, _x: &[[f64; 3]]) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// Runs one resolved request (a failure is kept as an error, not propagated).
+fn execute(r: &Resolved) -> Output {
+    let mut out = Output {
+        key: r.key.clone(),
+        sets: r.request.sets.clone(),
+        result: None,
+        error: None,
+        series: Vec::new(),
+        snapshots: Vec::new(),
+        rings: r.spec.tube.rings,
+        beads_per_ring: r.spec.tube.beads_per_ring,
+        shoulder_rings: r.spec.tube.shoulder_rings,
+    };
+    let net = match model_build::build(&r.spec) {
+        Ok(n) => n,
+        Err(e) => {
+            out.error = Some(format!("build: {e}"));
+            return out;
+        }
+    };
+    let mut sink = Collect::default();
+    if let Err(e) = runner::run(
+        &net,
+        &mut sink,
+        &runner::RunOptions::default(),
+        &mut |_, _| {},
+    ) {
+        out.error = Some(e.to_string());
+    }
+    let mut rec = record::reader::Recording {
+        observables: sink.observables,
+        states: sink.states,
+        ..Default::default()
+    };
+    rec.attachments.insert(
+        record::hydra::NETWORK_ATTACHMENT.to_string(),
+        network::file::to_bytes(&net),
+    );
+    rec.finished = out.error.is_none();
+    match analyze::run::analyze(&rec, &r.key) {
+        Ok(mut result) => {
+            if !r.request.series {
+                result.bending.samples.clear();
+            }
+            out.result = Some(result);
+        }
+        Err(e) => out.error.get_or_insert(e.to_string()).push_str(""),
+    }
+    if r.request.series {
+        let stride = (rec.observables.len() / 1500).max(1);
+        out.series = rec
+            .observables
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % stride == 0 || *i + 1 == rec.observables.len())
+            .map(|(_, o)| Point {
+                t: o.time,
+                t_ms: o.time_ms,
+                h: o.tip_height,
+                l: o.tip_x,
+                ke: o.kinetic,
+                pe: o.potential,
+                pe_shoulder: o.potential_shoulder,
+                pe_basal: o.potential_basal,
+                junction: o.junction_force,
+                v_shoulder_x: o.shoulder_velocity[0],
+                v_basal_x: o.basal_velocity[0],
+                dp_x: o.momentum_difference_x,
+            })
+            .collect();
+    }
+    for &t in &r.request.snapshots {
+        if let Some(s) = rec
+            .states
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+        {
+            out.snapshots.push((s.time, s.x.clone()));
+        }
+    }
+    out
+}
+
+fn cache_path(dir: &Path, key: &str) -> PathBuf {
+    dir.join(format!("{key}.json"))
+}
+
+/// Loads a cached output, if present and readable.
+pub fn cached(dir: &Path, key: &str) -> Option<Output> {
+    let text = std::fs::read_to_string(cache_path(dir, key)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Runs what is not cached yet (in parallel, with a progress bar) and writes each result to
+/// the cache as soon as it is done, so an interrupted reproduction resumes where it stopped.
+pub fn run_missing(cache: &Path, todo: &[&Resolved], quiet: bool) -> Result<usize, String> {
+    std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
+    let missing: Vec<&&Resolved> = todo
+        .iter()
+        .filter(|r| cached(cache, &r.key).is_none())
+        .collect();
+    if missing.is_empty() {
+        return Ok(0);
+    }
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(missing.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let written: Result<Vec<()>, String> = missing
+        .par_iter()
+        .map(|r| {
+            let out = execute(r);
+            let text = serde_json::to_string(&out).map_err(|e| e.to_string())?;
+            let path = cache_path(cache, &r.key);
+            let tmp = path.with_extension("part");
+            std::fs::write(&tmp, text)
+                .and_then(|()| std::fs::rename(&tmp, &path))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            bar.inc(1);
+            Ok(())
+        })
+        .collect();
+    bar.finish_and_clear();
+    written.map(|v| v.len())
+}
