@@ -48,7 +48,12 @@ pub fn run(
         recorder,
         memory: MemorySink::default(),
     };
-    let options = runner::RunOptions { steps };
+    // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, stop.clone()).map_err(|e| format!("cannot install the signal handler: {e}"))?;
+    }
+    let options = runner::RunOptions { steps, stop: Some(stop) };
     let started = std::time::Instant::now();
     let mut progress = |k: u64, total: u64| {
         if !quiet && k % (total / 10).max(1) == 0 {
@@ -67,6 +72,11 @@ pub fn run(
             outcome: "blow-up".into(),
             steps: b.step,
             message: b.to_string(),
+        },
+        Err(e @ runner::RunError::Interrupted { step, .. }) => RunStatus {
+            outcome: "interrupted".into(),
+            steps: *step,
+            message: e.to_string(),
         },
         Err(e) => RunStatus {
             outcome: "failed".into(),

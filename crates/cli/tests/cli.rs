@@ -152,3 +152,54 @@ fn bad_input_exits_nonzero_with_a_message_and_no_panic() {
         .expect("inspect");
     assert!(!out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("panicked"));
 }
+
+#[test]
+fn sigterm_finishes_the_file_cleanly_and_exits_nonzero() {
+    let dir = tmp("term");
+    let out = dir.join("run.mcap");
+    let partial = record::writer::Recorder::partial_path(&out);
+    let mut child = Command::new(exe())
+        .args(["run", "--quiet", "--out"])
+        .arg(&out)
+        .arg(root().join("data/hydra/default.toml"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let start = Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1_000_000 {
+        assert!(start.elapsed() < Duration::from_secs(60), "the run wrote too little");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().expect("kill");
+    assert!(killed.success());
+    let output = child.wait_with_output().expect("wait");
+    assert!(!output.status.success(), "an interrupted run exits non-zero");
+    assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted at step"));
+    let summary = inspect(&out);
+    assert!(summary.contains("state: finished") && summary.contains("status: interrupted"), "{summary}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn same_spec_gives_byte_identical_files_whatever_the_thread_count() {
+    let dir = tmp("determinism");
+    let run = |name: &str, threads: &str| {
+        let out = dir.join(name);
+        let status = Command::new(exe())
+            .env("RAYON_NUM_THREADS", threads)
+            .args(["run", "--quiet", "--set", "integrator.duration=60", "--out"])
+            .arg(&out)
+            .arg(root().join("data/hydra/default.toml"))
+            .stdout(Stdio::null())
+            .status()
+            .expect("run");
+        assert!(status.success());
+        std::fs::read(&out).expect("file")
+    };
+    let a = run("a.mcap", "1");
+    let b = run("b.mcap", "2");
+    let c = run("c.mcap", "2");
+    assert!(a == b && b == c, "the three files differ ({} / {} / {} bytes)", a.len(), b.len(), c.len());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -85,6 +85,8 @@ pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
 pub struct RunOptions {
     /// Run this many steps instead of the network's plan.
     pub steps: Option<u64>,
+    /// Set from outside (e.g. a signal handler) to stop the run at the next check.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// How a run ended.
@@ -93,6 +95,14 @@ pub enum RunError {
     /// The state blew up.
     #[error(transparent)]
     BlowUp(#[from] BlowUp),
+    /// The run was asked to stop (SIGINT/SIGTERM); everything up to `step` was handed to the sink.
+    #[error("interrupted at step {step} (t = {time:.4} su)")]
+    Interrupted {
+        /// The last completed step.
+        step: u64,
+        /// Its time.
+        time: f64,
+    },
     /// A writer failed.
     #[error("writing output failed at step {step}: {source}")]
     Sink {
@@ -161,6 +171,11 @@ pub fn run<S: Sink>(
         sim.step()?;
         if k % check_every == 0 {
             sim.check_bounds()?;
+            if options.stop.as_ref().is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+                // hand the last state over so the file ends with it, then stop
+                emit(&sim, sink, true)?;
+                return Err(RunError::Interrupted { step: sim.state.step, time: sim.state.time });
+            }
         }
         emit(&sim, sink, k == total)?;
         if k % report_every == 0 {
