@@ -44,7 +44,7 @@ fn engine_pose_energy(sets: &[&str]) -> f64 {
     let net = default_network(&sets);
     let sim = runner::assemble(&net, Vec::new());
     sim.forces
-        .breakdown()
+        .breakdown(&sim.state.x)
         .filter(|(n, _)| *n == "springs")
         .map(|(_, e)| e)
         .sum()

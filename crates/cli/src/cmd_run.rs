@@ -51,9 +51,13 @@ pub fn run(
     // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, stop.clone()).map_err(|e| format!("cannot install the signal handler: {e}"))?;
+        signal_hook::flag::register(signal, stop.clone())
+            .map_err(|e| format!("cannot install the signal handler: {e}"))?;
     }
-    let options = runner::RunOptions { steps, stop: Some(stop) };
+    let options = runner::RunOptions {
+        steps,
+        stop: Some(stop),
+    };
     let started = std::time::Instant::now();
     let mut progress = |k: u64, total: u64| {
         if !quiet && k % (total / 10).max(1) == 0 {

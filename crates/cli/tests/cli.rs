@@ -168,16 +168,28 @@ fn sigterm_finishes_the_file_cleanly_and_exits_nonzero() {
         .expect("spawn");
     let start = Instant::now();
     while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1_000_000 {
-        assert!(start.elapsed() < Duration::from_secs(60), "the run wrote too little");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run wrote too little"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().expect("kill");
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
     assert!(killed.success());
     let output = child.wait_with_output().expect("wait");
-    assert!(!output.status.success(), "an interrupted run exits non-zero");
+    assert!(
+        !output.status.success(),
+        "an interrupted run exits non-zero"
+    );
     assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted at step"));
     let summary = inspect(&out);
-    assert!(summary.contains("state: finished") && summary.contains("status: interrupted"), "{summary}");
+    assert!(
+        summary.contains("state: finished") && summary.contains("status: interrupted"),
+        "{summary}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -200,6 +212,12 @@ fn same_spec_gives_byte_identical_files_whatever_the_thread_count() {
     let a = run("a.mcap", "1");
     let b = run("b.mcap", "2");
     let c = run("c.mcap", "2");
-    assert!(a == b && b == c, "the three files differ ({} / {} / {} bytes)", a.len(), b.len(), c.len());
+    assert!(
+        a == b && b == c,
+        "the three files differ ({} / {} / {} bytes)",
+        a.len(),
+        b.len(),
+        c.len()
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -46,17 +46,22 @@ impl Force for WcaFloor {
         "floor"
     }
 
-    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
+    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         let cutoff = self.cutoff();
-        let mut energy = 0.0;
         for (xi, fi) in x.iter().zip(f.iter_mut()) {
             let h = xi[2] - self.height;
             if h < cutoff {
-                let (e, fz) = self.at(h);
-                energy += e;
-                fi[2] += fz;
+                fi[2] += self.at(h).1;
             }
         }
-        energy
+    }
+
+    fn energy(&self, x: &[Vec3]) -> f64 {
+        let cutoff = self.cutoff();
+        x.iter()
+            .map(|xi| xi[2] - self.height)
+            .filter(|h| *h < cutoff)
+            .map(|h| self.at(h).0)
+            .sum()
     }
 }

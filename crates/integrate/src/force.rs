@@ -4,52 +4,52 @@ use crate::Vec3;
 
 /// A conservative force field over all beads.
 ///
-/// Life cycle: built once from data, then [`Force::accumulate`] is called once per step.
+/// Life cycle: built once from data, then [`Force::accumulate`] is called once per step and
+/// [`Force::energy`] only when an observer asks (energies are not needed to integrate).
 /// Implementations must not allocate in `accumulate`.
 pub trait Force: Send + Sync {
     /// A short name used in energy breakdowns ("springs", "gravity", "floor").
     fn name(&self) -> &'static str;
-    /// Adds this force at positions `x` to `f` and returns its potential energy.
-    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64;
+    /// Adds this force at positions `x` to `f`.
+    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]);
+    /// Potential energy at positions `x`.
+    fn energy(&self, x: &[Vec3]) -> f64;
 }
 
-/// Forces evaluated together; keeps the energy of each from the last evaluation.
+/// Forces evaluated together.
 pub struct ForceSet {
     forces: Vec<Box<dyn Force>>,
-    energies: Vec<f64>,
 }
 
 impl ForceSet {
     /// A set of forces.
     pub fn new(forces: Vec<Box<dyn Force>>) -> Self {
-        let energies = vec![0.0; forces.len()];
-        Self { forces, energies }
+        Self { forces }
     }
 
     /// Adds a force (e.g. a user's own) to the set.
     pub fn push(&mut self, force: Box<dyn Force>) {
         self.forces.push(force);
-        self.energies.push(0.0);
     }
 
     /// Zeroes `f`, then accumulates every force at `x`.
     pub fn compute(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         f.fill([0.0; 3]);
-        for (force, e) in self.forces.iter_mut().zip(self.energies.iter_mut()) {
-            *e = force.accumulate(x, f);
+        for force in &mut self.forces {
+            force.accumulate(x, f);
         }
     }
 
-    /// Total potential energy of the last evaluation.
-    pub fn potential(&self) -> f64 {
-        self.energies.iter().sum()
+    /// Total potential energy at `x`.
+    pub fn potential(&self, x: &[Vec3]) -> f64 {
+        self.forces.iter().map(|f| f.energy(x)).sum()
     }
 
-    /// (name, energy) of each force from the last evaluation.
-    pub fn breakdown(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
-        self.forces
-            .iter()
-            .zip(&self.energies)
-            .map(|(f, e)| (f.name(), *e))
+    /// (name, energy) of each force at `x`.
+    pub fn breakdown<'a>(
+        &'a self,
+        x: &'a [Vec3],
+    ) -> impl Iterator<Item = (&'static str, f64)> + 'a {
+        self.forces.iter().map(move |f| (f.name(), f.energy(x)))
     }
 }

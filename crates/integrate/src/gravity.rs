@@ -21,20 +21,26 @@ impl Force for ConstantForce {
         "gravity"
     }
 
-    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
-        add_constant(&self.per_bead, x, f)
+    fn accumulate(&mut self, _x: &[Vec3], f: &mut [Vec3]) {
+        add_constant(&self.per_bead, f);
+    }
+
+    fn energy(&self, x: &[Vec3]) -> f64 {
+        -self
+            .per_bead
+            .iter()
+            .zip(x)
+            .map(|(g, xi)| g[0] * xi[0] + g[1] * xi[1] + g[2] * xi[2])
+            .sum::<f64>()
     }
 }
 
-/// f += g and returns −Σ g·x, with four partial sums in a fixed order.
+/// f += g (compiled for several instruction sets).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn add_constant(per_bead: &[Vec3], x: &[Vec3], f: &mut [Vec3]) -> f64 {
-    let mut lanes = [0.0; 4];
-    for (t, ((g, xi), fi)) in per_bead.iter().zip(x).zip(f.iter_mut()).enumerate() {
+fn add_constant(per_bead: &[Vec3], f: &mut [Vec3]) {
+    for (g, fi) in per_bead.iter().zip(f.iter_mut()) {
         fi[0] += g[0];
         fi[1] += g[1];
         fi[2] += g[2];
-        lanes[t % 4] -= g[0] * xi[0] + g[1] * xi[1] + g[2] * xi[2];
     }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
 }

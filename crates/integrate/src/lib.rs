@@ -9,8 +9,9 @@
 //! 2. all forces are evaluated at the new positions;
 //! 3. velocities of free beads advance with eq. 2.17 (force indices per [`verlet::Variant`]);
 //!    anchored beads keep x and v = 0;
-//! 4. the step counter and time advance; the potential energy of step 2 is checked for NaN
-//!    or infinity, which stops the run with [`BlowUp`].
+//! 4. the step counter and time advance; every [`FINITE_CHECK_EVERY`] steps the positions are
+//!    checked for NaN or infinity, which stops the run with [`BlowUp`]. Energies are computed
+//!    only when asked for (observers), not to integrate.
 //!
 //! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
 //! formats. Hot loops do not allocate.
@@ -23,6 +24,9 @@ pub mod verlet;
 
 use force::ForceSet;
 use verlet::DampedVerlet;
+
+/// Positions are checked for NaN/infinity every this many steps.
+pub const FINITE_CHECK_EVERY: u64 = 10;
 
 /// A 3-vector.
 pub type Vec3 = [f64; 3];
@@ -99,9 +103,10 @@ impl Simulation {
     /// Advances one step.
     pub fn step(&mut self) -> Result<(), BlowUp> {
         self.integrator.step(&mut self.state, &mut self.forces);
-        let pe = self.forces.potential();
-        if !pe.is_finite() {
-            return Err(self.diagnose(format!("potential energy is {pe}")));
+        if self.state.step % FINITE_CHECK_EVERY == 0
+            && !self.state.x.iter().flatten().all(|c| c.is_finite())
+        {
+            return Err(self.diagnose("a position is not finite".into()));
         }
         Ok(())
     }
@@ -140,9 +145,9 @@ impl Simulation {
         self.integrator.kinetic_energy(&self.state)
     }
 
-    /// Potential energy of the last force evaluation, total.
+    /// Potential energy of the current state.
     pub fn potential_energy(&self) -> f64 {
-        self.forces.potential()
+        self.forces.potential(&self.state.x)
     }
 
     fn diagnose(&self, what: String) -> BlowUp {

@@ -88,13 +88,21 @@ impl Force for HarmonicSprings {
         "springs"
     }
 
-    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
+    fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
             self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
         }
-        match self.plan.as_mut() {
-            Some(plan) => plan.accumulate(x, f),
-            None => 0.0,
+        if let Some(plan) = self.plan.as_mut() {
+            plan.accumulate(x, f);
         }
+    }
+
+    fn energy(&self, x: &[Vec3]) -> f64 {
+        (0..self.len())
+            .map(|s| {
+                let (_, r) = self.delta(x, s);
+                0.5 * self.k[s] * (r - self.rest[s]).powi(2)
+            })
+            .sum()
     }
 }

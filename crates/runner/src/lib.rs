@@ -171,10 +171,17 @@ pub fn run<S: Sink>(
         sim.step()?;
         if k % check_every == 0 {
             sim.check_bounds()?;
-            if options.stop.as_ref().is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+            if options
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+            {
                 // hand the last state over so the file ends with it, then stop
                 emit(&sim, sink, true)?;
-                return Err(RunError::Interrupted { step: sim.state.step, time: sim.state.time });
+                return Err(RunError::Interrupted {
+                    step: sim.state.step,
+                    time: sim.state.time,
+                });
             }
         }
         emit(&sim, sink, k == total)?;

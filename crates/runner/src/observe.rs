@@ -48,7 +48,7 @@ impl Observer {
         self.springs.group_energies(x, &mut groups);
         let mut gravity = 0.0;
         let mut floor = 0.0;
-        for (name, e) in sim.forces.breakdown() {
+        for (name, e) in sim.forces.breakdown(x) {
             match name {
                 "gravity" => gravity += e,
                 "floor" => floor += e,

@@ -17,8 +17,7 @@ struct Band {
 struct Work {
     x: [Vec<f64>; 3],
     f: [Vec<f64>; 3],
-    g: [Vec<f64>; 3],
-    e: Vec<f64>,
+    f2: [Vec<f64>; 3],
 }
 
 /// Bands, the generic remainder and the work space.
@@ -80,12 +79,10 @@ impl Plan {
             }
             bands.push(band);
         }
-        let longest = bands.iter().map(|b| b.k.len()).max().unwrap_or(0);
         let work = Work {
             x: std::array::from_fn(|_| vec![0.0; beads]),
             f: std::array::from_fn(|_| vec![0.0; beads]),
-            g: std::array::from_fn(|_| vec![0.0; longest]),
-            e: vec![0.0; longest],
+            f2: std::array::from_fn(|_| vec![0.0; beads]),
         };
         Self {
             beads,
@@ -103,17 +100,15 @@ impl Plan {
         self.bands.iter().map(|b| b.springs).sum()
     }
 
-    pub(super) fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) -> f64 {
+    pub(super) fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         let w = &mut self.work;
-        for (i, p) in x.iter().enumerate() {
-            for c in 0..3 {
-                w.x[c][i] = p[c];
-                w.f[c][i] = 0.0;
-            }
+        scatter_positions(x, &mut w.x);
+        for c in 0..3 {
+            w.f[c].fill(0.0);
+            w.f2[c].fill(0.0);
         }
-        let mut energy = 0.0;
         for band in &self.bands {
-            energy += band_forces(band, w);
+            band_forces(band, w);
         }
         for &([i, j], k, l0) in &self.generic {
             let d = [
@@ -124,68 +119,51 @@ impl Plan {
             let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let stretch = r - l0;
             let m = k * stretch / r.max(f64::MIN_POSITIVE);
-            energy += 0.5 * k * stretch * stretch;
             for c in 0..3 {
                 w.f[c][i] += m * d[c];
                 w.f[c][j] -= m * d[c];
             }
         }
-        for (i, fi) in f.iter_mut().enumerate() {
-            for c in 0..3 {
-                fi[c] += w.f[c][i];
-            }
-        }
-        energy
+        gather_forces(&w.f, &w.f2, f);
     }
 }
 
-/// Forces of one band into `w.f`; returns its energy.
-fn band_forces(band: &Band, w: &mut Work) -> f64 {
+/// Forces of one band: the first beads' share into `w.f`, the second beads' into `w.f2`.
+fn band_forces(band: &Band, w: &mut Work) {
     let n = band.k.len();
     let (a, b) = (band.start, band.start + band.offset);
-    let [gx, gy, gz] = &mut w.g;
     let [fx, fy, fz] = &mut w.f;
+    let [gx, gy, gz] = &mut w.f2;
     band_kernel(
         [&w.x[0][a..a + n], &w.x[1][a..a + n], &w.x[2][a..a + n]],
         [&w.x[0][b..b + n], &w.x[1][b..b + n], &w.x[2][b..b + n]],
         &band.k,
         &band.rest,
-        [&mut gx[..n], &mut gy[..n], &mut gz[..n]],
         [&mut fx[a..a + n], &mut fy[a..a + n], &mut fz[a..a + n]],
-        &mut w.e[..n],
+        [&mut gx[b..b + n], &mut gy[b..b + n], &mut gz[b..b + n]],
     );
-    subtract(
-        [&gx[..n], &gy[..n], &gz[..n]],
-        [&mut fx[b..b + n], &mut fy[b..b + n], &mut fz[b..b + n]],
-    );
-    lane_sum(&w.e[..n])
 }
 
-/// The vectorised inner loop, compiled for several instruction sets and chosen at run time:
-/// pair forces g into `g` and added to the first beads' forces `fa`, energies into `e`.
+/// The vectorised inner loop, compiled for several instruction sets and chosen at run time.
+/// The pair force is added to the first beads in `fa` and subtracted from the second beads in
+/// `fb`, a separate accumulator, so the two never alias and no iteration depends on another.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
 fn band_kernel(
     xa: [&[f64]; 3],
     xb: [&[f64]; 3],
     k: &[f64],
     rest: &[f64],
-    g: [&mut [f64]; 3],
     fa: [&mut [f64]; 3],
-    e: &mut [f64],
+    fb: [&mut [f64]; 3],
 ) {
-    let [gx, gy, gz] = g;
     let [fax, fay, faz] = fa;
+    let [fbx, fby, fbz] = fb;
     let n = k.len();
     let (xa0, xa1, xa2) = (&xa[0][..n], &xa[1][..n], &xa[2][..n]);
     let (xb0, xb1, xb2) = (&xb[0][..n], &xb[1][..n], &xb[2][..n]);
-    let (gx, gy, gz, e, rest) = (
-        &mut gx[..n],
-        &mut gy[..n],
-        &mut gz[..n],
-        &mut e[..n],
-        &rest[..n],
-    );
+    let rest = &rest[..n];
     let (fax, fay, faz) = (&mut fax[..n], &mut fay[..n], &mut faz[..n]);
+    let (fbx, fby, fbz) = (&mut fbx[..n], &mut fby[..n], &mut fbz[..n]);
     for t in 0..n {
         let dx = xb0[t] - xa0[t];
         let dy = xb1[t] - xa1[t];
@@ -194,35 +172,37 @@ fn band_kernel(
         let stretch = r - rest[t];
         let m = k[t] * stretch / r.max(f64::MIN_POSITIVE);
         let (px, py, pz) = (m * dx, m * dy, m * dz);
-        gx[t] = px;
-        gy[t] = py;
-        gz[t] = pz;
         fax[t] += px;
         fay[t] += py;
         faz[t] += pz;
-        e[t] = 0.5 * k[t] * stretch * stretch;
+        fbx[t] -= px;
+        fby[t] -= py;
+        fbz[t] -= pz;
     }
 }
 
-/// fb −= g, the reaction on the second beads (a separate pass: fb may overlap fa).
+/// Array-of-structs positions into three coordinate arrays.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn subtract(g: [&[f64]; 3], fb: [&mut [f64]; 3]) {
-    for (gc, fc) in g.into_iter().zip(fb) {
-        for (f, x) in fc.iter_mut().zip(gc) {
-            *f -= x;
-        }
+fn scatter_positions(x: &[Vec3], soa: &mut [Vec<f64>; 3]) {
+    let [sx, sy, sz] = soa;
+    for (((p, a), b), c) in x
+        .iter()
+        .zip(sx.iter_mut())
+        .zip(sy.iter_mut())
+        .zip(sz.iter_mut())
+    {
+        *a = p[0];
+        *b = p[1];
+        *c = p[2];
     }
 }
 
-/// Sum with four partial sums in a fixed order (vectorisable, and independent of vector width).
-fn lane_sum(v: &[f64]) -> f64 {
-    let mut lanes = [0.0; 4];
-    let mut chunks = v.chunks_exact(4);
-    for c in &mut chunks {
-        for l in 0..4 {
-            lanes[l] += c[l];
-        }
+/// f += fa + fb, coordinate arrays back into array-of-structs forces.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn gather_forces(fa: &[Vec<f64>; 3], fb: &[Vec<f64>; 3], f: &mut [Vec3]) {
+    for (i, fi) in f.iter_mut().enumerate().take(fa[0].len()) {
+        fi[0] += fa[0][i] + fb[0][i];
+        fi[1] += fa[1][i] + fb[1][i];
+        fi[2] += fa[2][i] + fb[2][i];
     }
-    let tail: f64 = chunks.remainder().iter().sum();
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
