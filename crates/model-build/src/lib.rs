@@ -34,7 +34,7 @@ pub enum BuildError {
 }
 
 /// The code version recorded in built networks and runs.
-pub const CODE_VERSION: &str = concat!("somersault ", env!("CARGO_PKG_VERSION"));
+pub const CODE_VERSION: &str = concat!("somersault ", env!("CARGO_PKG_VERSION"), " (", env!("SOMERSAULT_GIT"), ")");
 
 /// Builds the network for `spec`.
 pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
