@@ -203,22 +203,7 @@ fn default_run_analysis_reports_every_measurement() {
     let dir = std::env::temp_dir().join(format!("somersault-analysis-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
     let path = dir.join("run.mcap");
-    let net = workspace_tests::default_network(&[]);
-    let mut recorder = record::writer::Recorder::create(&path, &record::hydra::header(&net, None))
-        .expect("create");
-    let outcome = runner::run(
-        &net,
-        &mut recorder,
-        &runner::RunOptions::default(),
-        &mut |_, _| {},
-    )
-    .expect("run");
-    let status = record::writer::RunStatus {
-        outcome: "completed".into(),
-        steps: outcome.steps,
-        message: String::new(),
-    };
-    recorder.finish(&status).expect("finish");
+    workspace_tests::record_run(&workspace_tests::default_network(&[]), &path);
     let rec = record::reader::read(&path).expect("read");
     let r = analyze::run::analyze(&rec, "run.mcap").expect("analyze");
     let tc = r.contraction.t_c.expect("t_c");

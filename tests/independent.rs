@@ -3,8 +3,7 @@
 //! against its schema, every protobuf scene must decode, every postcard state must decode from
 //! its documented layout, every spec must validate against its JSON Schema.
 
-use record::writer::{Recorder, RunStatus};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn python() -> PathBuf {
@@ -36,32 +35,12 @@ fn check(files: &[PathBuf], extra: &[&str]) -> Vec<String> {
     stdout.lines().map(String::from).collect()
 }
 
-fn record_default_run(path: &Path) {
-    let net = workspace_tests::default_network(&[]);
-    let mut recorder =
-        Recorder::create(path, &record::hydra::header(&net, Some("# spec text"))).expect("create");
-    let outcome = runner::run(
-        &net,
-        &mut recorder,
-        &runner::RunOptions::default(),
-        &mut |_, _| {},
-    )
-    .expect("run");
-    recorder
-        .finish(&RunStatus {
-            outcome: "completed".into(),
-            steps: outcome.steps,
-            message: String::new(),
-        })
-        .expect("finish");
-}
-
 #[test]
 fn independent_reader_validates_every_file_kind() {
     let dir = std::env::temp_dir().join(format!("somersault-indep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
     let run = dir.join("run.mcap");
-    record_default_run(&run);
+    workspace_tests::record_run(&workspace_tests::default_network(&[]), &run);
     let lines = check(std::slice::from_ref(&run), &[]);
     assert!(
         lines[0].contains("\"invalid\": 0")

@@ -26,3 +26,29 @@ pub fn default_network(sets: &[&str]) -> network::Network {
         Err(e) => panic!("build with {sets:?}: {e}"),
     }
 }
+
+/// Runs `net` into an MCAP file at `path` with the standard Hydra header, finished.
+pub fn record_run(net: &network::Network, path: &std::path::Path) {
+    let mut recorder =
+        match record::writer::Recorder::create(path, &record::hydra::header(net, None)) {
+            Ok(r) => r,
+            Err(e) => panic!("create {}: {e}", path.display()),
+        };
+    let outcome = match runner::run(
+        net,
+        &mut recorder,
+        &runner::RunOptions::default(),
+        &mut |_, _| {},
+    ) {
+        Ok(o) => o,
+        Err(e) => panic!("run: {e}"),
+    };
+    let status = record::writer::RunStatus {
+        outcome: "completed".into(),
+        steps: outcome.steps,
+        message: String::new(),
+    };
+    if let Err(e) = recorder.finish(&status) {
+        panic!("finish: {e}");
+    }
+}

@@ -1,4 +1,5 @@
-//! `cargo xtask bench`: steps per second of the default Hydra network, bare loop, 5 repetitions.
+//! `cargo xtask bench`: steps per second of the default Hydra network, bare loop (no output),
+//! 5 repetitions in one run, min and median.
 
 use std::time::Instant;
 

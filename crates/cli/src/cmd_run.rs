@@ -70,7 +70,12 @@ pub fn run(
         Ok(o) => RunStatus {
             outcome: "completed".into(),
             steps: o.steps,
-            message: String::new(),
+            message: o
+                .settled_at
+                .map(|k| {
+                    format!("settled (every bead slower than the spec's settle_speed) at step {k}")
+                })
+                .unwrap_or_default(),
         },
         Err(runner::RunError::BlowUp(b)) => RunStatus {
             outcome: "blow-up".into(),

@@ -33,32 +33,39 @@ fn inspect(path: &Path) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-#[test]
-fn sigkill_leaves_every_finished_chunk_readable() {
-    let dir = tmp("kill");
-    let out = dir.join("run.mcap");
-    let partial = record::writer::Recorder::partial_path(&out);
+/// Starts the default run writing to `out`, and waits until its `.part` file holds `bytes`.
+fn start_default_run(out: &Path, bytes: u64) -> std::process::Child {
+    let partial = record::writer::Recorder::partial_path(out);
     let mut child = Command::new(exe())
         .args(["run", "--quiet", "--out"])
-        .arg(&out)
+        .arg(out)
         .arg(root().join("data/hydra/default.toml"))
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .expect("spawn");
-    // wait until a few chunks are on disk, then kill without warning
     let start = Instant::now();
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1_500_000 {
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < bytes {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "the run wrote too little"
         );
         assert!(
             child.try_wait().expect("poll").is_none(),
-            "the run ended before it was killed"
+            "the run ended before it was stopped"
         );
         std::thread::sleep(Duration::from_millis(20));
     }
+    child
+}
+
+#[test]
+fn sigkill_leaves_every_finished_chunk_readable() {
+    let dir = tmp("kill");
+    let out = dir.join("run.mcap");
+    let partial = record::writer::Recorder::partial_path(&out);
+    let mut child = start_default_run(&out, 1_500_000);
+    // kill without warning once a few chunks are on disk
     child.kill().expect("SIGKILL");
     child.wait().expect("reap");
     assert!(
@@ -157,23 +164,7 @@ fn bad_input_exits_nonzero_with_a_message_and_no_panic() {
 fn sigterm_finishes_the_file_cleanly_and_exits_nonzero() {
     let dir = tmp("term");
     let out = dir.join("run.mcap");
-    let partial = record::writer::Recorder::partial_path(&out);
-    let mut child = Command::new(exe())
-        .args(["run", "--quiet", "--out"])
-        .arg(&out)
-        .arg(root().join("data/hydra/default.toml"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let start = Instant::now();
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1_000_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the run wrote too little"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = start_default_run(&out, 1_000_000);
     let killed = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()

@@ -34,7 +34,13 @@ pub enum BuildError {
 }
 
 /// The code version recorded in built networks and runs.
-pub const CODE_VERSION: &str = concat!("somersault ", env!("CARGO_PKG_VERSION"), " (", env!("SOMERSAULT_GIT"), ")");
+pub const CODE_VERSION: &str = concat!(
+    "somersault ",
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("SOMERSAULT_GIT"),
+    ")"
+);
 
 /// Builds the network for `spec`.
 pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
@@ -102,6 +108,8 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             ForceIndicesSpec::AsPrinted => ForceIndices::AsPrinted,
         },
         relax_steps: spec.pose.relax_steps,
+        settle_speed: spec.integrator.settle_speed,
+        settle_steps: (spec.integrator.settle_hold / time_step).ceil() as u64,
     };
     let bending_body = topology::bending_stiffness(&geometry, k0, spec);
     let total_weight = n as f64 * weight_mass * per_bead_g;

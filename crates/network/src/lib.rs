@@ -116,6 +116,10 @@ pub struct RunPlan {
     pub force_indices: ForceIndices,
     /// Steps of relaxation with both end rings held before the release at t = 0.
     pub relax_steps: u64,
+    /// Stop when every bead's speed stays below this (0: never) [su/su].
+    pub settle_speed: f64,
+    /// ... for this many steps.
+    pub settle_steps: u64,
 }
 
 /// Numbers computed while building, kept for reports and checks.

@@ -120,6 +120,9 @@ pub struct RunOutcome {
     pub state: State,
     /// Steps taken.
     pub steps: u64,
+    /// The step at which the run stopped early because it had settled (every bead slower than
+    /// the plan's `settle_speed` for `settle_steps`), if it did.
+    pub settled_at: Option<u64>,
 }
 
 /// Runs `net` and feeds `sink`; `progress(step, total)` is called about every 1 % of the run.
@@ -167,10 +170,33 @@ pub fn run<S: Sink>(
         Ok(())
     };
     emit(&sim, sink, true)?;
+    let settle2 = plan.settle_speed * plan.settle_speed;
+    let mut slow_since: Option<u64> = None;
     for k in 1..=total {
         sim.step()?;
         if k % check_every == 0 {
             sim.check_bounds()?;
+            if plan.settle_speed > 0.0 {
+                let fastest = sim
+                    .state
+                    .v
+                    .iter()
+                    .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+                    .fold(0.0, f64::max);
+                if fastest < settle2 {
+                    let since = *slow_since.get_or_insert(k);
+                    if k - since >= plan.settle_steps && k < total {
+                        emit(&sim, sink, true)?;
+                        return Ok(RunOutcome {
+                            state: sim.state.clone(),
+                            steps: k,
+                            settled_at: Some(k),
+                        });
+                    }
+                } else {
+                    slow_since = None;
+                }
+            }
             if options
                 .stop
                 .as_ref()
@@ -192,6 +218,7 @@ pub fn run<S: Sink>(
     Ok(RunOutcome {
         state: sim.state.clone(),
         steps: total,
+        settled_at: None,
     })
 }
 

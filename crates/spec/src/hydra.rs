@@ -173,6 +173,11 @@ pub struct IntegratorSpec {
     pub duration: f64,
     /// Velocity update: "corrected" (F_n + F_{n+1}) or "as_printed" (F_{n−1} + F_n, eq. 2.17).
     pub force_indices: ForceIndicesSpec,
+    /// Stop early once every bead's speed has stayed below this for `settle_hold` [su/su]
+    /// (0: never). A state that still moves this slowly is static for any run length here.
+    pub settle_speed: f64,
+    /// How long the speeds must stay below `settle_speed` [su].
+    pub settle_hold: f64,
 }
 
 /// Velocity-update variant of eq. 2.17.
@@ -308,6 +313,8 @@ impl HydraSpec {
         c.range("integrator.time_step", i.time_step, 0.0, 10.0)?;
         c.positive("integrator.stability_fraction", i.stability_fraction, 0.9)?;
         c.positive("integrator.duration", i.duration, 1e9)?;
+        c.range("integrator.settle_speed", i.settle_speed, 0.0, 1.0)?;
+        c.range("integrator.settle_hold", i.settle_hold, 0.0, 1e9)?;
         let o = &self.output;
         c.positive("output.state_interval", o.state_interval, 1e9)?;
         c.positive("output.observables_interval", o.observables_interval, 1e9)?;

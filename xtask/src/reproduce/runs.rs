@@ -6,7 +6,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use trajectory::{Observables, Sink, StateFrame};
 
 /// One run the reproduction needs.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,28 +87,6 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<BTreeMap<String, Res
     Ok(out)
 }
 
-/// Keeps observables and states in memory.
-#[derive(Default)]
-struct Collect {
-    observables: Vec<Observables>,
-    states: Vec<StateFrame>,
-}
-
-impl Sink for Collect {
-    type Error = std::convert::Infallible;
-    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
-        self.states.push(frame.clone());
-        Ok(())
-    }
-    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
-        self.observables.push(sample.clone());
-        Ok(())
-    }
-    fn scene(&mut self, _t: f64, _x: &[[f64; 3]]) -> Result<(), Self::Error> {
-        Ok(())
-    }
-}
-
 /// Runs one resolved request (a failure is kept as an error, not propagated).
 fn execute(r: &Resolved) -> Output {
     let mut out = Output {
@@ -130,7 +107,7 @@ fn execute(r: &Resolved) -> Output {
             return out;
         }
     };
-    let mut sink = Collect::default();
+    let mut sink = trajectory::MemorySink::default();
     if let Err(e) = runner::run(
         &net,
         &mut sink,
