@@ -27,17 +27,37 @@ impl Sink for Tee {
     }
 }
 
-/// Runs and records.
-pub fn run(
-    input: &Path,
-    out: Option<&Path>,
-    steps: Option<u64>,
-    sets: &[String],
-    csv: Option<&Path>,
-    quiet: bool,
-) -> Result<(), String> {
-    let (net, spec_text) = source::network_from(input, sets)?;
-    let recorder = match out {
+/// What to run.
+pub enum Source<'a> {
+    /// A spec or network file, with overrides.
+    Input(&'a Path, &'a [String]),
+    /// A checkpoint to continue.
+    Checkpoint(&'a Path),
+}
+
+/// Options shared by `run` and `resume`.
+pub struct RunArgs<'a> {
+    pub out: Option<&'a Path>,
+    pub steps: Option<u64>,
+    pub csv: Option<&'a Path>,
+    pub checkpoint_every: Option<u64>,
+    pub quiet: bool,
+}
+
+/// Runs (or resumes) and records.
+pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
+    let (net, spec_text, checkpoint) = match source {
+        Source::Input(input, sets) => {
+            let (net, text) = source::network_from(input, sets)?;
+            (net, text, None)
+        }
+        Source::Checkpoint(path) => {
+            let cp = record::checkpoint::read(path).map_err(|e| e.to_string())?;
+            (cp.network.clone(), None, Some(cp))
+        }
+    };
+    let (steps, quiet) = (args.steps, args.quiet);
+    let recorder = match args.out {
         Some(path) => Some(
             Recorder::create(path, &record::hydra::header(&net, spec_text.as_deref()))
                 .map_err(|e| e.to_string())?,
@@ -54,9 +74,27 @@ pub fn run(
         signal_hook::flag::register(signal, stop.clone())
             .map_err(|e| format!("cannot install the signal handler: {e}"))?;
     }
+    let checkpoint_fn: Option<(u64, std::sync::Arc<runner::CheckpointFn>)> =
+        match (args.checkpoint_every, args.out) {
+            (Some(every), Some(out)) => {
+                let path = out.with_extension("ckpt");
+                let save: std::sync::Arc<runner::CheckpointFn> =
+                    std::sync::Arc::new(move |cp: &runner::Checkpoint| {
+                        record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
+                    });
+                Some((every, save))
+            }
+            (Some(_), None) => {
+                return Err(
+                    "--checkpoint-every needs --out (the checkpoint is written next to it)".into(),
+                );
+            }
+            _ => None,
+        };
     let options = runner::RunOptions {
         steps,
         stop: Some(stop),
+        checkpoint: checkpoint_fn,
     };
     let started = std::time::Instant::now();
     let mut progress = |k: u64, total: u64| {
@@ -64,7 +102,10 @@ pub fn run(
             eprintln!("  step {k}/{total}");
         }
     };
-    let outcome = runner::run(&net, &mut tee, &options, &mut progress);
+    let outcome = match &checkpoint {
+        Some(cp) => runner::resume(cp, &mut tee, &options, &mut progress),
+        None => runner::run(&net, &mut tee, &options, &mut progress),
+    };
     let elapsed = started.elapsed().as_secs_f64();
     let status = match &outcome {
         Ok(o) => RunStatus {
@@ -108,7 +149,7 @@ pub fn run(
         elapsed,
         outcome.steps,
     );
-    if let Some(path) = csv {
+    if let Some(path) = args.csv {
         summary::write_csv(path, &tee.memory.observables)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }

@@ -50,6 +50,30 @@ enum Command {
         /// Also write the observables as CSV to this file.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Print only the final summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Continue a run from a checkpoint written by `run --checkpoint-every`; the trajectory it
+    /// writes (from the checkpoint's step on) is bit-identical to the uninterrupted run's.
+    Resume {
+        /// The checkpoint file (.ckpt).
+        checkpoint: PathBuf,
+        /// Where to write the continued trajectory (.mcap).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Stop at this step (default: the run's planned end).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Also write the observables as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Keep writing checkpoints every N steps; needs --out.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
         /// Print only the final summary.
         #[arg(long)]
         quiet: bool,
@@ -98,8 +122,35 @@ fn main() -> ExitCode {
             steps,
             sets,
             csv,
+            checkpoint_every,
             quiet,
-        } => cmd_run::run(&input, out.as_deref(), steps, &sets, csv.as_deref(), quiet),
+        } => cmd_run::run(
+            cmd_run::Source::Input(&input, &sets),
+            &cmd_run::RunArgs {
+                out: out.as_deref(),
+                steps,
+                csv: csv.as_deref(),
+                checkpoint_every,
+                quiet,
+            },
+        ),
+        Command::Resume {
+            checkpoint,
+            out,
+            steps,
+            csv,
+            checkpoint_every,
+            quiet,
+        } => cmd_run::run(
+            cmd_run::Source::Checkpoint(&checkpoint),
+            &cmd_run::RunArgs {
+                out: out.as_deref(),
+                steps,
+                csv: csv.as_deref(),
+                checkpoint_every,
+                quiet,
+            },
+        ),
         Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
         Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
         Command::Inspect { file } => cmd_inspect::inspect(&file),

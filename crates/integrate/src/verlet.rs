@@ -100,6 +100,21 @@ impl DampedVerlet {
         self.f_prev.copy_from_slice(&self.f_now);
     }
 
+    /// Evaluates the forces of a restored state, with F_{n−1} as remembered (a checkpoint).
+    pub fn prime_with_previous(&mut self, state: &State, forces: &mut ForceSet, previous: &[Vec3]) {
+        forces.compute(&state.x, &mut self.f_now);
+        if previous.len() == self.f_prev.len() {
+            self.f_prev.copy_from_slice(previous);
+        } else {
+            self.f_prev.copy_from_slice(&self.f_now);
+        }
+    }
+
+    /// Forces of the previous step F_{n−1}.
+    pub fn previous_forces(&self) -> &[Vec3] {
+        &self.f_prev
+    }
+
     /// Conservative force on each bead at the current positions (after the last step).
     pub fn forces(&self) -> &[Vec3] {
         &self.f_now

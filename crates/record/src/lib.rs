@@ -19,6 +19,7 @@
 //! Architecture invariant: record knows data types and file layout, not physics; it never
 //! runs the integrator.
 
+pub mod checkpoint;
 pub mod hydra;
 pub mod reader;
 pub mod scene;
@@ -58,6 +59,14 @@ pub enum RecordError {
         path: String,
         /// The error.
         source: mcap::McapError,
+    },
+    /// A checkpoint file that cannot be used.
+    #[error("{path}: {detail}")]
+    Checkpoint {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        detail: String,
     },
     /// The file is not an MCAP file at all.
     #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]

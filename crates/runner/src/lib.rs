@@ -3,7 +3,8 @@
 //! [`assemble`] turns the network into an [`integrate::Simulation`] (springs, effective
 //! gravity, floor; damped Verlet with the network's drag and anchors). [`run`] then steps it,
 //! and on its triggers (every `state_every`, `observables_every`, `scene_every` steps, and at
-//! step 0 and the last step) hands frames to a [`trajectory::Sink`].
+//! step 0 and the last step) hands frames to a [`trajectory::Sink`]. [`resume`] continues from
+//! a [`Checkpoint`] so that the trajectory is bit-identical to an uninterrupted one.
 //!
 //! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
 
@@ -18,6 +19,7 @@ use integrate::verlet::{DampedVerlet, Variant};
 use integrate::{BlowUp, Simulation, State};
 use network::{ForceIndices, Network, Region};
 use observe::Observer;
+pub use trajectory::Checkpoint;
 use trajectory::{Sink, StateFrame};
 
 /// Energy group of shoulder springs in [`HarmonicSprings`].
@@ -81,13 +83,19 @@ pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
 }
 
 /// Options of one run.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
     /// Run this many steps instead of the network's plan.
     pub steps: Option<u64>,
     /// Set from outside (e.g. a signal handler) to stop the run at the next check.
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Every this many steps, hand a [`Checkpoint`] to the function (which writes it).
+    pub checkpoint: Option<(u64, std::sync::Arc<CheckpointFn>)>,
 }
+
+/// Receives checkpoints (the caller owns the file format and the writing).
+pub type CheckpointFn =
+    dyn Fn(&Checkpoint) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + Send + Sync;
 
 /// How a run ended.
 #[derive(Debug, thiserror::Error)]
@@ -136,6 +144,47 @@ pub fn run<S: Sink>(
     if net.plan.relax_steps > 0 {
         relax(net, &mut sim, net.plan.relax_steps)?;
     }
+    drive(net, sim, None, sink, options, progress)
+}
+
+/// Continues a run from a checkpoint: the states, observables and scene frames it hands to
+/// `sink` are bit for bit those the uninterrupted run produces from that step on.
+pub fn resume<S: Sink>(
+    checkpoint: &Checkpoint,
+    sink: &mut S,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutcome, RunError> {
+    let net = &checkpoint.network;
+    let state = State {
+        x: checkpoint.x.clone(),
+        v: checkpoint.v.clone(),
+        step: checkpoint.step,
+        time: checkpoint.time,
+    };
+    let mut sim = assemble(net, Vec::new());
+    sim.state = state;
+    sim.integrator
+        .prime_with_previous(&sim.state, &mut sim.forces, &checkpoint.f_prev);
+    drive(
+        net,
+        sim,
+        Some(checkpoint.slow_since),
+        sink,
+        options,
+        progress,
+    )
+}
+
+/// The stepping loop shared by [`run`] and [`resume`].
+fn drive<S: Sink>(
+    net: &Network,
+    mut sim: Simulation,
+    slow_since: Option<Option<u64>>,
+    sink: &mut S,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutcome, RunError> {
     let observer = Observer::new(net);
     let total = options.steps.unwrap_or(net.plan.steps);
     let plan = &net.plan;
@@ -169,11 +218,16 @@ pub fn run<S: Sink>(
         }
         Ok(())
     };
-    emit(&sim, sink, true)?;
+    // a fresh run records its first state; a resumed one starts after the checkpoint's state
+    let resumed = slow_since.is_some();
+    if !resumed {
+        emit(&sim, sink, true)?;
+    }
     let settle2 = plan.settle_speed * plan.settle_speed;
-    let mut slow_since: Option<u64> = None;
-    for k in 1..=total {
+    let mut slow_since: Option<u64> = slow_since.flatten();
+    while sim.state.step < total {
         sim.step()?;
+        let k = sim.state.step;
         if k % check_every == 0 {
             sim.check_bounds()?;
             if plan.settle_speed > 0.0 {
@@ -211,13 +265,27 @@ pub fn run<S: Sink>(
             }
         }
         emit(&sim, sink, k == total)?;
+        if let Some((every, save)) = options.checkpoint.as_ref() {
+            if *every > 0 && k % every == 0 && k < total {
+                let cp = Checkpoint {
+                    network: net.clone(),
+                    step: k,
+                    time: sim.state.time,
+                    x: sim.state.x.clone(),
+                    v: sim.state.v.clone(),
+                    f_prev: sim.integrator.previous_forces().to_vec(),
+                    slow_since,
+                };
+                save(&cp).map_err(|source| RunError::Sink { step: k, source })?;
+            }
+        }
         if k % report_every == 0 {
             progress(k, total);
         }
     }
     Ok(RunOutcome {
         state: sim.state.clone(),
-        steps: total,
+        steps: sim.state.step,
         settled_at: None,
     })
 }

@@ -3,6 +3,7 @@
 //! [`Sink`] trait that writers implement and the runner feeds.
 //!
 //! Architecture invariant: data types only. No integration, no file formats.
+//! [`Checkpoint`] is here, as data; `record::checkpoint` owns its file format.
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -61,6 +62,26 @@ pub struct Observables {
     /// Power dissipated by Stokes drag, Σ γ_i |v_i|² over free beads (its time integral is the
     /// drag work of eq. 3.2).
     pub drag_power: f64,
+}
+
+/// Everything needed to continue a run exactly: the network, the state, the integrator's
+/// remembered force F_{n−1} (the printed scheme uses it) and the settling counter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The network being run.
+    pub network: network::Network,
+    /// Step of the state.
+    pub step: u64,
+    /// Time of the state [su].
+    pub time: f64,
+    /// Positions.
+    pub x: Vec<[f64; 3]>,
+    /// Velocities.
+    pub v: Vec<[f64; 3]>,
+    /// Forces at the previous step.
+    pub f_prev: Vec<[f64; 3]>,
+    /// Since which step every bead has been slower than the settle speed, if so.
+    pub slow_since: Option<u64>,
 }
 
 /// Receives what a run produces. Each call may fail (a full disk); the runner stops at the

@@ -82,7 +82,9 @@ pub fn write(
                 .map(|p| format!("`{r}`: {p:.1} %"))
         })
         .collect();
-    if !agreements.is_empty() {
+    if agreements.is_empty() {
+        md.push_str("\nPhase diagram (fig. 3.8) agreement with the thesis: not computed (the reference `../shared/reference/phase_diagram_fig3_8.csv` was not found).\n\n");
+    } else {
         let _ = writeln!(
             md,
             "\nPhase diagram (fig. 3.8) agreement with the thesis, cell by cell: {}.\n",

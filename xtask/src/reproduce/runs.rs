@@ -133,7 +133,9 @@ fn execute(r: &Resolved) -> Output {
             }
             out.result = Some(result);
         }
-        Err(e) => out.error.get_or_insert(e.to_string()).push_str(""),
+        Err(e) => {
+            out.error.get_or_insert_with(|| e.to_string());
+        }
     }
     if r.request.series {
         let stride = (rec.observables.len() / 1500).max(1);

@@ -1,0 +1,105 @@
+//! Checkpoint and resume: a run continued from a checkpoint (through its file format) hands the
+//! sink exactly the states and observables, bit for bit, that the uninterrupted run does.
+
+use std::sync::{Arc, Mutex};
+use trajectory::{Checkpoint, MemorySink};
+
+fn bits(v: &[[f64; 3]]) -> Vec<u64> {
+    v.iter().flatten().map(|x| x.to_bits()).collect()
+}
+
+fn check(name: &str, sets: &[&str]) {
+    let net = workspace_tests::default_network(sets);
+    let steps = 30_000;
+    let options = runner::RunOptions {
+        steps: Some(steps),
+        ..Default::default()
+    };
+    let mut whole = MemorySink::default();
+    runner::run(&net, &mut whole, &options, &mut |_, _| {}).expect("uninterrupted run");
+
+    // the same run, checkpointing every 7 000 steps; keep the checkpoint at step 14 000
+    let kept: Arc<Mutex<Option<Checkpoint>>> = Arc::new(Mutex::new(None));
+    let keep = kept.clone();
+    let save: Arc<runner::CheckpointFn> = Arc::new(move |cp: &Checkpoint| {
+        if cp.step == 14_000 {
+            *keep.lock().map_err(|e| e.to_string())? = Some(cp.clone());
+        }
+        Ok(())
+    });
+    let with_checkpoints = runner::RunOptions {
+        steps: Some(steps),
+        checkpoint: Some((7_000, save)),
+        ..Default::default()
+    };
+    let mut first = MemorySink::default();
+    runner::run(&net, &mut first, &with_checkpoints, &mut |_, _| {}).expect("run with checkpoints");
+    assert_eq!(
+        first.observables, whole.observables,
+        "checkpointing does not change the run"
+    );
+    let cp = kept
+        .lock()
+        .expect("lock")
+        .clone()
+        .expect("a checkpoint at step 14 000");
+
+    // through the file format
+    let dir = std::env::temp_dir().join(format!("somersault-ckpt-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let path = dir.join("run.ckpt");
+    record::checkpoint::write(&cp, &path).expect("write");
+    let cp = record::checkpoint::read(&path).expect("read");
+    let mut resumed = MemorySink::default();
+    runner::resume(&cp, &mut resumed, &options, &mut |_, _| {}).expect("resume");
+
+    let later: Vec<_> = whole.states.iter().filter(|s| s.step > 14_000).collect();
+    assert!(!later.is_empty());
+    assert_eq!(later.len(), resumed.states.len());
+    for (a, b) in later.iter().zip(&resumed.states) {
+        assert_eq!(a.step, b.step);
+        assert_eq!(
+            bits(&a.x),
+            bits(&b.x),
+            "positions differ at step {}",
+            a.step
+        );
+        assert_eq!(
+            bits(&a.v),
+            bits(&b.v),
+            "velocities differ at step {}",
+            a.step
+        );
+    }
+    let later_obs: Vec<_> = whole
+        .observables
+        .iter()
+        .filter(|o| o.step > 14_000)
+        .cloned()
+        .collect();
+    assert_eq!(later_obs, resumed.observables);
+    // a truncated checkpoint is refused with a clear error
+    let bytes = std::fs::read(&path).expect("bytes");
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).expect("cut");
+    let err = record::checkpoint::read(&path).expect_err("truncated");
+    assert!(err.to_string().contains("truncated or corrupted"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn resumed_run_is_bit_identical_to_the_uninterrupted_one() {
+    check("corrected", &[]);
+}
+
+#[test]
+fn resume_is_exact_for_the_printed_scheme_too() {
+    // the printed eq. 2.17 uses F_{n-1}: the checkpoint must carry it (the printed scheme needs
+    // a small step to stay stable at all: at 0.1 of the limit it blows up within 900 steps)
+    check(
+        "printed",
+        &[
+            "integrator.force_indices=as_printed",
+            "integrator.stability_fraction=0.02",
+        ],
+    );
+}
