@@ -4,7 +4,7 @@
 
 use analyze::fit::circle::fit_circle;
 use analyze::fit::exponential::{Acceptance, FitFailure, fit_rise};
-use trajectory::{MemorySink, Observables};
+use trajectory::Observables;
 
 /// Deterministic standard normal deviates (xorshift + Box–Muller), so tests are reproducible.
 struct Noise(u64);
@@ -174,14 +174,7 @@ fn region_energies_sum_to_the_total_at_every_frame() {
         "integrator.duration=30",
         "environment.gravity_reading=bead_weight",
     ]);
-    let mut sink = MemorySink::default();
-    runner::run(
-        &net,
-        &mut sink,
-        &runner::RunOptions::default(),
-        &mut |_, _| {},
-    )
-    .expect("run");
+    let sink = workspace_tests::run_in_memory(&net);
     for o in &sink.observables {
         let parts =
             o.potential_shoulder + o.potential_basal + o.potential_gravity + o.potential_floor;

@@ -175,14 +175,7 @@ fn tip_heights(c: f64) -> Vec<(f64, f64)> {
         &format!("environment.drag_scale={c}"),
         &format!("elasticity.reference.young_body_pa={}", 500.0 * c),
     ]);
-    let mut sink = MemorySink::default();
-    runner::run(
-        &net,
-        &mut sink,
-        &runner::RunOptions::default(),
-        &mut |_, _| {},
-    )
-    .expect("run");
+    let sink = workspace_tests::run_in_memory(&net);
     sink.observables
         .iter()
         .map(|s| (s.time, s.tip_height))

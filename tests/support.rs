@@ -52,3 +52,17 @@ pub fn record_run(net: &network::Network, path: &std::path::Path) {
         panic!("finish: {e}");
     }
 }
+
+/// Runs `net` with default options into memory.
+pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
+    let mut sink = trajectory::MemorySink::default();
+    if let Err(e) = runner::run(
+        net,
+        &mut sink,
+        &runner::RunOptions::default(),
+        &mut |_, _| {},
+    ) {
+        panic!("run: {e}");
+    }
+    sink
+}

@@ -2,6 +2,7 @@
 //! writes its CSV and pictures and records the facts the claims table uses.
 
 pub mod dynamics;
+pub mod energetics;
 pub mod model;
 pub mod phase;
 
@@ -27,10 +28,10 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         docs.push(dynamics::fig3_3(ctx)?);
     }
     if !ctx.skip(&["fig3_4", "fig3_5", "fig3_7"]) {
-        docs.extend(dynamics::fig3_4_to_3_7(ctx)?);
+        docs.extend(energetics::fig3_4_to_3_7(ctx)?);
     }
     if !ctx.skip(&["fig3_6"]) {
-        docs.push(dynamics::fig3_6(ctx)?);
+        docs.push(energetics::fig3_6(ctx)?);
     }
     if !ctx.skip(&["appendix_c"]) {
         docs.push(dynamics::appendix_c(ctx)?);
