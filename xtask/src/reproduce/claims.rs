@@ -52,6 +52,17 @@ pub fn evaluate(ctx: &Ctx) -> Result<Vec<Row>, String> {
 }
 
 fn row(ctx: &Ctx, c: &Claim) -> Row {
+    let name = c.fact.as_ref().or(c.flag.as_ref());
+    if ctx.only.is_some() && name.is_some_and(|n| !ctx.facts.contains_key(n)) {
+        return Row {
+            id: c.id.clone(),
+            text: c.text.clone(),
+            thesis: c.thesis.clone(),
+            measured: "-".into(),
+            verdict: "not run",
+            reason: "its figure was excluded by --only".into(),
+        };
+    }
     let mut r = Row {
         id: c.id.clone(),
         text: c.text.clone(),

@@ -47,10 +47,14 @@ fn claims_md(rows: &[Row]) -> String {
     let count = |v: &str| rows.iter().filter(|r| r.verdict == v).count();
     let _ = writeln!(
         s,
-        "\n{} reproduced, {} partly, {} not reproduced.",
+        "\n{} reproduced, {} partly, {} not reproduced{}.",
         count("reproduced"),
         count("partly"),
-        count("not reproduced")
+        count("not reproduced"),
+        match count("not run") {
+            0 => String::new(),
+            n => format!(", {n} not run (--only)"),
+        }
     );
     s
 }
