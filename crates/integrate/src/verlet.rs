@@ -39,6 +39,11 @@ pub struct DampedVerlet {
     variant: Variant,
     coef: Vec<[f64; 4]>,
     coef_dt: f64,
+    /// The coefficients shared by every free bead when all have the same mass and drag (the
+    /// usual case): the passes then run over flat arrays, and anchored beads are put back.
+    uniform: Option<[f64; 4]>,
+    anchored: Vec<usize>,
+    anchored_x: Vec<Vec3>,
     f_prev: Vec<Vec3>,
     f_now: Vec<Vec3>,
     f_new: Vec<Vec3>,
@@ -63,6 +68,9 @@ impl DampedVerlet {
             variant,
             coef: Vec::new(),
             coef_dt: f64::NAN,
+            uniform: None,
+            anchored: Vec::new(),
+            anchored_x: Vec::new(),
             f_prev: vec![[0.0; 3]; n],
             f_now: vec![[0.0; 3]; n],
             f_new: vec![[0.0; 3]; n],
@@ -92,6 +100,25 @@ impl DampedVerlet {
             })
             .collect();
         self.coef_dt = dt;
+        self.anchored = self
+            .frozen
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| **f)
+            .map(|(i, _)| i)
+            .collect();
+        self.anchored_x = vec![[0.0; 3]; self.anchored.len()];
+        let mut free = self
+            .coef
+            .iter()
+            .zip(&self.frozen)
+            .filter(|(_, f)| !**f)
+            .map(|(c, _)| *c);
+        let first = free.next();
+        self.uniform = match first {
+            Some(c) if free.all(|d| d == c) => Some(c),
+            _ => None,
+        };
     }
 
     /// Evaluates the forces of the initial state (F_0, and F_{−1} = F_0).
@@ -159,13 +186,45 @@ impl DampedVerlet {
             // the public time step was changed since the coefficients were computed
             self.update_coefficients();
         }
-        advance_positions(&mut state.x, &state.v, &self.f_now, &self.coef);
+        match self.uniform {
+            Some(c) => {
+                // anchored beads have v = 0 but F ≠ 0: keep their positions exactly
+                for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
+                    *slot = state.x[i];
+                }
+                advance_positions_uniform(
+                    state.x.as_flattened_mut(),
+                    state.v.as_flattened(),
+                    self.f_now.as_flattened(),
+                    c[0],
+                    c[1],
+                );
+                for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
+                    state.x[i] = *slot;
+                }
+            }
+            None => advance_positions(&mut state.x, &state.v, &self.f_now, &self.coef),
+        }
         forces.compute(&state.x, &mut self.f_new);
         let (fa, fb) = match self.variant {
             Variant::Corrected => (&self.f_now, &self.f_new),
             Variant::AsPrinted => (&self.f_prev, &self.f_now),
         };
-        advance_velocities(&mut state.v, fa, fb, &self.coef);
+        match self.uniform {
+            Some(c) => {
+                advance_velocities_uniform(
+                    state.v.as_flattened_mut(),
+                    fa.as_flattened(),
+                    fb.as_flattened(),
+                    c[2],
+                    c[3],
+                );
+                for &i in &self.anchored {
+                    state.v[i] = [0.0; 3];
+                }
+            }
+            None => advance_velocities(&mut state.v, fa, fb, &self.coef),
+        }
         // rotate buffers: prev <- now <- new
         std::mem::swap(&mut self.f_prev, &mut self.f_now);
         std::mem::swap(&mut self.f_now, &mut self.f_new);
@@ -191,5 +250,21 @@ fn advance_velocities(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], coef: &[[f64; 4]
         for k in 0..3 {
             v[k] = c[2] * v[k] + c[3] * (a[k] + b[k]);
         }
+    }
+}
+
+/// x += p_v·v + p_f·F over flat arrays (every bead the same coefficients).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn advance_positions_uniform(x: &mut [f64], v: &[f64], f: &[f64], pv: f64, pf: f64) {
+    for ((x, v), f) in x.iter_mut().zip(v).zip(f) {
+        *x += pv * v + pf * f;
+    }
+}
+
+/// v ← q_v·v + q_f·(F_a + F_b) over flat arrays (every bead the same coefficients).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn advance_velocities_uniform(v: &mut [f64], fa: &[f64], fb: &[f64], qv: f64, qf: f64) {
+    for ((v, a), b) in v.iter_mut().zip(fa).zip(fb) {
+        *v = qv * *v + qf * (a + b);
     }
 }
