@@ -143,3 +143,31 @@ fn shipped_foxglove_layout_names_recorded_topics_and_fields() {
         );
     }
 }
+
+#[test]
+fn fuzz_findings_stay_fixed() {
+    // inputs the fuzz targets (fuzz/) once crashed on: each reader must answer, not abort
+    let dir = workspace_tests::root().join("tests/fixtures/fuzz");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("fuzz fixtures").flatten() {
+        let bytes = std::fs::read(entry.path()).expect("fixture");
+        let name = entry.path().display().to_string();
+        let _ = record::reader::read_bytes(&bytes, &name);
+        let _ = network::file::from_bytes(&bytes, &name);
+        if let Ok(text) = std::str::from_utf8(&bytes) {
+            let _ = spec::hydra::HydraSpec::from_toml(text, &name, &[]);
+        }
+        n += 1;
+    }
+    assert!(n >= 1);
+    // A cut-off record is refused with a reason before the decoder sees it.
+    let mut bytes = std::fs::read(
+        workspace_tests::root().join("tests/fixtures/fuzz-open/mcap-inner-record-length.mcap"),
+    )
+    .expect("fixture");
+    bytes.truncate(3012); // header + one intact chunk
+    bytes.extend_from_slice(&[0x01, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f]); // a record claiming 2^60 bytes
+    let (usable, why) = record::reader::sane_prefix_for_tests(&bytes);
+    assert_eq!(usable, 3012);
+    assert!(why.is_some_and(|w| w.contains("declares")));
+}
