@@ -38,45 +38,19 @@ enum Command {
     Run {
         /// A spec (TOML) or a network file from `build`.
         input: PathBuf,
-        /// Where to write the trajectory (.mcap).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Number of steps (default: the spec's duration / time step).
-        #[arg(long)]
-        steps: Option<u64>,
         /// Override a spec field (specs only; repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
-        /// Also write the observables as CSV to this file.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
-        #[arg(long, value_name = "N")]
-        checkpoint_every: Option<u64>,
-        /// Print only the final summary.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        output: RunOutput,
     },
     /// Continue a run from a checkpoint written by `run --checkpoint-every`; the trajectory it
     /// writes (from the checkpoint's step on) is bit-identical to the uninterrupted run's.
     Resume {
         /// The checkpoint file (.ckpt).
         checkpoint: PathBuf,
-        /// Where to write the continued trajectory (.mcap).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Stop at this step (default: the run's planned end).
-        #[arg(long)]
-        steps: Option<u64>,
-        /// Also write the observables as CSV to this file.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// Keep writing checkpoints every N steps; needs --out.
-        #[arg(long, value_name = "N")]
-        checkpoint_every: Option<u64>,
-        /// Print only the final summary.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        output: RunOutput,
     },
     /// Check a spec and print the resolved form, or the first error.
     Validate {
@@ -112,45 +86,50 @@ enum Command {
     },
 }
 
+/// What `run` and `resume` write and for how long.
+#[derive(clap::Args)]
+struct RunOutput {
+    /// Where to write the trajectory (.mcap).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Stop at this step (default: the spec's duration / time step).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Also write the observables as CSV to this file.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<u64>,
+    /// Print only the final summary.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl RunOutput {
+    fn args(&self) -> cmd_run::RunArgs<'_> {
+        cmd_run::RunArgs {
+            out: self.out.as_deref(),
+            steps: self.steps,
+            csv: self.csv.as_deref(),
+            checkpoint_every: self.checkpoint_every,
+            quiet: self.quiet,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),
         Command::Run {
             input,
-            out,
-            steps,
             sets,
-            csv,
-            checkpoint_every,
-            quiet,
-        } => cmd_run::run(
-            cmd_run::Source::Input(&input, &sets),
-            &cmd_run::RunArgs {
-                out: out.as_deref(),
-                steps,
-                csv: csv.as_deref(),
-                checkpoint_every,
-                quiet,
-            },
-        ),
-        Command::Resume {
-            checkpoint,
-            out,
-            steps,
-            csv,
-            checkpoint_every,
-            quiet,
-        } => cmd_run::run(
-            cmd_run::Source::Checkpoint(&checkpoint),
-            &cmd_run::RunArgs {
-                out: out.as_deref(),
-                steps,
-                csv: csv.as_deref(),
-                checkpoint_every,
-                quiet,
-            },
-        ),
+            output,
+        } => cmd_run::run(cmd_run::Source::Input(&input, &sets), &output.args()),
+        Command::Resume { checkpoint, output } => {
+            cmd_run::run(cmd_run::Source::Checkpoint(&checkpoint), &output.args())
+        }
         Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
         Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
         Command::Inspect { file } => cmd_inspect::inspect(&file),
