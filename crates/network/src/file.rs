@@ -1,9 +1,7 @@
-//! The network file: an 8-byte magic, a little-endian u32 format version, then postcard.
-//!
-//! The header is read before the body so that a file of another kind or version is refused
-//! with a clear message instead of a decoding error deep inside postcard.
+//! The network file: a [`crate::frame`]d postcard [`Network`] (magic `SMSLTNET`).
 
 use crate::Network;
+use crate::frame::{self, FrameError};
 use std::path::Path;
 
 /// Magic bytes at the start of every network file.
@@ -56,44 +54,27 @@ pub enum NetworkFileError {
 
 /// Encodes a network to bytes (header + postcard body).
 pub fn to_bytes(network: &Network) -> Vec<u8> {
-    let mut out = Vec::with_capacity(64 * 1024);
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    // postcard serialisation of plain data into a Vec cannot fail
-    let body = postcard::to_stdvec(network).unwrap_or_default();
-    out.extend_from_slice(&body);
-    out
+    frame::encode(&MAGIC, FORMAT_VERSION, network)
 }
 
 /// Decodes a network from bytes; `path` names the source in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
-    if bytes.len() < 12 || bytes[..8] != MAGIC {
-        let found = String::from_utf8_lossy(&bytes[..bytes.len().min(8)]).into_owned();
-        return Err(NetworkFileError::NotANetwork {
+    let network: Network = frame::decode(bytes, &MAGIC, FORMAT_VERSION).map_err(|e| match e {
+        FrameError::Magic(found) => NetworkFileError::NotANetwork {
             path: path.into(),
             expected: String::from_utf8_lossy(&MAGIC).into_owned(),
             found,
-        });
-    }
-    let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-    if version != FORMAT_VERSION {
-        return Err(NetworkFileError::Version {
+        },
+        FrameError::Version(found) => NetworkFileError::Version {
             path: path.into(),
-            found: version,
+            found,
             supported: FORMAT_VERSION,
-        });
-    }
-    let (network, rest): (Network, &[u8]) =
-        postcard::take_from_bytes(&bytes[12..]).map_err(|e| NetworkFileError::Corrupt {
+        },
+        FrameError::Body(detail) => NetworkFileError::Corrupt {
             path: path.into(),
-            detail: e.to_string(),
-        })?;
-    if !rest.is_empty() {
-        return Err(NetworkFileError::Corrupt {
-            path: path.into(),
-            detail: format!("{} trailing bytes after the network", rest.len()),
-        });
-    }
+            detail,
+        },
+    })?;
     network
         .check()
         .map_err(|detail| NetworkFileError::Corrupt {
@@ -103,16 +84,12 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
     Ok(network)
 }
 
-/// Writes a network file atomically (to a temporary name, then renamed).
+/// Writes a network file atomically (to `PATH.part`, then renamed).
 pub fn write(network: &Network, path: &Path) -> Result<(), NetworkFileError> {
-    let shown = path.display().to_string();
-    let tmp = path.with_extension("part");
-    std::fs::write(&tmp, to_bytes(network))
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|source| NetworkFileError::Io {
-            path: shown,
-            source,
-        })
+    frame::write_atomic(path, &to_bytes(network)).map_err(|source| NetworkFileError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// Reads a network file.
@@ -127,5 +104,5 @@ pub fn read(path: &Path) -> Result<Network, NetworkFileError> {
 
 /// True when the bytes start with the network magic.
 pub fn looks_like_network(bytes: &[u8]) -> bool {
-    bytes.len() >= 8 && bytes[..8] == MAGIC
+    frame::has_magic(bytes, &MAGIC)
 }

@@ -10,6 +10,7 @@
 //! built, nor about integration algorithms.
 
 pub mod file;
+pub mod frame;
 
 use serde::{Deserialize, Serialize};
 

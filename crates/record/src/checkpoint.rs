@@ -1,8 +1,9 @@
-//! Checkpoint files: an 8-byte magic, a little-endian u32 version, then the postcard
-//! [`trajectory::Checkpoint`]. Written atomically (temporary name, then rename), so a crash
-//! while writing leaves the previous checkpoint intact.
+//! Checkpoint files: a framed postcard [`trajectory::Checkpoint`] (`network::frame`, magic
+//! `SMSLTCKP`). Written atomically (temporary name, then rename), so a crash while writing
+//! leaves the previous checkpoint intact.
 
 use crate::RecordError;
+use network::frame::{self, FrameError};
 use std::path::Path;
 use trajectory::Checkpoint;
 
@@ -13,22 +14,12 @@ pub const VERSION: u32 = 1;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
-    let shown = path.display().to_string();
-    let mut bytes = Vec::with_capacity(256 * 1024);
-    bytes.extend_from_slice(&MAGIC);
-    bytes.extend_from_slice(&VERSION.to_le_bytes());
-    let body = postcard::to_stdvec(cp).map_err(|e| RecordError::Checkpoint {
-        path: shown.clone(),
-        detail: e.to_string(),
-    })?;
-    bytes.extend_from_slice(&body);
-    let tmp = path.with_extension("ckpt.part");
-    std::fs::write(&tmp, &bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|source| RecordError::Io {
-            path: shown,
+    frame::write_atomic(path, &frame::encode(&MAGIC, VERSION, cp)).map_err(|source| {
+        RecordError::Io {
+            path: path.display().to_string(),
             source,
-        })
+        }
+    })
 }
 
 /// Reads a checkpoint, refusing other files, other versions and truncated ones.
@@ -42,20 +33,15 @@ pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
         path: shown.clone(),
         detail,
     };
-    if bytes.len() < 12 || bytes[..8] != MAGIC {
-        return Err(bad("not a somersault checkpoint (bad magic)".into()));
-    }
-    let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-    if version != VERSION {
-        return Err(bad(format!(
-            "checkpoint format version {version} is not supported ({VERSION})"
-        )));
-    }
-    let (cp, rest): (Checkpoint, &[u8]) = postcard::take_from_bytes(&bytes[12..])
-        .map_err(|e| bad(format!("truncated or corrupted: {e}")))?;
-    if !rest.is_empty() {
-        return Err(bad(format!("{} trailing bytes", rest.len())));
-    }
+    let cp: Checkpoint = frame::decode(&bytes, &MAGIC, VERSION).map_err(|e| {
+        bad(match e {
+            FrameError::Magic(_) => "not a somersault checkpoint (bad magic)".into(),
+            FrameError::Version(v) => {
+                format!("checkpoint format version {v} is not supported ({VERSION})")
+            }
+            FrameError::Body(detail) => format!("truncated or corrupted: {detail}"),
+        })
+    })?;
     cp.network
         .check()
         .map_err(|e| bad(format!("network: {e}")))?;
