@@ -2,7 +2,7 @@
 //! once every run is done or cached, *render* from the same code with the outputs at hand.
 
 use super::manifest::Manifest;
-use super::runs::{self, Output, Request};
+use super::runs::{Output, Request};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -71,16 +71,13 @@ impl Ctx {
     }
 
     /// Switches to rendering with these outputs (by key).
-    pub fn render_with(&mut self, outputs: BTreeMap<String, Output>) -> Result<(), String> {
-        for r in &self.requests {
-            let spec =
-                spec::hydra::HydraSpec::load(&self.base, &r.sets).map_err(|e| e.to_string())?;
-            self.keys
-                .insert(format!("{:?}", r), runs::key(&spec.to_toml(), r));
+    /// `keys[i]` is the run key of `self.requests[i]` (from `runs::resolve`).
+    pub fn render_with(&mut self, outputs: BTreeMap<String, Output>, keys: &[String]) {
+        for (r, key) in self.requests.iter().zip(keys) {
+            self.keys.insert(format!("{r:?}"), key.clone());
         }
         self.outputs = outputs;
         self.collecting = false;
-        Ok(())
     }
 
     /// The output of a run with these overrides (plus the --quick ones); None while collecting.

@@ -95,7 +95,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut ctx = Ctx::new(manifest, base.clone(), args.out.clone(), args.quick);
     ctx.only = args.only.clone();
     figures::all(&mut ctx)?;
-    let resolved = runs::resolve(&base, &ctx.requests)?;
+    let (resolved, request_keys) = runs::resolve(&base, &ctx.requests)?;
     let cache = args.out.join("cache");
     std::fs::create_dir_all(&cache).map_err(|e| format!("{}: {e}", cache.display()))?;
     let mut ran = 0;
@@ -157,7 +157,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             cache.display()
         ));
     }
-    ctx.render_with(outputs)?;
+    ctx.render_with(outputs, &request_keys);
     std::fs::create_dir_all(ctx.figures_dir())
         .map_err(|e| format!("{}: {e}", ctx.figures_dir().display()))?;
     let docs = figures::all(&mut ctx)?;

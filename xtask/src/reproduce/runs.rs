@@ -72,19 +72,25 @@ pub struct Resolved {
     pub spec: spec::hydra::HydraSpec,
 }
 
-/// Resolves requests against the base spec; identical runs are merged.
-pub fn resolve(base: &Path, requests: &[Request]) -> Result<BTreeMap<String, Resolved>, String> {
+/// Runs by key (identical runs merged) and the key of every request.
+pub type ResolvedRuns = (BTreeMap<String, Resolved>, Vec<String>);
+
+/// Resolves requests against the base spec; identical runs are merged. The second list holds
+/// each request's key, in the order of `requests`.
+pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String> {
     let mut out = BTreeMap::new();
+    let mut keys = Vec::with_capacity(requests.len());
     for r in requests {
         let spec = spec::hydra::HydraSpec::load(base, &r.sets).map_err(|e| e.to_string())?;
         let key = key(&spec.to_toml(), r);
+        keys.push(key.clone());
         out.entry(key.clone()).or_insert(Resolved {
             key,
             request: r.clone(),
             spec,
         });
     }
-    Ok(out)
+    Ok((out, keys))
 }
 
 /// Runs one resolved request (a failure is kept as an error, not propagated).
