@@ -160,14 +160,35 @@ fn fuzz_findings_stay_fixed() {
         n += 1;
     }
     assert!(n >= 1);
-    // A cut-off record is refused with a reason before the decoder sees it.
-    let mut bytes = std::fs::read(
-        workspace_tests::root().join("tests/fixtures/fuzz-open/mcap-inner-record-length.mcap"),
+    // The open finding of the first fuzz campaign: a record *inside* a compressed chunk whose
+    // length was corrupted. The guard refuses that chunk before the decoder allocates for it.
+    let bytes = std::fs::read(
+        workspace_tests::root().join("tests/fixtures/fuzz/mcap-inner-record-length.mcap"),
     )
     .expect("fixture");
-    bytes.truncate(3012); // header + one intact chunk
-    bytes.extend_from_slice(&[0x01, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f]); // a record claiming 2^60 bytes
     let (usable, why) = record::reader::sane_prefix_for_tests(&bytes);
-    assert_eq!(usable, 3012);
+    assert!(usable < bytes.len());
+    assert!(
+        why.as_deref().is_some_and(|w| w.contains("inner record")),
+        "{why:?}"
+    );
+}
+
+#[test]
+fn the_guard_passes_whole_files_and_stops_at_a_cut_off_record() {
+    let dir = std::env::temp_dir().join(format!("somersault-guard-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("run.mcap");
+    short_run(&path);
+    let bytes = std::fs::read(&path).expect("recorded");
+    assert_eq!(record::reader::sane_prefix_for_tests(&bytes), (bytes.len(), None));
+    // cut inside the summary section, then append a record claiming 2^60 bytes
+    let mut cut = bytes[..bytes.len() / 2].to_vec();
+    let (clean, _) = record::reader::sane_prefix_for_tests(&cut);
+    cut.truncate(clean);
+    cut.extend_from_slice(&[0x01, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f]);
+    let (usable, why) = record::reader::sane_prefix_for_tests(&cut);
+    assert_eq!(usable, clean);
     assert!(why.is_some_and(|w| w.contains("declares")));
+    let _ = std::fs::remove_dir_all(&dir);
 }

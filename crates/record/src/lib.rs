@@ -20,6 +20,7 @@
 //! runs the integrator.
 
 pub mod checkpoint;
+pub mod guard;
 pub mod hydra;
 pub mod reader;
 pub mod scene;

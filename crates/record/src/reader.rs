@@ -66,7 +66,7 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
     let mut rec = Recording::default();
     // Refuse chunks that declare absurd sizes before the mcap crate allocates for them: a
     // corrupted length field must end the readable part, not the process.
-    let (usable, refused) = sane_prefix(bytes);
+    let (usable, refused) = crate::guard::sane_prefix(bytes);
     let bytes = &bytes[..usable];
     let mcap_err = |source| RecordError::Mcap {
         path: shown.to_string(),
@@ -159,54 +159,5 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
 
 /// The guard of [`read_bytes`], exposed for tests: (usable prefix length, why the rest was refused).
 pub fn sane_prefix_for_tests(bytes: &[u8]) -> (usize, Option<String>) {
-    sane_prefix(bytes)
-}
-
-/// Largest uncompressed chunk accepted [bytes] (our writer uses 256 KiB chunks).
-pub const MAX_CHUNK: u64 = 256 * 1024 * 1024;
-
-/// Walks the top-level records and returns how many leading bytes are safe to hand to the MCAP
-/// decoder, and why the rest was refused: a record longer than the bytes left, or a chunk whose
-/// declared uncompressed size exceeds [`MAX_CHUNK`] (or 4096× its compressed size), ends the
-/// usable part — before the decoder can allocate for it.
-fn sane_prefix(bytes: &[u8]) -> (usize, Option<String>) {
-    const CHUNK: u8 = 0x06;
-    let u64_at = |at: usize| {
-        bytes
-            .get(at..at + 8)
-            .map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]))
-    };
-    let mut at = mcap::MAGIC.len();
-    while at + 9 <= bytes.len() {
-        let op = bytes[at];
-        let Some(len) = u64_at(at + 1) else { break };
-        let body = at + 9;
-        if op == CHUNK {
-            // message start, message end, then the uncompressed size
-            if let Some(size) = u64_at(body + 16) {
-                if size > MAX_CHUNK || size / 4096 > len {
-                    return (
-                        at,
-                        Some(format!(
-                            "a chunk at byte {at} declares {size} bytes uncompressed (limit {MAX_CHUNK}); the rest is not read"
-                        )),
-                    );
-                }
-            }
-        }
-        match usize::try_from(len).ok().and_then(|l| body.checked_add(l)) {
-            Some(next) if next <= bytes.len() => at = next,
-            _ => {
-                // a record longer than what is left: a cut-off file (or a corrupted length)
-                return (
-                    at,
-                    Some(format!(
-                        "the record at byte {at} declares {len} bytes but only {} remain: the file was cut off or is corrupted there",
-                        bytes.len() - body
-                    )),
-                );
-            }
-        }
-    }
-    (bytes.len(), None)
+    crate::guard::sane_prefix(bytes)
 }
