@@ -181,7 +181,10 @@ fn the_guard_passes_whole_files_and_stops_at_a_cut_off_record() {
     let path = dir.join("run.mcap");
     short_run(&path);
     let bytes = std::fs::read(&path).expect("recorded");
-    assert_eq!(record::reader::sane_prefix_for_tests(&bytes), (bytes.len(), None));
+    assert_eq!(
+        record::reader::sane_prefix_for_tests(&bytes),
+        (bytes.len(), None)
+    );
     // cut inside the summary section, then append a record claiming 2^60 bytes
     let mut cut = bytes[..bytes.len() / 2].to_vec();
     let (clean, _) = record::reader::sane_prefix_for_tests(&cut);

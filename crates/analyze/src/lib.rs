@@ -11,6 +11,7 @@ pub mod bending;
 pub mod csv;
 pub mod fit;
 pub mod geometry;
+pub mod micelle;
 pub mod phases;
 pub mod result;
 pub mod run;

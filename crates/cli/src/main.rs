@@ -4,6 +4,7 @@
 mod cmd_analyze;
 mod cmd_build;
 mod cmd_inspect;
+mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
 mod source;
@@ -13,7 +14,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Simulations of the Hydra somersault (and, later, wormlike micelles) from data-first specs.
+/// Simulations of the Hydra somersault and of wormlike micelles under shear, from data-first specs.
 #[derive(Parser)]
 #[command(name = "somersault", version, about)]
 struct Cli {
@@ -79,11 +80,77 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// The wormlike-micelle model of chapter 5: run, resume, analyze.
+    Micelle {
+        #[command(subcommand)]
+        command: MicelleCommand,
+    },
     /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
     Inspect {
         /// The .mcap file (or a .mcap.part left by an interrupted run).
         file: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum MicelleCommand {
+    /// Build the system of a micelle spec and run it (equilibration, then shear), recording MCAP.
+    Run {
+        /// The micelle spec (TOML, `kind = "micelle"`).
+        spec: PathBuf,
+        /// Override a spec field: --set shear.shear_rate=0.005 (repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+        #[command(flatten)]
+        output: MicelleOutput,
+    },
+    /// Continue a micelle run from its checkpoint, bit-identically.
+    Resume {
+        /// The checkpoint (.ckpt) written by `micelle run --checkpoint-every`.
+        checkpoint: PathBuf,
+        #[command(flatten)]
+        output: MicelleOutput,
+    },
+    /// Average the layer profiles and count chains in a recorded micelle run.
+    Analyze {
+        /// The .mcap recording.
+        file: PathBuf,
+        /// Where to write the result (JSON).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// What `micelle run` and `micelle resume` write.
+#[derive(clap::Args)]
+struct MicelleOutput {
+    /// Where to write the trajectory (.mcap).
+    #[arg(long)]
+    out: PathBuf,
+    /// Stop at this step (default: equilibration + shear steps of the spec).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps.
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<u64>,
+    /// Worker threads for the forces (default: all cores); results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl MicelleOutput {
+    fn args(&self) -> cmd_micelle::MicelleArgs<'_> {
+        cmd_micelle::MicelleArgs {
+            out: &self.out,
+            steps: self.steps,
+            checkpoint_every: self.checkpoint_every,
+            threads: self.threads,
+            quiet: self.quiet,
+        }
+    }
 }
 
 /// What `run` and `resume` write and for how long.
@@ -132,6 +199,15 @@ fn main() -> ExitCode {
         }
         Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
         Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
+        Command::Micelle { command } => match command {
+            MicelleCommand::Run { spec, sets, output } => {
+                cmd_micelle::run(Some((&spec, &sets)), None, &output.args())
+            }
+            MicelleCommand::Resume { checkpoint, output } => {
+                cmd_micelle::run(None, Some(&checkpoint), &output.args())
+            }
+            MicelleCommand::Analyze { file, out } => cmd_micelle::analyze(&file, &out),
+        },
         Command::Inspect { file } => cmd_inspect::inspect(&file),
         Command::Analyze { file, out, csv } => cmd_analyze::analyze(&file, &out, csv.as_deref()),
     };

@@ -19,6 +19,11 @@
 pub mod floor;
 pub mod force;
 pub mod gravity;
+pub mod langevin;
+pub mod layers;
+pub mod noise;
+pub mod pair;
+pub mod simbox;
 pub mod springs;
 pub mod verlet;
 

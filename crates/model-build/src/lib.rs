@@ -12,6 +12,7 @@
 //! Architecture invariant: model-build produces data. It does not integrate (the optional
 //! pre-release relaxation is done by the runner) and does no file I/O.
 
+pub mod micelle;
 pub mod normalise;
 pub mod pose;
 pub mod topology;

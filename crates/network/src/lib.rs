@@ -11,6 +11,7 @@
 
 pub mod file;
 pub mod frame;
+pub mod micelle;
 
 use serde::{Deserialize, Serialize};
 

@@ -20,8 +20,10 @@
 //! runs the integrator.
 
 pub mod checkpoint;
+pub mod file;
 pub mod guard;
 pub mod hydra;
+pub mod micelle;
 pub mod reader;
 pub mod scene;
 pub mod writer;

@@ -31,6 +31,10 @@ pub struct Recording {
     pub states: Vec<StateFrame>,
     /// Observables in order.
     pub observables: Vec<Observables>,
+    /// Micelle states in order.
+    pub micelle_states: Vec<trajectory::micelle::MicelleFrame>,
+    /// Micelle observables in order.
+    pub micelle_observables: Vec<trajectory::micelle::MicelleObservables>,
     /// Channels with message counts.
     pub channels: Vec<ChannelSummary>,
     /// True when the file has its summary and end magic (it was finished).
@@ -142,6 +146,12 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
                 .states
                 .push(postcard::from_bytes(&message.data).map_err(|e| decode_err(e.to_string()))?),
             TOPIC_OBSERVABLES => rec.observables.push(
+                serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
+            ),
+            crate::micelle::TOPIC_STATE => rec
+                .micelle_states
+                .push(postcard::from_bytes(&message.data).map_err(|e| decode_err(e.to_string()))?),
+            crate::micelle::TOPIC_OBSERVABLES => rec.micelle_observables.push(
                 serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
             ),
             _ => {}

@@ -8,6 +8,7 @@
 //!
 //! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
 
+pub mod micelle;
 pub mod observe;
 pub mod stretch;
 

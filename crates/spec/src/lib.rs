@@ -9,6 +9,7 @@
 //! Architecture invariant: specs are data. This crate does not build networks or run anything.
 
 pub mod hydra;
+pub mod micelle;
 pub mod overrides;
 pub mod schema;
 

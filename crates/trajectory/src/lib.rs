@@ -5,6 +5,8 @@
 //! Architecture invariant: data types only. No integration, no file formats.
 //! [`Checkpoint`] is here, as data; `record::checkpoint` owns its file format.
 
+pub mod micelle;
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 

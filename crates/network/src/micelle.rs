@@ -1,0 +1,106 @@
+//! A built micelle system (chapter 5): monomer types and positions, the pair terms of eq.
+//! 5.1–5.2 per type pair, and the run plan. Plain data, written as framed postcard like a
+//! Hydra network, and attached to every micelle recording.
+
+use serde::{Deserialize, Serialize};
+
+/// File magic of a micelle system file.
+pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
+/// Format version.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Monomer type A.
+pub const TYPE_A: u8 = 0;
+/// Monomer type B.
+pub const TYPE_B: u8 = 1;
+
+/// V(r) = lj[(σ/r)²⁴ − (σ/r)¹²] + yukawa e^{−r/range}/r for r < cutoff.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PairTerms {
+    /// ε of the 24-12 term [k_BT].
+    pub lj: f64,
+    /// σ of the 24-12 term.
+    pub sigma: f64,
+    /// Prefactor of the screened Coulomb term [k_BT σ].
+    pub yukawa: f64,
+    /// Screening length [σ].
+    pub range: f64,
+    /// Cut-off [σ].
+    pub cutoff: f64,
+}
+
+/// Cut-off treatment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CutoffShift {
+    /// Plain truncation.
+    None,
+    /// Energy-shifted.
+    Energy,
+    /// Force-shifted.
+    Force,
+}
+
+/// The run plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MicellePlan {
+    /// Time step [τ].
+    pub dt: f64,
+    /// Friction Γ.
+    pub friction: f64,
+    /// Neighbour-list skin [σ].
+    pub skin: f64,
+    /// Equilibration steps (periodic in x, y, z).
+    pub equilibration_steps: u64,
+    /// Warm-up steps with capped forces (the start of the equilibration).
+    pub warmup_steps: u64,
+    /// Force cap of the warm-up.
+    pub warmup_force_cap: f64,
+    /// Friction of the warm-up.
+    pub warmup_friction: f64,
+    /// Shear steps (walls in z).
+    pub shear_steps: u64,
+    /// Wall thickness [σ].
+    pub wall_thickness: f64,
+    /// Velocity of the top wall along x [σ/τ] (shear rate × bulk height).
+    pub top_wall_velocity: f64,
+    /// Layer thickness [σ].
+    pub layer_thickness: f64,
+    /// Number of bulk layers.
+    pub layers: usize,
+}
+
+/// A micelle system ready to run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MicelleSystem {
+    /// Box edge lengths [σ].
+    pub box_lengths: [f64; 3],
+    /// Type of each monomer ([`TYPE_A`] or [`TYPE_B`]).
+    pub types: Vec<u8>,
+    /// Initial positions.
+    pub x: Vec<[f64; 3]>,
+    /// Initial velocities.
+    pub v: Vec<[f64; 3]>,
+    /// Monomer mass.
+    pub mass: f64,
+    /// k_BT.
+    pub kt: f64,
+    /// Pair terms for A–A (= B–B) and A–B.
+    pub like: PairTerms,
+    /// A–B terms.
+    pub cross: PairTerms,
+    /// Cut-off treatment.
+    pub shift: CutoffShift,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// The run plan.
+    pub plan: MicellePlan,
+    /// The resolved spec (TOML) it was built from.
+    pub spec_toml: String,
+}
+
+impl MicelleSystem {
+    /// The system as bytes (framed postcard).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::frame::encode(&MAGIC, FORMAT_VERSION, self)
+    }
+}

@@ -1,0 +1,426 @@
+//! Running a micelle system (chapter 5): equilibration with periodic boundaries in x, y and
+//! z, then shear between frozen walls with the layer thermostat, one step counter across both.
+//!
+//! Per step the runner advances the simulation ([`integrate::langevin`] gives the order
+//! inside a step), then fires, in this order: the profile sample (every `profile_every` shear
+//! steps), the observables (every `observables_every`; the layer arrays are the means of the
+//! profile samples since the previous observables), the scene, the state, and the checkpoint
+//! callback. The first and last states are always recorded.
+
+use crate::{RunError, RunOptions};
+use integrate::langevin::{
+    FrictionReference, LangevinParams, MicelleSim, MicelleState, Walls, zone,
+};
+use integrate::layers::{LayerMoments, LayerThermostat, Layers, ThermostatMode};
+use integrate::noise::NoiseSource;
+use integrate::pair::forces::PairForces;
+use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::simbox::SimBox;
+use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
+use spec::micelle::MicelleSpec;
+use trajectory::micelle::{
+    MicelleCheckpoint, MicelleFrame, MicelleObservables, MicelleSink, ProfileBlock,
+};
+
+/// Noise purpose tag of the Langevin noise.
+const NOISE_LANGEVIN: u64 = 1;
+
+/// Receives micelle checkpoints.
+pub type MicelleCheckpointFn = dyn Fn(&MicelleCheckpoint) -> Result<(), Box<dyn std::error::Error + Send + Sync>>
+    + Send
+    + Sync;
+
+/// Options of a micelle run beyond [`RunOptions`] (whose `steps` and `stop` apply).
+#[derive(Clone, Default)]
+pub struct MicelleOptions {
+    /// Common options (step limit, stop flag); its `checkpoint` is unused here.
+    pub common: RunOptions,
+    /// Every this many steps, hand a checkpoint to the function.
+    pub checkpoint: Option<(u64, std::sync::Arc<MicelleCheckpointFn>)>,
+}
+
+/// What a micelle run leaves.
+#[derive(Debug, Clone)]
+pub struct MicelleOutcome {
+    /// The final state.
+    pub state: MicelleState,
+    /// Neighbour-list builds.
+    pub list_builds: u64,
+}
+
+/// The cadences a run needs from its spec.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cadence {
+    observables: u64,
+    state: u64,
+    scene: u64,
+    profile: u64,
+    bond_cutoff: f64,
+    thermostat: Option<(ThermostatMode, u64)>,
+    reference: FrictionReference,
+}
+
+fn cadence(spec: &MicelleSpec) -> Cadence {
+    use spec::micelle::{FrictionReference as F, ThermostatMode as T};
+    Cadence {
+        observables: spec.output.observables_every.max(1),
+        state: spec.output.state_every,
+        scene: spec.output.scene_every,
+        profile: spec.analysis.profile_every.max(1),
+        bond_cutoff: spec.analysis.bond_cutoff,
+        thermostat: match spec.shear.thermostat {
+            T::Off => None,
+            T::AsPrinted => Some((ThermostatMode::AsPrinted, spec.shear.thermostat_every)),
+            T::Relative => Some((ThermostatMode::Relative, spec.shear.thermostat_every)),
+        },
+        reference: match spec.shear.friction_reference {
+            F::Rest => FrictionReference::Rest,
+            F::LayerFlow => FrictionReference::LayerFlow,
+        },
+    }
+}
+
+fn params(t: &PairTerms, shift: CutoffShift) -> PairPotential {
+    PairPotential::new(PairParams {
+        lj: t.lj,
+        sigma: t.sigma,
+        yukawa: t.yukawa,
+        range: t.range,
+        cutoff: t.cutoff,
+        shift: match shift {
+            CutoffShift::None => Shift::None,
+            CutoffShift::Energy => Shift::Energy,
+            CutoffShift::Force => Shift::Force,
+        },
+    })
+}
+
+/// The pair forces of a system (types A = 0, B = 1).
+pub fn pair_forces(sys: &MicelleSystem) -> PairForces {
+    let like = params(&sys.like, sys.shift);
+    let cross = params(&sys.cross, sys.shift);
+    PairForces::new(
+        sys.types.clone(),
+        2,
+        vec![like, cross, cross, like],
+        sys.plan.skin,
+    )
+}
+
+/// The bulk layers of a system.
+pub fn layers(sys: &MicelleSystem) -> Layers {
+    Layers {
+        z0: sys.plan.wall_thickness,
+        thickness: sys.plan.layer_thickness,
+        count: sys.plan.layers,
+    }
+}
+
+/// A simulation of `sys` in the configuration of step `state.step` (equilibration or shear).
+pub fn assemble(sys: &MicelleSystem, spec: &MicelleSpec, state: MicelleState) -> MicelleSim {
+    let bx = SimBox {
+        lengths: sys.box_lengths,
+        periodic: [true; 3],
+    };
+    let p = LangevinParams {
+        dt: sys.plan.dt,
+        friction: sys.plan.friction,
+        kt: sys.kt,
+        mass: sys.mass,
+    };
+    let shearing = state.step >= sys.plan.equilibration_steps;
+    let warming = state.step < sys.plan.warmup_steps;
+    let mut sim = MicelleSim::new(
+        state,
+        pair_forces(sys),
+        bx,
+        p,
+        NoiseSource::new(sys.seed, NOISE_LANGEVIN),
+    );
+    if warming {
+        sim.force_cap = Some(sys.plan.warmup_force_cap);
+        sim.params.friction = sys.plan.warmup_friction;
+        sim.refresh();
+    }
+    if shearing {
+        configure_shear(&mut sim, sys, spec, false);
+    }
+    sim
+}
+
+/// Switches a simulation to the shear configuration; `freeze` freezes the monomers now inside
+/// the walls (at the start of the shear; a resumed run has its zones already).
+fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec, freeze: bool) {
+    let c = cadence(spec);
+    let walls = Walls {
+        thickness: sys.plan.wall_thickness,
+        top_velocity: sys.plan.top_wall_velocity,
+    };
+    let l = layers(sys);
+    sim.layers = Some(l);
+    sim.reference = c.reference;
+    sim.thermostat = c
+        .thermostat
+        .map(|(mode, every)| LayerThermostat::new(l, mode, every));
+    if freeze {
+        sim.start_walls(walls);
+    } else {
+        sim.bx.periodic[2] = false;
+        sim.walls = Some(walls);
+        sim.refresh();
+    }
+}
+
+/// Runs `sys` from its initial state.
+pub fn run<S: MicelleSink>(
+    sys: &MicelleSystem,
+    spec: &MicelleSpec,
+    sink: &mut S,
+    options: &MicelleOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<MicelleOutcome, RunError> {
+    let state = MicelleState {
+        x: sys.x.clone(),
+        v: sys.v.clone(),
+        zone: vec![zone::FREE; sys.x.len()],
+        step: 0,
+        time: 0.0,
+    };
+    let sim = assemble(sys, spec, state);
+    drive(
+        sys,
+        spec,
+        sim,
+        ProfileBlock::default(),
+        sink,
+        options,
+        progress,
+    )
+}
+
+/// Continues from a checkpoint, bit for bit as the uninterrupted run.
+pub fn resume<S: MicelleSink>(
+    cp: &MicelleCheckpoint,
+    spec: &MicelleSpec,
+    sink: &mut S,
+    options: &MicelleOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<MicelleOutcome, RunError> {
+    let f = &cp.frame;
+    let state = MicelleState {
+        x: f.x.clone(),
+        v: f.v.clone(),
+        zone: f.zone.clone(),
+        step: f.step,
+        time: f.time,
+    };
+    let sim = assemble(&cp.system, spec, state);
+    drive(
+        &cp.system,
+        spec,
+        sim,
+        cp.block.clone(),
+        sink,
+        options,
+        progress,
+    )
+}
+
+fn frame(sim: &MicelleSim) -> MicelleFrame {
+    MicelleFrame {
+        step: sim.state.step,
+        time: sim.state.time,
+        x: sim.state.x.clone(),
+        v: sim.state.v.clone(),
+        zone: sim.state.zone.clone(),
+    }
+}
+
+fn drive<S: MicelleSink>(
+    sys: &MicelleSystem,
+    spec: &MicelleSpec,
+    mut sim: MicelleSim,
+    mut block: ProfileBlock,
+    sink: &mut S,
+    options: &MicelleOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<MicelleOutcome, RunError> {
+    let c = cadence(spec);
+    let plan = &sys.plan;
+    let total = options
+        .common
+        .steps
+        .unwrap_or(plan.equilibration_steps + plan.shear_steps);
+    let sink_err = |step: u64| {
+        move |e: S::Error| RunError::Sink {
+            step,
+            source: Box::new(e),
+        }
+    };
+    let l = layers(sys);
+    let mut moments = LayerMoments::default();
+    let report_every = (total / 200).max(1);
+    if sim.state.step == 0 {
+        sink.state(&frame(&sim)).map_err(sink_err(0))?;
+        let o = observe(&mut sim, sys, &c, &l, &mut block);
+        sink.observables(&o).map_err(sink_err(0))?;
+    }
+    while sim.state.step < total {
+        if sim.state.step == plan.warmup_steps && sim.force_cap.is_some() {
+            sim.force_cap = None;
+            sim.params.friction = sys.plan.friction;
+            sim.refresh();
+        }
+        if sim.state.step == plan.equilibration_steps {
+            configure_shear(&mut sim, sys, spec, true);
+        }
+        if let Err(e) = sim.step() {
+            // record what led to the blow-up
+            let _ = sink.state(&frame(&sim));
+            return Err(e.into());
+        }
+        let step = sim.state.step;
+        if step > plan.equilibration_steps && step % c.profile == 0 {
+            sample_profile(&sim, sys, &l, &mut moments, &mut block);
+        }
+        if step % c.observables == 0 {
+            let o = observe(&mut sim, sys, &c, &l, &mut block);
+            sink.observables(&o).map_err(sink_err(step))?;
+        }
+        if c.scene > 0 && step % c.scene == 0 {
+            sink.scene(sim.state.time, &sim.state.x, &sim.state.zone)
+                .map_err(sink_err(step))?;
+        }
+        let last = step == total;
+        if last || (c.state > 0 && step % c.state == 0) {
+            sink.state(&frame(&sim)).map_err(sink_err(step))?;
+        }
+        if let Some((every, write)) = &options.checkpoint {
+            if *every > 0 && step % every == 0 && !last {
+                let cp = MicelleCheckpoint {
+                    system: sys.clone(),
+                    frame: frame(&sim),
+                    block: block.clone(),
+                };
+                write(&cp).map_err(|source| RunError::Sink { step, source })?;
+            }
+        }
+        if step % report_every == 0 || last {
+            progress(step, total);
+        }
+        if step % 100 == 0 {
+            if let Some(stop) = &options.common.stop {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    sink.state(&frame(&sim)).map_err(sink_err(step))?;
+                    return Err(RunError::Interrupted {
+                        step,
+                        time: sim.state.time,
+                    });
+                }
+            }
+        }
+    }
+    Ok(MicelleOutcome {
+        list_builds: sim.forces.list.builds(),
+        state: sim.state,
+    })
+}
+
+/// Adds one profile sample (free monomers per layer) to the block.
+fn sample_profile(
+    sim: &MicelleSim,
+    sys: &MicelleSystem,
+    l: &Layers,
+    moments: &mut LayerMoments,
+    block: &mut ProfileBlock,
+) {
+    moments.gather(l, &sim.state.x, &sim.state.v, sim.free());
+    if block.count.len() != l.count {
+        block.count = vec![0.0; l.count];
+        block.vx = vec![0.0; l.count];
+        block.temperature = vec![0.0; l.count];
+    }
+    block.samples += 1;
+    for k in 0..l.count {
+        let n = moments.count[k] as f64;
+        block.count[k] += n;
+        block.vx[k] += moments.mean_velocity(k)[0];
+        if n > 0.0 {
+            block.temperature[k] += sys.mass * moments.relative_v2(k) / (3.0 * n);
+        }
+    }
+}
+
+fn observe(
+    sim: &mut MicelleSim,
+    sys: &MicelleSystem,
+    c: &Cadence,
+    l: &Layers,
+    block: &mut ProfileBlock,
+) -> MicelleObservables {
+    let n = sim.state.x.len();
+    let shearing = sim.walls.is_some();
+    let free = sim.free().to_vec();
+    let n_free = free.iter().filter(|f| **f).count();
+    // temperature relative to the layer flow (shear) or to the centre of mass (equilibration)
+    let mut moments = LayerMoments::default();
+    let temperature = if shearing {
+        moments.gather(l, &sim.state.x, &sim.state.v, &free);
+        let rel: f64 = (0..l.count).map(|k| moments.relative_v2(k)).sum();
+        let counted: u64 = moments.count.iter().sum();
+        sys.mass * rel / (3.0 * counted.max(1) as f64)
+    } else {
+        let mut p = [0.0; 3];
+        let mut v2 = 0.0;
+        for (v, f) in sim.state.v.iter().zip(&free) {
+            if *f {
+                for a in 0..3 {
+                    p[a] += v[a];
+                }
+                v2 += v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            }
+        }
+        let m = n_free.max(1) as f64;
+        let rel = v2 - (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / m;
+        sys.mass * rel / (3.0 * m)
+    };
+    let potential = sim.potential_energy() / n.max(1) as f64;
+    let chains = analyze::micelle::chains::analyse(
+        &sim.state.x,
+        &sys.types,
+        sim.bx.lengths,
+        sim.bx.periodic,
+        c.bond_cutoff,
+    );
+    let layer_volume = sim.bx.lengths[0] * sim.bx.lengths[1] * l.thickness;
+    let (layer_z, layer_vx, layer_temperature, layer_density, samples) = if block.samples > 0 {
+        let s = block.samples as f64;
+        (
+            (0..l.count).map(|k| l.centre(k)).collect(),
+            block.vx.iter().map(|v| v / s).collect(),
+            block.temperature.iter().map(|t| t / s).collect(),
+            block.count.iter().map(|n| n / s / layer_volume).collect(),
+            block.samples,
+        )
+    } else {
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), 0)
+    };
+    *block = ProfileBlock::default();
+    MicelleObservables {
+        step: sim.state.step,
+        time: sim.state.time,
+        phase: if shearing { "shear" } else { "equilibration" }.into(),
+        temperature,
+        potential_per_monomer: potential,
+        frozen: (n - n_free) as u64,
+        mean_chain_length: chains.mean_length,
+        two_bonded_fraction: chains.valence_fraction(2),
+        branched_fraction: chains.valence_at_least(3),
+        list_builds: sim.forces.list.builds(),
+        profile_samples: samples,
+        layer_z,
+        layer_vx,
+        layer_temperature,
+        layer_density,
+    }
+}
