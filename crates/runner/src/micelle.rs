@@ -128,7 +128,8 @@ pub fn assemble(sys: &MicelleSystem, spec: &MicelleSpec, state: MicelleState) ->
         kt: sys.kt,
         mass: sys.mass,
     };
-    let shearing = state.step >= sys.plan.equilibration_steps;
+    // at exactly the equilibration's last step the drive loop starts the shear itself
+    let shearing = state.step > sys.plan.equilibration_steps;
     let warming = state.step < sys.plan.warmup_steps;
     let mut sim = MicelleSim::new(
         state,

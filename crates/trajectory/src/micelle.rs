@@ -42,7 +42,8 @@ pub struct MicelleObservables {
     pub two_bonded_fraction: f64,
     /// Fraction of monomers with three or more bonds (branch points).
     pub branched_fraction: f64,
-    /// Neighbour-list builds so far.
+    /// Neighbour-list builds so far in this process (a diagnostic of the rebuild schedule,
+    /// which a resumed run restarts; every physical quantity is independent of it).
     pub list_builds: u64,
     /// Profile samples averaged into the layer arrays.
     pub profile_samples: u64,

@@ -1,0 +1,449 @@
+//! Micelle engine (chapter 5): Langevin equipartition, the layer thermostat, forces as the
+//! gradient of the potentials, Newton's third law, neighbour lists against brute force, thread
+//! independence, walls, and bit-identical resume.
+
+use integrate::Vec3;
+use integrate::langevin::{LangevinParams, MicelleSim, MicelleState, zone};
+use integrate::layers::{LayerThermostat, Layers, ThermostatMode};
+use integrate::noise::NoiseSource;
+use integrate::pair::forces::PairForces;
+use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::simbox::SimBox;
+use spec::micelle::MicelleSpec;
+use trajectory::micelle::{MicelleCheckpoint, MicelleMemory};
+
+fn default_spec(sets: &[&str]) -> MicelleSpec {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    MicelleSpec::load(
+        &workspace_tests::root().join("data/micelle/default.toml"),
+        &sets,
+    )
+    .expect("default micelle spec")
+}
+
+/// A small system that runs equilibration (with warm-up) and shear in a few hundred steps.
+fn small_spec() -> MicelleSpec {
+    default_spec(&[
+        "system.box_lengths=[16.0, 16.0, 16.0]",
+        "equilibration.steps=200",
+        "equilibration.warmup_steps=150",
+        "shear.steps=150",
+        "shear.shear_rate=0.05",
+        "analysis.discard_steps=0",
+        "output.observables_every=50",
+        "output.state_every=50",
+        "output.scene_every=0",
+    ])
+}
+
+fn like() -> PairParams {
+    PairParams {
+        lj: 0.0,
+        sigma: 1.0,
+        yukawa: 2.5e5,
+        range: 0.23,
+        cutoff: 3.0,
+        shift: Shift::Force,
+    }
+}
+
+fn cross() -> PairParams {
+    PairParams {
+        lj: 113.4,
+        sigma: 1.0,
+        yukawa: 23.1,
+        range: 1.9,
+        cutoff: 4.75,
+        shift: Shift::Force,
+    }
+}
+
+fn uniform(seed: &mut u64) -> f64 {
+    // splitmix64: test data only
+    *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *seed;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn langevin_without_interactions_gives_equipartition() {
+    let n = 2000;
+    let bx = SimBox {
+        lengths: [20.0; 3],
+        periodic: [true; 3],
+    };
+    let mut seed = 7;
+    let x: Vec<Vec3> = (0..n)
+        .map(|_| [0, 1, 2].map(|_| 20.0 * uniform(&mut seed)))
+        .collect();
+    let none = PairPotential::new(PairParams {
+        lj: 0.0,
+        yukawa: 0.0,
+        cutoff: 0.5,
+        ..like()
+    });
+    let forces = PairForces::new(vec![0; n], 1, vec![none], 0.5);
+    let kt = 1.7;
+    let params = LangevinParams {
+        dt: 0.01,
+        friction: 1.0,
+        kt,
+        mass: 2.0,
+    };
+    let state = MicelleState {
+        x,
+        v: vec![[0.0; 3]; n],
+        zone: vec![zone::FREE; n],
+        step: 0,
+        time: 0.0,
+    };
+    let mut sim = MicelleSim::new(state, forces, bx, params, NoiseSource::new(3, 1));
+    // from rest: 10 relaxation times (m/Γ = 2) of burn-in
+    for _ in 0..2000 {
+        sim.step().expect("step");
+    }
+    let (mut sum, mut samples) = (0.0, 0);
+    for k in 0..20_000 {
+        sim.step().expect("step");
+        // samples one relaxation time apart are nearly independent
+        if k % 200 == 0 {
+            let ke: f64 = sim
+                .state
+                .v
+                .iter()
+                .map(|v| 0.5 * params.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+                .sum();
+            sum += ke / n as f64;
+            samples += 1;
+        }
+    }
+    let mean = sum / samples as f64;
+    // per-particle kinetic energy has standard deviation sqrt(3/2) kT; n particles and
+    // `samples` (correlation e^-1 between neighbours, so at most ~2x fewer independent ones)
+    let sigma = (1.5f64).sqrt() * kt / ((n * samples) as f64 / 2.0).sqrt();
+    assert!(
+        (mean - 1.5 * kt).abs() < 4.0 * sigma,
+        "<KE> = {mean}, expected {} ± {sigma}",
+        1.5 * kt
+    );
+}
+
+#[test]
+fn layer_thermostat_sets_each_layer_temperature_and_keeps_the_flow() {
+    let layers = Layers {
+        z0: 2.5,
+        thickness: 1.0,
+        count: 25,
+    };
+    let mut seed = 11;
+    let n = 5000;
+    let x: Vec<Vec3> = (0..n)
+        .map(|_| {
+            [
+                90.0 * uniform(&mut seed),
+                30.0 * uniform(&mut seed),
+                2.5 + 25.0 * uniform(&mut seed),
+            ]
+        })
+        .collect();
+    // a linear shear flow plus hot, anisotropic thermal motion
+    let v0: Vec<Vec3> = x
+        .iter()
+        .map(|p| {
+            [
+                0.01 * (p[2] - 2.5) + 3.0 * (uniform(&mut seed) - 0.5),
+                2.0 * (uniform(&mut seed) - 0.5),
+                1.0 * (uniform(&mut seed) - 0.5),
+            ]
+        })
+        .collect();
+    let free = vec![true; n];
+    let mean_flow = |v: &[Vec3]| {
+        let mut m = integrate::layers::LayerMoments::default();
+        m.gather(&layers, &x, v, &free);
+        (0..25)
+            .map(|k| (m.mean_velocity(k), m.relative_v2(k), m.count[k]))
+            .collect::<Vec<_>>()
+    };
+    let before = mean_flow(&v0);
+    let mut v = v0.clone();
+    LayerThermostat::new(layers, ThermostatMode::Relative, 1).apply(&x, &mut v, &free, 1.0, 1.0);
+    let after = mean_flow(&v);
+    for k in 0..25 {
+        let (u0, _, n0) = before[k];
+        let (u1, rel, n1) = after[k];
+        assert_eq!(n0, n1);
+        for a in 0..3 {
+            assert!((u0[a] - u1[a]).abs() < 1e-12, "layer {k}: flow changed");
+        }
+        // eq. 5.6: ½ Σ m w² = 3/2 N_L kT
+        let t = rel / (3.0 * n1 as f64);
+        assert!((t - 1.0).abs() < 1e-12, "layer {k}: T = {t}");
+    }
+    // the printed form rescales the whole velocity, flow included
+    let mut w = v0.clone();
+    LayerThermostat::new(layers, ThermostatMode::AsPrinted, 1).apply(&x, &mut w, &free, 1.0, 1.0);
+    let printed = mean_flow(&w);
+    assert!((printed[24].0[0] - before[24].0[0]).abs() > 1e-3);
+}
+
+#[test]
+fn pair_forces_are_minus_the_gradient_of_the_potentials() {
+    for params in [like(), cross()] {
+        for shift in [Shift::None, Shift::Energy, Shift::Force] {
+            let p = PairPotential::new(PairParams { shift, ..params });
+            let mut r = 0.9;
+            while r < params.cutoff - 0.01 {
+                let h = 1e-5 * r;
+                let fd = -(p.energy(r + h) - p.energy(r - h)) / (2.0 * h);
+                let f = p.force_over_r(r * r) * r;
+                // central differences: error ~ h² V'''/6, relative ~1e-9 here; round-off
+                // ε |V| / h; both far below 1e-6 of the force scale at this r
+                let scale = f.abs().max(p.raw(r).1.abs()).max(1e-3);
+                assert!(
+                    (fd - f).abs() <= 1e-6 * scale,
+                    "{params:?} {shift:?} r = {r}: F = {f}, -dV/dr = {fd}"
+                );
+                r += 0.037;
+            }
+            if shift == Shift::Force {
+                let rc = params.cutoff;
+                assert!(p.energy(rc - 1e-9).abs() < 1e-6);
+                assert!(p.force_over_r((rc - 1e-9) * (rc - 1e-9)).abs() < 1e-6);
+            }
+        }
+    }
+}
+
+#[test]
+fn list_forces_equal_brute_force_and_sum_to_zero() {
+    let bx = SimBox {
+        lengths: [20.0, 17.0, 16.0],
+        periodic: [true; 3],
+    };
+    let mut seed = 5;
+    let mut x: Vec<Vec3> = Vec::new();
+    while x.len() < 600 {
+        let p = [0, 1, 2].map(|k| bx.lengths[k] * uniform(&mut seed));
+        if x.iter().all(|q| {
+            let d = bx.delta(&p, q);
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 0.95 * 0.95
+        }) {
+            x.push(p);
+        }
+    }
+    let n = x.len();
+    let types: Vec<u8> = (0..n).map(|i| (i % 2) as u8).collect();
+    let (l, c) = (PairPotential::new(like()), PairPotential::new(cross()));
+    let mut forces = PairForces::new(types.clone(), 2, vec![l, c, c, l], 0.4);
+    let mut f = vec![[0.0; 3]; n];
+    forces.compute(&x, &bx, &vec![false; n], &mut f);
+    let mut total = [0.0; 3];
+    let mut scale = 0.0f64;
+    for i in 0..n {
+        let mut brute = [0.0; 3];
+        for j in 0..n {
+            if i == j {
+                continue;
+            }
+            let d = bx.delta(&x[i], &x[j]);
+            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let p = if types[i] == types[j] { &l } else { &c };
+            let s = p.force_over_r(r2);
+            for a in 0..3 {
+                brute[a] += s * d[a];
+            }
+        }
+        let m = brute.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1.0);
+        scale = scale.max(m);
+        for a in 0..3 {
+            // same pairs, summation in another order: round-off only
+            assert!(
+                (f[i][a] - brute[a]).abs() <= 1e-10 * m,
+                "monomer {i}: list {:?} vs brute {brute:?}",
+                f[i]
+            );
+            total[a] += f[i][a];
+        }
+    }
+    for a in 0..3 {
+        assert!(total[a].abs() <= 1e-9 * scale * n as f64, "Σ F = {total:?}");
+    }
+}
+
+fn run_small(spec: &MicelleSpec) -> MicelleMemory {
+    let sys = model_build::micelle::build(spec).expect("build");
+    let mut mem = MicelleMemory::default();
+    runner::micelle::run(&sys, spec, &mut mem, &Default::default(), &mut |_, _| {}).expect("run");
+    mem
+}
+
+#[test]
+fn same_spec_and_seed_give_identical_trajectories_with_one_and_two_threads() {
+    let spec = small_spec();
+    let with = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| run_small(&spec))
+    };
+    let (one, two) = (with(1), with(2));
+    assert!(one.states.len() >= 3);
+    assert_eq!(one.states, two.states);
+    assert_eq!(one.observables, two.observables);
+    // and the shear phase really ran with walls
+    let last = one.states.last().expect("state");
+    assert!(last.zone.iter().any(|z| *z == zone::TOP));
+    assert!(last.zone.iter().any(|z| *z == zone::BOTTOM));
+}
+
+#[test]
+fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
+    let spec = small_spec();
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let state = MicelleState {
+        x: sys.x.clone(),
+        v: sys.v.clone(),
+        zone: vec![zone::FREE; sys.x.len()],
+        step: sys.plan.equilibration_steps,
+        time: 0.0,
+    };
+    // assemble at the first shear step, then freeze the walls as the runner does
+    let mut sim = runner::micelle::assemble(&sys, &spec, state);
+    sim.start_walls(integrate::langevin::Walls {
+        thickness: sys.plan.wall_thickness,
+        top_velocity: sys.plan.top_wall_velocity,
+    });
+    let top = sim
+        .state
+        .zone
+        .iter()
+        .position(|z| *z == zone::TOP)
+        .expect("top");
+    let bottom = sim
+        .state
+        .zone
+        .iter()
+        .position(|z| *z == zone::BOTTOM)
+        .expect("bottom");
+    let (x_top, x_bottom) = (sim.state.x[top], sim.state.x[bottom]);
+    let steps = 40;
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    let dt = sys.plan.dt;
+    let lx = sys.box_lengths[0];
+    let mut expected = x_top[0];
+    for _ in 0..steps {
+        // two half drifts per step, folded into the box as the integrator does
+        expected += 0.5 * dt * sys.plan.top_wall_velocity;
+        expected += 0.5 * dt * sys.plan.top_wall_velocity;
+    }
+    expected -= lx * (expected / lx).floor();
+    let moved = sim.state.x[top];
+    assert!(
+        (moved[0] - expected).abs() < 1e-12,
+        "{moved:?} vs {expected}"
+    );
+    assert_eq!(moved[1], x_top[1]);
+    assert_eq!(moved[2], x_top[2]);
+    assert_eq!(sim.state.x[bottom], x_bottom);
+    assert_eq!(sim.state.v[top], [sys.plan.top_wall_velocity, 0.0, 0.0]);
+}
+
+#[test]
+fn a_resumed_micelle_run_is_bit_identical() {
+    let spec = small_spec();
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let saved: std::sync::Arc<std::sync::Mutex<Vec<MicelleCheckpoint>>> = Default::default();
+    let keep = saved.clone();
+    let options = runner::micelle::MicelleOptions {
+        common: Default::default(),
+        checkpoint: Some((
+            100,
+            std::sync::Arc::new(move |cp: &MicelleCheckpoint| {
+                keep.lock().expect("lock").push(cp.clone());
+                Ok(())
+            }),
+        )),
+    };
+    let mut whole = MicelleMemory::default();
+    runner::micelle::run(&sys, &spec, &mut whole, &options, &mut |_, _| {}).expect("run");
+    let cps = saved.lock().expect("lock").clone();
+    // inside the warm-up, at the start of the shear, inside the shear
+    assert_eq!(
+        cps.iter().map(|c| c.frame.step).collect::<Vec<_>>(),
+        vec![100, 200, 300]
+    );
+    for cp in &cps {
+        // through the file format, as `somersault micelle resume` does
+        let path = std::env::temp_dir().join(format!(
+            "somersault-micelle-{}-{}.ckpt",
+            std::process::id(),
+            cp.frame.step
+        ));
+        record::checkpoint::write_micelle(cp, &path).expect("write");
+        let back = record::checkpoint::read_micelle(&path).expect("read");
+        let _ = std::fs::remove_file(&path);
+        let mut resumed = MicelleMemory::default();
+        runner::micelle::resume(
+            &back,
+            &spec,
+            &mut resumed,
+            &Default::default(),
+            &mut |_, _| {},
+        )
+        .expect("resume");
+        let from = cp.frame.step;
+        let tail: Vec<_> = whole
+            .states
+            .iter()
+            .filter(|s| s.step > from)
+            .cloned()
+            .collect();
+        assert_eq!(resumed.states, tail, "states after step {from}");
+        // the list-build counter restarts with the process; everything else must match
+        let mask = |o: &trajectory::micelle::MicelleObservables| {
+            let mut o = o.clone();
+            o.list_builds = 0;
+            o
+        };
+        let obs: Vec<_> = whole
+            .observables
+            .iter()
+            .filter(|o| o.step > from)
+            .map(mask)
+            .collect();
+        let again: Vec<_> = resumed.observables.iter().map(mask).collect();
+        assert_eq!(again, obs, "observables after step {from}");
+    }
+}
+
+#[test]
+fn the_default_spec_builds_equal_numbers_of_a_and_b_without_overlaps() {
+    let spec = default_spec(&[]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let n = sys.x.len();
+    assert_eq!(n, 12960); // 0.160 × 90 × 30 × 30
+    let a = sys.types.iter().filter(|t| **t == 0).count();
+    assert_eq!(2 * a, n);
+    let stats = analyze::micelle::chains::bonds(
+        &sys.x,
+        &vec![0; n]
+            .iter()
+            .enumerate()
+            .map(|(i, _)| (i % 2) as u8)
+            .collect::<Vec<_>>(),
+        sys.box_lengths,
+        [true; 3],
+        spec.system.min_separation,
+    );
+    assert!(
+        stats.is_empty(),
+        "{} A-B pairs closer than min_separation",
+        stats.len()
+    );
+}
