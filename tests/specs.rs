@@ -2,6 +2,7 @@
 //! the file, the field and what is allowed (stated in the fixture's `# expect-…` header).
 
 use spec::hydra::HydraSpec;
+use spec::micelle::MicelleSpec;
 use std::path::{Path, PathBuf};
 
 fn fixtures(kind: &str) -> Vec<PathBuf> {
@@ -26,9 +27,22 @@ fn header(path: &Path, key: &str) -> String {
         .to_string()
 }
 
+/// Micelle fixtures are named `micelle_*.toml`; every other fixture is a Hydra spec (one of
+/// which, `wrong_kind.toml`, claims another kind).
+fn is_micelle(path: &Path) -> bool {
+    path.file_name()
+        .is_some_and(|n| n.to_string_lossy().starts_with("micelle_"))
+}
+
 #[test]
 fn good_specs_load_and_build() {
     for path in fixtures("good") {
+        if is_micelle(&path) {
+            let spec = MicelleSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+            model_build::micelle::build(&spec)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            continue;
+        }
         let spec = HydraSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
         model_build::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
@@ -39,8 +53,13 @@ fn bad_specs_name_file_field_and_allowed_values() {
     for path in fixtures("bad") {
         let field = header(&path, "expect-field");
         let text = header(&path, "expect-text");
-        let err = match HydraSpec::load(&path, &[]) {
-            Ok(_) => panic!("{} loaded but should fail on {field}", path.display()),
+        let loaded = if is_micelle(&path) {
+            MicelleSpec::load(&path, &[]).map(|_| ())
+        } else {
+            HydraSpec::load(&path, &[]).map(|_| ())
+        };
+        let err = match loaded {
+            Ok(()) => panic!("{} loaded but should fail on {field}", path.display()),
             Err(e) => e,
         };
         let message = err.to_string();

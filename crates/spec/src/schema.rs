@@ -6,7 +6,11 @@
 /// (file name, schema JSON) for every spec kind.
 pub fn all() -> Vec<(&'static str, String)> {
     let hydra = schemars::schema_for!(crate::hydra::HydraSpec);
-    vec![("hydra-spec.schema.json", pretty(&hydra))]
+    let micelle = schemars::schema_for!(crate::micelle::MicelleSpec);
+    vec![
+        ("hydra-spec.schema.json", pretty(&hydra)),
+        ("micelle-spec.schema.json", pretty(&micelle)),
+    ]
 }
 
 fn pretty(schema: &schemars::Schema) -> String {
