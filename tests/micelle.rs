@@ -99,7 +99,7 @@ fn langevin_without_interactions_gives_equipartition() {
         step: 0,
         time: 0.0,
     };
-    let mut sim = MicelleSim::new(state, forces, bx, params, NoiseSource::new(3, 1));
+    let mut sim = MicelleSim::new(state, forces, bx, params, NoiseSource::new(3, 1), None);
     // from rest: 10 relaxation times (m/Γ = 2) of burn-in
     for _ in 0..2000 {
         sim.step().expect("step");
@@ -312,7 +312,7 @@ fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
         time: 0.0,
     };
     // assemble at the first shear step, then freeze the walls as the runner does
-    let mut sim = runner::micelle::assemble(&sys, &spec, state);
+    let mut sim = runner::micelle::assemble(&sys, &spec, state, None);
     sim.start_walls(integrate::langevin::Walls {
         thickness: sys.plan.wall_thickness,
         top_velocity: sys.plan.top_wall_velocity,
@@ -405,20 +405,13 @@ fn a_resumed_micelle_run_is_bit_identical() {
             .cloned()
             .collect();
         assert_eq!(resumed.states, tail, "states after step {from}");
-        // the list-build counter restarts with the process; everything else must match
-        let mask = |o: &trajectory::micelle::MicelleObservables| {
-            let mut o = o.clone();
-            o.list_builds = 0;
-            o
-        };
         let obs: Vec<_> = whole
             .observables
             .iter()
             .filter(|o| o.step > from)
-            .map(mask)
+            .cloned()
             .collect();
-        let again: Vec<_> = resumed.observables.iter().map(mask).collect();
-        assert_eq!(again, obs, "observables after step {from}");
+        assert_eq!(resumed.observables, obs, "observables after step {from}");
     }
 }
 

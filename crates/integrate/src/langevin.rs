@@ -8,9 +8,10 @@
 //! 3. O: v ← u + c (v − u) + √((1 − c²) k_BT/m) ξ, with c = e^{−ΓΔt/m}, ξ ~ N(0, 1) from
 //!    (seed, step, particle), and u the solvent velocity (zero, or the mean velocity of the
 //!    particle's layer, per [`FrictionReference`]);
-//! 4. A: x += ½Δt v; positions are folded into the box along periodic axes; a free particle
-//!    that entered a wall is frozen into it, with the wall's velocity;
-//! 5. forces at the new positions (the neighbour list is rebuilt when stale);
+//! 4. A: x += ½Δt v; a free particle that entered a wall is frozen into it, with the wall's
+//!    velocity;
+//! 5. forces at the new positions; when the neighbour list is stale, positions are first folded
+//!    into the box along periodic axes and the list rebuilt (positions are folded only then);
 //! 6. B: v += ½Δt F/m;
 //! 7. the layer thermostat, every `every` steps;
 //! 8. step and time advance; every [`crate::FINITE_CHECK_EVERY`] steps positions and velocities
@@ -122,12 +123,18 @@ pub struct MicelleSim {
 
 impl MicelleSim {
     /// Assembles a simulation and evaluates the forces of the initial state.
+    ///
+    /// `list_reference`: the positions the neighbour list of a checkpointed run was last built
+    /// from, so that a resumed run rebuilds its list exactly when the uninterrupted one does
+    /// (and folds positions back into the box at the same steps). `None` for a fresh start:
+    /// positions are folded into the box and the list is built from them.
     pub fn new(
         state: MicelleState,
         forces: PairForces,
         bx: SimBox,
         params: LangevinParams,
         noise: NoiseSource,
+        list_reference: Option<&[Vec3]>,
     ) -> Self {
         let n = state.x.len();
         let thermal = (params.kt / params.mass).sqrt();
@@ -149,31 +156,59 @@ impl MicelleSim {
             moments: LayerMoments::default(),
             layer_flow: Vec::new(),
         };
+        match list_reference {
+            Some(r) => sim.forces.rebuild(r, &sim.bx),
+            None => {
+                for x in &mut sim.state.x {
+                    sim.bx.wrap(x);
+                }
+                sim.forces.rebuild(&sim.state.x, &sim.bx);
+            }
+        }
         sim.refresh();
         sim
     }
 
-    /// Re-derives the frozen flags from the zones and recomputes the forces (after the state,
-    /// box or walls were changed from outside, e.g. on resume or when the shear starts).
-    pub fn refresh(&mut self) {
-        for (i, z) in self.state.zone.iter().enumerate() {
-            self.frozen[i] = *z != zone::FREE;
-            self.free[i] = *z == zone::FREE;
+    /// Rebuilds the neighbour list when it is stale, first folding every position back into
+    /// the box (the only time positions are folded: between builds the list's image shifts
+    /// refer to the unfolded positions).
+    fn update_list(&mut self) {
+        if self.forces.list.stale(&self.state.x, &self.bx) {
+            for x in &mut self.state.x {
+                self.bx.wrap(x);
+            }
+            self.forces.rebuild(&self.state.x, &self.bx);
         }
-        for x in &mut self.state.x {
-            self.bx.wrap(x);
-        }
+    }
+
+    fn compute_forces(&mut self) {
+        self.update_list();
         self.forces
-            .compute(&self.state.x, &self.bx, &self.frozen, &mut self.f);
+            .compute_with_current_list(&self.state.x, &self.frozen, &mut self.f);
         if let Some(cap) = self.force_cap {
             cap_forces(&mut self.f, cap);
         }
     }
 
+    /// Re-derives the frozen flags from the zones and recomputes the forces (after the
+    /// zones, the force cap or the walls were changed from outside).
+    pub fn refresh(&mut self) {
+        for (i, z) in self.state.zone.iter().enumerate() {
+            self.frozen[i] = *z != zone::FREE;
+            self.free[i] = *z == zone::FREE;
+        }
+        self.compute_forces();
+    }
+
     /// Turns on walls: z stops being periodic, every particle inside a wall is frozen into it
     /// with the wall's velocity.
     pub fn start_walls(&mut self, walls: Walls) {
+        // fold while z is still periodic, then rebuild for the new boundaries
+        for x in &mut self.state.x {
+            self.bx.wrap(x);
+        }
         self.bx.periodic[2] = false;
+        self.forces.rebuild(&self.state.x, &self.bx);
         self.walls = Some(walls);
         let lz = self.bx.lengths[2];
         for i in 0..self.state.x.len() {
@@ -264,10 +299,9 @@ impl MicelleSim {
                     }
                 }
             });
-        // fold into the box; freeze particles that entered a wall
+        // freeze particles that entered a wall (z is not periodic under walls)
         let lz = self.bx.lengths[2];
         for i in 0..self.state.x.len() {
-            self.bx.wrap(&mut self.state.x[i]);
             if let (Some(w), zone::FREE) = (walls, self.state.zone[i]) {
                 if let Some(z) = wall_zone(self.state.x[i][2], lz, &w) {
                     self.state.zone[i] = z;
@@ -277,11 +311,7 @@ impl MicelleSim {
                 }
             }
         }
-        self.forces
-            .compute(&self.state.x, &self.bx, &self.frozen, &mut self.f);
-        if let Some(cap) = self.force_cap {
-            cap_forces(&mut self.f, cap);
-        }
+        self.compute_forces();
         let f = &self.f;
         let free = &self.free;
         self.state

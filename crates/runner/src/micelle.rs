@@ -116,8 +116,14 @@ pub fn layers(sys: &MicelleSystem) -> Layers {
     }
 }
 
-/// A simulation of `sys` in the configuration of step `state.step` (equilibration or shear).
-pub fn assemble(sys: &MicelleSystem, spec: &MicelleSpec, state: MicelleState) -> MicelleSim {
+/// A simulation of `sys` in the configuration of step `state.step` (equilibration or shear);
+/// `list` is the neighbour-list reference and build count of a checkpoint.
+pub fn assemble(
+    sys: &MicelleSystem,
+    spec: &MicelleSpec,
+    state: MicelleState,
+    list: Option<(&[[f64; 3]], u64)>,
+) -> MicelleSim {
     let bx = SimBox {
         lengths: sys.box_lengths,
         periodic: [true; 3],
@@ -131,13 +137,21 @@ pub fn assemble(sys: &MicelleSystem, spec: &MicelleSpec, state: MicelleState) ->
     // at exactly the equilibration's last step the drive loop starts the shear itself
     let shearing = state.step > sys.plan.equilibration_steps;
     let warming = state.step < sys.plan.warmup_steps;
+    let mut bx = bx;
+    if shearing {
+        bx.periodic[2] = false;
+    }
     let mut sim = MicelleSim::new(
         state,
         pair_forces(sys),
         bx,
         p,
         NoiseSource::new(sys.seed, NOISE_LANGEVIN),
+        list.map(|(r, _)| r),
     );
+    if let Some((_, builds)) = list {
+        sim.forces.list.set_builds(builds);
+    }
     if warming {
         sim.force_cap = Some(sys.plan.warmup_force_cap);
         sim.params.friction = sys.plan.warmup_friction;
@@ -187,7 +201,7 @@ pub fn run<S: MicelleSink>(
         step: 0,
         time: 0.0,
     };
-    let sim = assemble(sys, spec, state);
+    let sim = assemble(sys, spec, state, None);
     drive(
         sys,
         spec,
@@ -215,7 +229,12 @@ pub fn resume<S: MicelleSink>(
         step: f.step,
         time: f.time,
     };
-    let sim = assemble(&cp.system, spec, state);
+    let sim = assemble(
+        &cp.system,
+        spec,
+        state,
+        Some((&cp.list_reference, cp.list_builds)),
+    );
     drive(
         &cp.system,
         spec,
@@ -302,6 +321,8 @@ fn drive<S: MicelleSink>(
                     system: sys.clone(),
                     frame: frame(&sim),
                     block: block.clone(),
+                    list_reference: sim.forces.list.reference().to_vec(),
+                    list_builds: sim.forces.list.builds(),
                 };
                 write(&cp).map_err(|source| RunError::Sink { step, source })?;
             }

@@ -42,8 +42,7 @@ pub struct MicelleObservables {
     pub two_bonded_fraction: f64,
     /// Fraction of monomers with three or more bonds (branch points).
     pub branched_fraction: f64,
-    /// Neighbour-list builds so far in this process (a diagnostic of the rebuild schedule,
-    /// which a resumed run restarts; every physical quantity is independent of it).
+    /// Neighbour-list builds so far.
     pub list_builds: u64,
     /// Profile samples averaged into the layer arrays.
     pub profile_samples: u64,
@@ -67,6 +66,11 @@ pub struct MicelleCheckpoint {
     pub frame: MicelleFrame,
     /// Profile sums of the block in progress (samples, then per layer Σ n, Σ v̄_x, Σ T).
     pub block: ProfileBlock,
+    /// Positions the neighbour list was last built from (so the resumed run rebuilds, and
+    /// folds positions into the box, at the same steps as the uninterrupted one).
+    pub list_reference: Vec<[f64; 3]>,
+    /// Neighbour-list builds so far.
+    pub list_builds: u64,
 }
 
 /// Running sums of layer profile samples.

@@ -1,11 +1,17 @@
 //! Verlet neighbour lists built from a cell list.
 //!
-//! The list holds, for every particle, every other particle within r_list = r_c + skin, sorted
-//! by index. It stays valid until some particle has moved more than skin/2 since the build
-//! (then no pair can have crossed from beyond r_list to within r_c). Building bins the
-//! particles into cells of side ≥ r_list (a counting sort), then scans the 27 cells around each
-//! particle, in parallel. Storage is a fixed stride per particle, grown only when a particle has
-//! more neighbours than any before, so steady-state rebuilds do not allocate.
+//! The list holds, for every particle i, every other particle j within r_c(t_i, t_j) + skin
+//! (each type pair has its own cut-off), sorted by index. It stays valid until some particle
+//! has moved more than skin/2 since the build (then no pair can have crossed from beyond its
+//! list radius to within its cut-off). Building bins the particles into cells of side ≥ the
+//! largest list radius (a counting sort), then scans the 27 cells around each particle, in
+//! parallel. Storage is a fixed stride per particle, grown only when a particle has more
+//! neighbours than any before, so steady-state rebuilds do not allocate.
+//!
+//! Each entry also stores the periodic image of j that is nearest to i at build time (a code
+//! of 5 bits for the 27 image shifts, above the 27-bit index), so the force loop computes
+//! x_i − x_j − shift without any minimum-image branches, and positions need folding back into
+//! the box only when the list is rebuilt.
 
 use crate::Vec3;
 use crate::simbox::SimBox;
@@ -28,12 +34,31 @@ pub struct NeighbourList {
     cell_fill: Vec<u32>,
     cells: [usize; 3],
     builds: u64,
+    n_types: usize,
+    radius2: Vec<f64>,
+    shifts: [Vec3; 27],
+}
+
+/// Bits of an entry that hold the particle index.
+pub const INDEX_BITS: u32 = 27;
+/// Mask of the particle index in an entry.
+pub const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
+
+/// The code of image shift (sx, sy, sz) ∈ {−1, 0, 1}³.
+#[inline]
+fn shift_code(s: [i64; 3]) -> u32 {
+    ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u32
 }
 
 impl NeighbourList {
-    /// An empty list for interaction range `cutoff` and `skin`.
-    pub fn new(cutoff: f64, skin: f64) -> Self {
+    /// An empty list for `n_types` particle types with cut-offs `cutoffs[a * n_types + b]`
+    /// and `skin`.
+    pub fn new(cutoffs: &[f64], n_types: usize, skin: f64) -> Self {
+        let cutoff = cutoffs.iter().copied().fold(0.0, f64::max);
         Self {
+            n_types,
+            radius2: cutoffs.iter().map(|c| (c + skin) * (c + skin)).collect(),
+            shifts: [[0.0; 3]; 27],
             list_radius: cutoff + skin,
             skin,
             stride: 64,
@@ -54,7 +79,24 @@ impl NeighbourList {
         self.builds
     }
 
-    /// The neighbours of particle `i`, in increasing index order.
+    /// Sets the build counter (when continuing a run).
+    pub fn set_builds(&mut self, builds: u64) {
+        self.builds = builds;
+    }
+
+    /// The positions the list was last built from.
+    pub fn reference(&self) -> &[Vec3] {
+        &self.reference
+    }
+
+    /// The image shift of entry code `code`: the separation is x_i − x_j − shift.
+    #[inline(always)]
+    pub fn shift(&self, code: u32) -> &Vec3 {
+        &self.shifts[code as usize]
+    }
+
+    /// The entries of particle `i` (index in the low [`INDEX_BITS`] bits, shift code above),
+    /// in increasing index order.
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
         let start = i * self.stride;
@@ -76,18 +118,23 @@ impl NeighbourList {
     }
 
     /// Rebuilds the list if it is stale; returns whether it did.
-    pub fn update(&mut self, x: &[Vec3], bx: &SimBox) -> bool {
+    pub fn update(&mut self, x: &[Vec3], types: &[u8], bx: &SimBox) -> bool {
         if self.stale(x, bx) {
-            self.build(x, bx);
+            self.build(x, types, bx);
             true
         } else {
             false
         }
     }
 
-    /// Builds the list for positions `x` (wrapped into the box along periodic axes).
-    pub fn build(&mut self, x: &[Vec3], bx: &SimBox) {
+    /// Builds the list for positions `x`, which must lie within half a box length of the box
+    /// along periodic axes (fold them first with [`SimBox::wrap`]).
+    pub fn build(&mut self, x: &[Vec3], types: &[u8], bx: &SimBox) {
         let n = x.len();
+        for (code, s) in self.shifts.iter_mut().enumerate() {
+            let c = [code % 3, (code / 3) % 3, code / 9].map(|k| k as f64 - 1.0);
+            *s = [0, 1, 2].map(|k| c[k] * bx.lengths[k]);
+        }
         self.builds += 1;
         self.reference.clear();
         self.reference.extend_from_slice(x);
@@ -120,13 +167,13 @@ impl NeighbourList {
         loop {
             self.neighbours.resize(n * self.stride, 0);
             let stride = self.stride;
-            let r2max = self.list_radius * self.list_radius;
             let (cells, cell_of, cell_start, cell_members) = (
                 self.cells,
                 &self.cell_of,
                 &self.cell_start,
                 &self.cell_members,
             );
+            let (radius2, n_types) = (&self.radius2, self.n_types);
             let most = self
                 .neighbours
                 .par_chunks_mut(stride)
@@ -143,21 +190,32 @@ impl NeighbourList {
                     for_each_adjacent(home, cells, bx, |cell| {
                         let members =
                             &cell_members[cell_start[cell] as usize..cell_start[cell + 1] as usize];
+                        let row_radius2 = &radius2[types[i] as usize * n_types..];
                         for &j in members {
                             if j as usize == i {
                                 continue;
                             }
-                            let d = bx.delta(&x[i], &x[j as usize]);
-                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < r2max {
+                            let (xi, xj) = (&x[i], &x[j as usize]);
+                            let mut s = [0i64; 3];
+                            let mut d2 = 0.0;
+                            for k in 0..3 {
+                                let mut d = xi[k] - xj[k];
+                                if bx.periodic[k] {
+                                    s[k] = (d / bx.lengths[k]).round().clamp(-1.0, 1.0) as i64;
+                                    d -= s[k] as f64 * bx.lengths[k];
+                                }
+                                d2 += d * d;
+                            }
+                            if d2 < row_radius2[types[j as usize] as usize] {
                                 if m < stride {
-                                    row[m] = j;
+                                    row[m] = j | (shift_code(s) << INDEX_BITS);
                                 }
                                 m += 1;
                             }
                         }
                     });
                     if m <= stride {
-                        row[..m].sort_unstable();
+                        row[..m].sort_unstable_by_key(|e| e & INDEX_MASK);
                     }
                     *count = m.min(stride) as u32;
                     m
@@ -173,9 +231,11 @@ impl NeighbourList {
 
     fn cell_index(&self, p: &Vec3, bx: &SimBox) -> usize {
         let mut idx = [0usize; 3];
+        let mut q = *p;
+        bx.wrap(&mut q);
         for k in 0..3 {
             let n = self.cells[k];
-            let f = (p[k] / bx.lengths[k] * n as f64).floor();
+            let f = (q[k] / bx.lengths[k] * n as f64).floor();
             // out-of-box positions (non-periodic axes, or not yet wrapped) go to the edge cells;
             // NaN goes to cell 0 and is reported by the integrator
             idx[k] = if f >= n as f64 {

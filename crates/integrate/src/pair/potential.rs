@@ -76,7 +76,12 @@ impl PairPotential {
     /// The unshifted V(r) and dV/dr.
     #[inline(always)]
     pub fn raw(&self, r: f64) -> (f64, f64) {
-        let inv_r = 1.0 / r;
+        self.raw_with_inverse(r, 1.0 / r)
+    }
+
+    /// As [`PairPotential::raw`] with 1/r given (the force loop gets it without a division).
+    #[inline(always)]
+    fn raw_with_inverse(&self, r: f64, inv_r: f64) -> (f64, f64) {
         let s2 = self.sigma2 * inv_r * inv_r;
         let s6 = s2 * s2 * s2;
         let s12 = s6 * s6;
@@ -106,8 +111,11 @@ impl PairPotential {
         if r2 >= self.cutoff2 {
             return 0.0;
         }
+        // one square root and one division per pair
+        let inv_r2 = 1.0 / r2;
         let r = r2.sqrt();
-        let (_, dv) = self.raw(r);
-        -(dv - self.slope_c) / r
+        let inv_r = r * inv_r2;
+        let (_, dv) = self.raw_with_inverse(r, inv_r);
+        -(dv - self.slope_c) * inv_r
     }
 }
