@@ -237,7 +237,12 @@ fn list_forces_equal_brute_force_and_sum_to_zero() {
     let n = x.len();
     let types: Vec<u8> = (0..n).map(|i| (i % 2) as u8).collect();
     let (l, c) = (PairPotential::new(like()), PairPotential::new(cross()));
-    let mut forces = PairForces::new(types.clone(), 2, vec![l, c, c, l], 0.4);
+    let mut forces = PairForces::new(
+        types.clone(),
+        2,
+        vec![l.clone(), c.clone(), c.clone(), l.clone()],
+        0.4,
+    );
     let mut f = vec![[0.0; 3]; n];
     forces.compute(&x, &bx, &vec![false; n], &mut f);
     let mut total = [0.0; 3];
@@ -439,4 +444,35 @@ fn the_default_spec_builds_equal_numbers_of_a_and_b_without_overlaps() {
         "{} A-B pairs closer than min_separation",
         stats.len()
     );
+}
+
+#[test]
+fn tables_match_the_analytic_potentials() {
+    for params in [like(), cross()] {
+        let exact = PairPotential::new(params);
+        let table = PairPotential::tabulated(params, 0.6, 1.5, 4096, 1024);
+        let (mut worst_f, mut worst_e, mut at) = (0.0f64, 0.0f64, 0.0);
+        let mut r = 0.6;
+        while r < params.cutoff {
+            let (f, g) = (exact.force_over_r(r * r), table.force_over_r(r * r));
+            let (e, h) = (exact.energy(r), table.energy(r));
+            // relative to the force and energy at this distance, floored at the thermal scales
+            // k_BT/σ and k_BT (the force crosses zero at the A–B bond length)
+            let ef = (f - g).abs() * r / (f.abs() * r).max(1.0);
+            if ef > worst_f {
+                (worst_f, at) = (ef, r);
+            }
+            worst_e = worst_e.max((e - h).abs() / e.abs().max(1.0));
+            r += 0.000_731;
+        }
+        // cubic Hermite: error <= h⁴ max|f⁗| / 384. For the A–B force f(s) ≈ 24 ε s⁻¹³ the
+        // bound is 2e-9 kT/σ near the bond length (s = 1.13, h = 4.6e-4) and 5e-8 just past
+        // the split (s = 2.25, h = 0.02); 1e-6 leaves room for the Yukawa terms and round-off
+        assert!(
+            worst_f < 1e-6,
+            "{params:?}: force error {worst_f:e} at r = {at}"
+        );
+        assert!(worst_e < 1e-6, "{params:?}: energy error {worst_e:e}");
+        eprintln!("{params:?}: worst relative force error {worst_f:e}, energy {worst_e:e}");
+    }
 }

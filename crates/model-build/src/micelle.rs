@@ -91,6 +91,14 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         like,
         cross,
         shift,
+        table: p.table.as_ref().map(|t| {
+            (
+                t.inner_radius,
+                t.split_radius,
+                t.intervals_inner,
+                t.intervals_outer,
+            )
+        }),
         seed: spec.seed,
         plan,
         spec_toml: spec.to_toml(),

@@ -90,6 +90,9 @@ pub struct MicelleSystem {
     pub cross: PairTerms,
     /// Cut-off treatment.
     pub shift: CutoffShift,
+    /// Tables: (inner radius, split radius, inner intervals, outer intervals), or `None` for
+    /// analytic evaluation.
+    pub table: Option<(f64, f64, u64, u64)>,
     /// Seed of the noise.
     pub seed: u64,
     /// The run plan.

@@ -80,8 +80,8 @@ fn cadence(spec: &MicelleSpec) -> Cadence {
     }
 }
 
-fn params(t: &PairTerms, shift: CutoffShift) -> PairPotential {
-    PairPotential::new(PairParams {
+fn params(t: &PairTerms, shift: CutoffShift, table: Option<(f64, f64, u64, u64)>) -> PairPotential {
+    let p = PairParams {
         lj: t.lj,
         sigma: t.sigma,
         yukawa: t.yukawa,
@@ -92,17 +92,23 @@ fn params(t: &PairTerms, shift: CutoffShift) -> PairPotential {
             CutoffShift::Energy => Shift::Energy,
             CutoffShift::Force => Shift::Force,
         },
-    })
+    };
+    match table {
+        Some((inner, split, n1, n2)) => {
+            PairPotential::tabulated(p, inner, split, n1 as usize, n2 as usize)
+        }
+        None => PairPotential::new(p),
+    }
 }
 
 /// The pair forces of a system (types A = 0, B = 1).
 pub fn pair_forces(sys: &MicelleSystem) -> PairForces {
-    let like = params(&sys.like, sys.shift);
-    let cross = params(&sys.cross, sys.shift);
+    let like = params(&sys.like, sys.shift, sys.table);
+    let cross = params(&sys.cross, sys.shift, sys.table);
     PairForces::new(
         sys.types.clone(),
         2,
-        vec![like, cross, cross, like],
+        vec![like.clone(), cross.clone(), cross, like],
         sys.plan.skin,
     )
 }

@@ -67,6 +67,24 @@ pub struct PotentialsSpec {
     /// How the potentials are cut off: "force" (shifted force: V and F go to zero at r_c),
     /// "energy" (V shifted to zero, F jumps) or "none" (plain truncation).
     pub cutoff_shift: CutoffShift,
+    /// Cubic Hermite tables in r² for the pair loop; absent: the analytic form per pair.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<TableSpec>,
+}
+
+/// Interpolation tables in s = r², in two segments: fine where the 24-12 core is steep, coarse
+/// beyond.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    /// Inner radius [σ]; closer pairs are evaluated analytically.
+    pub inner_radius: f64,
+    /// Radius between the fine and the coarse segment [σ].
+    pub split_radius: f64,
+    /// Intervals from the inner to the split radius.
+    pub intervals_inner: u64,
+    /// Intervals from the split radius to the cut-off.
+    pub intervals_outer: u64,
 }
 
 /// Cut-off treatment.
@@ -283,6 +301,34 @@ impl MicelleSpec {
             p.cross.sigma,
             20.0,
         )?;
+        if let Some(t) = &p.table {
+            let shortest = p.like.cutoff.min(p.cross.cutoff);
+            c.range(
+                "potentials.table.inner_radius",
+                t.inner_radius,
+                0.1,
+                shortest,
+            )?;
+            c.require(
+                t.split_radius.is_finite()
+                    && t.split_radius > t.inner_radius
+                    && t.split_radius < shortest,
+                "potentials.table.split_radius",
+                t.split_radius,
+                &format!("a radius between inner_radius and the shortest cut-off ({shortest})"),
+            )?;
+            for (name, n) in [
+                ("intervals_inner", t.intervals_inner),
+                ("intervals_outer", t.intervals_outer),
+            ] {
+                c.require(
+                    (16..=1_000_000).contains(&n),
+                    &format!("potentials.table.{name}"),
+                    n,
+                    "an integer in [16, 1000000]",
+                )?;
+            }
+        }
         let d = &self.dynamics;
         c.positive("dynamics.dt", d.dt, 0.05)?;
         c.range("dynamics.friction", d.friction, 0.0, 1e3)?;

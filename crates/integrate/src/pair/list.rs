@@ -127,8 +127,8 @@ impl NeighbourList {
         }
     }
 
-    /// Builds the list for positions `x`, which must lie within half a box length of the box
-    /// along periodic axes (fold them first with [`SimBox::wrap`]).
+    /// Builds the list for positions `x`, which must lie in the box along periodic axes (fold
+    /// them first with [`SimBox::wrap`]).
     pub fn build(&mut self, x: &[Vec3], types: &[u8], bx: &SimBox) {
         let n = x.len();
         for (code, s) in self.shifts.iter_mut().enumerate() {
@@ -196,13 +196,22 @@ impl NeighbourList {
                                 continue;
                             }
                             let (xi, xj) = (&x[i], &x[j as usize]);
+                            // positions lie within the box at build time: one image shift
+                            // at most per axis (comparisons, not `round`, which is a library
+                            // call on baseline x86-64)
                             let mut s = [0i64; 3];
                             let mut d2 = 0.0;
                             for k in 0..3 {
                                 let mut d = xi[k] - xj[k];
                                 if bx.periodic[k] {
-                                    s[k] = (d / bx.lengths[k]).round().clamp(-1.0, 1.0) as i64;
-                                    d -= s[k] as f64 * bx.lengths[k];
+                                    let l = bx.lengths[k];
+                                    if d > 0.5 * l {
+                                        s[k] = 1;
+                                        d -= l;
+                                    } else if d < -0.5 * l {
+                                        s[k] = -1;
+                                        d += l;
+                                    }
                                 }
                                 d2 += d * d;
                             }

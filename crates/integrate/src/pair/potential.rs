@@ -6,6 +6,13 @@
 //!
 //! At the cut-off the potential is truncated, energy-shifted (V − V(r_c)) or force-shifted
 //! (V − V(r_c) − (r − r_c)V′(r_c)), per [`Shift`].
+//!
+//! Evaluation is analytic, or (for speed, like LAMMPS's `pair_style table`) by a table in
+//! s = r² with cubic Hermite interpolation between knots of F/r and V, built from the analytic
+//! values and s-derivatives, so no square root, division or exponential is needed per pair.
+//! Below the table's inner radius the analytic form is used. The interpolation error is
+//! ≤ h⁴ max|f⁗|/384 for knot spacing h, so the spacing is fine where the (σ/r)²⁴ core is steep
+//! and coarse beyond (two segments); `tests/micelle.rs` bounds it against the analytic form.
 
 /// Cut-off treatment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,7 +43,7 @@ pub struct PairParams {
 }
 
 /// A pair potential prepared for evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PairPotential {
     /// Its parameters.
     pub params: PairParams,
@@ -48,6 +55,52 @@ pub struct PairPotential {
     e_shift: f64,
     /// dV/dr at r_c for the force shift (or 0).
     slope_c: f64,
+    /// The interpolation table, when used.
+    table: Option<Table>,
+}
+
+/// Cubic Hermite table in s = r² of F/r (`force`) and V (`energy`): per interval the four
+/// coefficients of c0 + c1 t + c2 t² + c3 t³ with t ∈ [0, 1). Two segments of uniform
+/// spacing: [s0, s1) with `n1` intervals, [s1, r_c²) after them.
+#[derive(Debug, Clone, PartialEq)]
+struct Table {
+    s0: f64,
+    s1: f64,
+    inv_h1: f64,
+    inv_h2: f64,
+    n1: usize,
+    force: Vec<[f64; 4]>,
+    energy: Vec<[f64; 4]>,
+}
+
+impl Table {
+    /// Interval and position in it of s ≥ s0.
+    #[inline(always)]
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let (u, base) = if s < self.s1 {
+            ((s - self.s0) * self.inv_h1, 0)
+        } else {
+            ((s - self.s1) * self.inv_h2, self.n1)
+        };
+        let k = u as usize;
+        let k_all = (base + k).min(self.force.len() - 1);
+        (k_all, u - (k_all - base) as f64)
+    }
+}
+
+/// Hermite coefficients of the interval with values (f0, f1) and slopes (d0, d1) per unit t.
+fn hermite(f0: f64, f1: f64, d0: f64, d1: f64) -> [f64; 4] {
+    [
+        f0,
+        d0,
+        3.0 * (f1 - f0) - 2.0 * d0 - d1,
+        2.0 * (f0 - f1) + d0 + d1,
+    ]
+}
+
+#[inline(always)]
+fn eval(c: &[f64; 4], t: f64) -> f64 {
+    ((c[3] * t + c[2]) * t + c[1]) * t + c[0]
 }
 
 impl PairPotential {
@@ -60,6 +113,7 @@ impl PairPotential {
             cutoff2: params.cutoff * params.cutoff,
             e_shift: 0.0,
             slope_c: 0.0,
+            table: None,
         };
         let (v_c, dv_c) = p.raw(params.cutoff);
         match params.shift {
@@ -71,6 +125,62 @@ impl PairPotential {
             }
         }
         p
+    }
+
+    /// The same potential evaluated from a table in r²: `n1` intervals from `inner` to
+    /// `split`, `n2` from `split` to the cut-off (analytic below `inner`).
+    pub fn tabulated(params: PairParams, inner: f64, split: f64, n1: usize, n2: usize) -> Self {
+        let mut p = Self::new(params);
+        let (n1, n2) = (n1.max(1), n2.max(1));
+        let (s0, s1) = (inner * inner, split * split);
+        let (h1, h2) = ((s1 - s0) / n1 as f64, (p.cutoff2 - s1) / n2 as f64);
+        // F/r, V and their derivatives in s at the knots
+        let knot = |s: f64| {
+            let r = s.sqrt();
+            let (v, dv, d2v) = p.raw3(r);
+            let dv = dv - p.slope_c;
+            let f = -dv / r;
+            let df_dr = -d2v / r + dv / (r * r);
+            let e = v - p.e_shift - (r - p.params.cutoff) * p.slope_c;
+            // d/ds = (d/dr) / (2r)
+            (f, df_dr / (2.0 * r), e, dv / (2.0 * r))
+        };
+        let mut force = Vec::with_capacity(n1 + n2);
+        let mut energy = Vec::with_capacity(n1 + n2);
+        for (start, h, n) in [(s0, h1, n1), (s1, h2, n2)] {
+            let mut a = knot(start);
+            for k in 0..n {
+                let b = knot(start + (k + 1) as f64 * h);
+                force.push(hermite(a.0, b.0, a.1 * h, b.1 * h));
+                energy.push(hermite(a.2, b.2, a.3 * h, b.3 * h));
+                a = b;
+            }
+        }
+        p.table = Some(Table {
+            s0,
+            s1,
+            inv_h1: 1.0 / h1,
+            inv_h2: 1.0 / h2,
+            n1,
+            force,
+            energy,
+        });
+        p
+    }
+
+    /// V, dV/dr and d²V/dr² of the unshifted potential.
+    pub fn raw3(&self, r: f64) -> (f64, f64, f64) {
+        let inv_r = 1.0 / r;
+        let (v, dv) = self.raw_with_inverse(r, inv_r);
+        let s2 = self.sigma2 * inv_r * inv_r;
+        let s6 = s2 * s2 * s2;
+        let s12 = s6 * s6;
+        let s24 = s12 * s12;
+        let y = self.params.yukawa * (-r * self.inv_range).exp() * inv_r;
+        let k = self.inv_range + inv_r;
+        let d2v = self.params.lj * (600.0 * s24 - 156.0 * s12) * inv_r * inv_r
+            + y * (k * k + inv_r * inv_r);
+        (v, dv, d2v)
     }
 
     /// The unshifted V(r) and dV/dr.
@@ -100,6 +210,13 @@ impl PairPotential {
         if r >= rc {
             return 0.0;
         }
+        if let Some(t) = &self.table {
+            let s = r * r;
+            if s >= t.s0 {
+                let (k, u) = t.locate(s);
+                return eval(&t.energy[k], u);
+            }
+        }
         let (v, _) = self.raw(r);
         v - self.e_shift - (r - rc) * self.slope_c
     }
@@ -110,6 +227,12 @@ impl PairPotential {
     pub fn force_over_r(&self, r2: f64) -> f64 {
         if r2 >= self.cutoff2 {
             return 0.0;
+        }
+        if let Some(t) = &self.table {
+            if r2 >= t.s0 {
+                let (k, u) = t.locate(r2);
+                return eval(&t.force[k], u);
+            }
         }
         // one square root and one division per pair
         let inv_r2 = 1.0 / r2;
