@@ -81,20 +81,23 @@ impl PairForces {
         let ti = self.types[i];
         let xi = x[i];
         let mut acc = [0.0; 3];
-        for &e in self.list.of(i) {
-            let j = (e & INDEX_MASK) as usize;
-            let s = self.list.shift(e >> INDEX_BITS);
-            let xj = &x[j];
-            let d = [
-                xi[0] - xj[0] - s[0],
-                xi[1] - xj[1] - s[1],
-                xi[2] - xj[2] - s[2],
-            ];
-            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            let s = self.potential(ti, self.types[j]).force_over_r(r2);
-            acc[0] += s * d[0];
-            acc[1] += s * d[1];
-            acc[2] += s * d[2];
+        for t in 0..self.n_types {
+            let p = self.potential(ti, t as u8);
+            for &e in self.list.of_type(i, t) {
+                let j = (e & INDEX_MASK) as usize;
+                let s = self.list.shift(e >> INDEX_BITS);
+                let xj = &x[j];
+                let d = [
+                    xi[0] - xj[0] - s[0],
+                    xi[1] - xj[1] - s[1],
+                    xi[2] - xj[2] - s[2],
+                ];
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let f = p.force_over_r(r2);
+                acc[0] += f * d[0];
+                acc[1] += f * d[1];
+                acc[2] += f * d[2];
+            }
         }
         acc
     }

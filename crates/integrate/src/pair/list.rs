@@ -11,7 +11,8 @@
 //! Each entry also stores the periodic image of j that is nearest to i at build time (a code
 //! of 5 bits for the 27 image shifts, above the 27-bit index), so the force loop computes
 //! x_i − x_j − shift without any minimum-image branches, and positions need folding back into
-//! the box only when the list is rebuilt.
+//! the box only when the list is rebuilt. Each row is sorted by (type, index), so the force
+//! loop runs one segment per type with one potential and no per-pair type look-up.
 
 use crate::Vec3;
 use crate::simbox::SimBox;
@@ -25,7 +26,9 @@ pub struct NeighbourList {
     /// Skin [length].
     pub skin: f64,
     stride: usize,
-    counts: Vec<u32>,
+    /// Per particle and type, the end of that type's segment in the row (rows are sorted by
+    /// (type, index)); the last one is the row length.
+    ends: Vec<u32>,
     neighbours: Vec<u32>,
     reference: Vec<Vec3>,
     cell_of: Vec<u32>,
@@ -62,7 +65,7 @@ impl NeighbourList {
             list_radius: cutoff + skin,
             skin,
             stride: 64,
-            counts: Vec::new(),
+            ends: Vec::new(),
             neighbours: Vec::new(),
             reference: Vec::new(),
             cell_of: Vec::new(),
@@ -100,7 +103,16 @@ impl NeighbourList {
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
         let start = i * self.stride;
-        &self.neighbours[start..start + self.counts[i] as usize]
+        &self.neighbours[start..start + self.ends[(i + 1) * self.n_types - 1] as usize]
+    }
+
+    /// The entries of particle `i` whose particle has type `t`, in increasing index order.
+    #[inline(always)]
+    pub fn of_type(&self, i: usize, t: usize) -> &[u32] {
+        let start = i * self.stride;
+        let row = &self.ends[i * self.n_types..(i + 1) * self.n_types];
+        let from = if t == 0 { 0 } else { row[t - 1] as usize };
+        &self.neighbours[start + from..start + row[t] as usize]
     }
 
     /// True when the list must be rebuilt for positions `x`.
@@ -163,7 +175,7 @@ impl NeighbourList {
             self.cell_members[self.cell_fill[c] as usize] = i as u32;
             self.cell_fill[c] += 1;
         }
-        self.counts.resize(n, 0);
+        self.ends.resize(n * self.n_types, 0);
         loop {
             self.neighbours.resize(n * self.stride, 0);
             let stride = self.stride;
@@ -177,9 +189,9 @@ impl NeighbourList {
             let most = self
                 .neighbours
                 .par_chunks_mut(stride)
-                .zip(self.counts.par_iter_mut())
+                .zip(self.ends.par_chunks_mut(n_types))
                 .enumerate()
-                .map(|(i, (row, count))| {
+                .map(|(i, (row, ends))| {
                     let mut m = 0usize;
                     let c = cell_of[i] as usize;
                     let home = [
@@ -224,9 +236,19 @@ impl NeighbourList {
                         }
                     });
                     if m <= stride {
-                        row[..m].sort_unstable_by_key(|e| e & INDEX_MASK);
+                        // by type, then index: the force loop runs one segment per type
+                        row[..m].sort_unstable_by_key(|e| {
+                            let j = e & INDEX_MASK;
+                            (types[j as usize], j)
+                        });
+                        let mut at = 0;
+                        for (t, end) in ends.iter_mut().enumerate() {
+                            while at < m && types[(row[at] & INDEX_MASK) as usize] as usize == t {
+                                at += 1;
+                            }
+                            *end = at as u32;
+                        }
                     }
-                    *count = m.min(stride) as u32;
                     m
                 })
                 .max()
