@@ -42,6 +42,7 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     if !ctx.skip(&["fig_a2"]) {
         docs.push(dynamics::fig_a2(ctx)?);
     }
+    docs.extend(super::micelle::all(ctx)?);
     Ok(docs)
 }
 

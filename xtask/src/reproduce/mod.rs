@@ -10,6 +10,7 @@ mod claims;
 mod context;
 mod figures;
 mod manifest;
+mod micelle;
 mod plot;
 mod report;
 mod runs;

@@ -4,7 +4,7 @@
 use super::{chains, profile};
 use network::micelle::MicelleSystem;
 use record::reader::Recording;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Result format version.
 pub const MICELLE_RESULT_VERSION: u32 = 1;
@@ -20,7 +20,7 @@ pub struct MicelleAnalysisError {
 }
 
 /// Chain statistics of one state.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChainSummary {
     /// Step of the state.
     pub step: u64,
@@ -35,7 +35,7 @@ pub struct ChainSummary {
 }
 
 /// The result of one micelle run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MicelleResult {
     /// Format version.
     pub version: u32,
@@ -58,7 +58,7 @@ pub struct MicelleResult {
 }
 
 /// Averaged profiles with the linear expectation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProfileSummary {
     /// Layer centres [σ].
     pub z: Vec<f64>,
@@ -78,6 +78,9 @@ pub struct ProfileSummary {
     pub deviation_from_linear: f64,
     /// Fastest layer / top wall velocity.
     pub fastest_relative: f64,
+    /// RMS difference between the profiles of the first and second half of the averaging
+    /// window / top wall velocity: large when the flow is still developing.
+    pub drift: f64,
 }
 
 impl MicelleResult {

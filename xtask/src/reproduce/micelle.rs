@@ -1,0 +1,515 @@
+//! The micelle figures of chapter 5: the potentials (figs. 5.2–5.3), which reading of the
+//! printed parameters forms chains (a table), and the velocity profiles of fig. 5.5.
+//!
+//! Micelle runs are few and long, so they run in the render pass, one after the other (each
+//! using every core through rayon), recorded as MCAP under `runs/` and analysed from the
+//! recording like any user's run. A result is cached by the hash of its resolved spec and the
+//! code version, so a rerun with nothing changed costs nothing.
+
+use super::context::{Ctx, FigureDoc};
+use super::figures::write_csv;
+use super::plot::{self, Axes, Series};
+use analyze::micelle::result::MicelleResult;
+use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use serde::{Deserialize, Serialize};
+use spec::micelle::MicelleSpec;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Manifest {
+    version: u32,
+    base: String,
+    fig5_2: Fig52,
+    readings: Cases,
+    fig5_5: Cases,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Fig52 {
+    printed_like_range: f64,
+    like_epsilons: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Cases {
+    sets: Vec<String>,
+    quick_sets: Vec<String>,
+    case: Vec<Case>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    name: String,
+    sets: Vec<String>,
+}
+
+/// What a cached micelle run keeps.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Outcome {
+    sets: Vec<String>,
+    error: Option<String>,
+    seconds: f64,
+    monomers: usize,
+    steps: u64,
+    result: Option<MicelleResult>,
+    /// (step, temperature, pair energy per monomer, mean chain length, two-bonded, branched)
+    series: Vec<[f64; 6]>,
+}
+
+fn load(root: &Path) -> Result<(Manifest, PathBuf), String> {
+    let path = root.join("data/reproduce/micelle.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    if m.version != 1 {
+        return Err(format!(
+            "{}: version {} (this build reads 1)",
+            path.display(),
+            m.version
+        ));
+    }
+    let base = path.parent().unwrap_or(root).join(&m.base);
+    Ok((m, base))
+}
+
+/// The micelle figures (render pass only: they declare no Hydra runs).
+pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
+    if ctx.collecting() || ctx.skip(&["fig5"]) {
+        return Ok(Vec::new());
+    }
+    let (m, base) = load(&crate::root())?;
+    let mut docs = vec![potentials(ctx, &m, &base)?];
+    if !ctx.skip(&["fig5_readings"]) {
+        docs.push(readings(ctx, &m, &base)?);
+    }
+    if !ctx.skip(&["fig5_5"]) {
+        docs.push(fig5_5(ctx, &m, &base)?);
+    }
+    Ok(docs)
+}
+
+fn sets_for(ctx: &Ctx, cases: &Cases, case: &Case) -> Vec<String> {
+    let mut all = cases.sets.clone();
+    if ctx.quick {
+        all.extend(cases.quick_sets.iter().cloned());
+    }
+    all.extend(case.sets.iter().cloned());
+    all
+}
+
+fn key(spec_toml: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in spec_toml.bytes().chain(model_build::CODE_VERSION.bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Runs (or loads from the cache) one micelle case, recording `runs/NAME.mcap`.
+fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, String> {
+    let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
+    let cache = ctx
+        .out
+        .join("cache")
+        .join(format!("micelle-{}.json", key(&spec.to_toml())));
+    if let Ok(text) = std::fs::read_to_string(&cache) {
+        if let Ok(o) = serde_json::from_str::<Outcome>(&text) {
+            return Ok(o);
+        }
+    }
+    let runs = ctx.out.join("runs");
+    std::fs::create_dir_all(&runs).map_err(|e| format!("{}: {e}", runs.display()))?;
+    let path = runs.join(format!("{name}.mcap"));
+    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let started = std::time::Instant::now();
+    let mut recorder =
+        record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
+            .map_err(|e| e.to_string())?;
+    let total = sys.plan.equilibration_steps + sys.plan.shear_steps;
+    eprintln!(
+        "  micelle run {name}: {} monomers, {total} steps",
+        sys.x.len()
+    );
+    let outcome = runner::micelle::run(
+        &sys,
+        &spec,
+        &mut recorder,
+        &Default::default(),
+        &mut |k, n| {
+            if k % (n / 10).max(1) == 0 {
+                eprintln!("    {name}: step {k}/{n}");
+            }
+        },
+    );
+    let seconds = started.elapsed().as_secs_f64();
+    let (status, steps, error) = match &outcome {
+        Ok(o) => ("completed", o.state.step, None),
+        Err(runner::RunError::BlowUp(b)) => ("blow-up", b.step, Some(b.to_string())),
+        Err(e) => ("failed", 0, Some(e.to_string())),
+    };
+    let message = error.clone().unwrap_or_default();
+    let written = recorder
+        .finish(status, steps, &message)
+        .map_err(|e| e.to_string())?;
+    let rec = record::reader::read(&written).map_err(|e| e.to_string())?;
+    let shown = written.display().to_string();
+    let result = analyze::micelle::result::analyse_recording(&rec, &shown).ok();
+    let series = rec
+        .micelle_observables
+        .iter()
+        .map(|o| {
+            [
+                o.step as f64,
+                o.temperature,
+                o.potential_per_monomer,
+                o.mean_chain_length,
+                o.two_bonded_fraction,
+                o.branched_fraction,
+            ]
+        })
+        .collect();
+    let out = Outcome {
+        sets: sets.to_vec(),
+        error,
+        seconds,
+        monomers: sys.x.len(),
+        steps,
+        result,
+        series,
+    };
+    let json = serde_json::to_string(&out).map_err(|e| e.to_string())?;
+    std::fs::write(&cache, json).map_err(|e| format!("{}: {e}", cache.display()))?;
+    Ok(out)
+}
+
+fn potential(spec: &MicelleSpec, like: bool) -> PairPotential {
+    let p = &spec.potentials;
+    let shift = match p.cutoff_shift {
+        spec::micelle::CutoffShift::None => Shift::None,
+        spec::micelle::CutoffShift::Energy => Shift::Energy,
+        spec::micelle::CutoffShift::Force => Shift::Force,
+    };
+    PairPotential::new(if like {
+        PairParams {
+            lj: 0.0,
+            sigma: 1.0,
+            yukawa: p.like.epsilon,
+            range: p.like.range,
+            cutoff: p.like.cutoff,
+            shift,
+        }
+    } else {
+        PairParams {
+            lj: p.cross.epsilon,
+            sigma: p.cross.sigma,
+            yukawa: p.cross.yukawa_strength,
+            range: p.cross.yukawa_range,
+            cutoff: p.cross.cutoff,
+            shift,
+        }
+    })
+}
+
+fn curve(p: &PairPotential, from: f64, to: f64) -> Vec<(f64, f64)> {
+    (0..=400)
+        .map(|k| from + (to - from) * k as f64 / 400.0)
+        .map(|r| (r, p.energy(r)))
+        .collect()
+}
+
+fn potentials(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String> {
+    let spec = MicelleSpec::load(base, &[]).map_err(|e| e.to_string())?;
+    let dir = ctx.figures_dir();
+    let used = potential(&spec, true);
+    let printed = {
+        let mut s = spec.clone();
+        s.potentials.like.range = m.fig5_2.printed_like_range;
+        s.potentials.like.cutoff = 2.5 * m.fig5_2.printed_like_range;
+        potential(&s, true)
+    };
+    let cross = potential(&spec, false);
+    plot::line_chart(
+        &dir.join("fig5_2a"),
+        &Axes {
+            title: "V_AA(r) = V_BB(r), eps_aa = 2.5e5: as printed (R = 2.30) and as read (R = 0.23)",
+            x: "r [sigma]",
+            y: "V [kT]",
+            log_x: false,
+            log_y: true,
+        },
+        &[
+            Series::new(
+                "R_aa = 0.23 (used)",
+                curve(&used, 0.8, spec.potentials.like.cutoff),
+            ),
+            Series::new("R_aa = 2.30 (printed)", curve(&printed, 0.8, 5.75)).dashed(),
+        ],
+    )?;
+    plot::line_chart(
+        &dir.join("fig5_2b"),
+        &Axes {
+            title: "V_AB(r): 24-12 core and attraction plus screened Coulomb (shifted force)",
+            x: "r [sigma]",
+            y: "V [kT]",
+            log_x: false,
+            log_y: false,
+        },
+        &[Series::new(
+            "V_AB",
+            curve(&cross, 0.97, spec.potentials.cross.cutoff),
+        )],
+    )?;
+    let mut fig53 = Vec::new();
+    let mut rows = Vec::new();
+    for &e in &m.fig5_2.like_epsilons {
+        let mut s = spec.clone();
+        s.potentials.like.epsilon = e;
+        let p = potential(&s, true);
+        fig53.push(Series::new(
+            format!("eps_aa = {e:.3e}"),
+            curve(&p, 1.0, 3.0),
+        ));
+        rows.push(vec![
+            format!("{e}"),
+            format!("{}", p.energy(1.5)),
+            format!("{}", p.energy(2.12)),
+        ]);
+    }
+    plot::line_chart(
+        &dir.join("fig5_3"),
+        &Axes {
+            title: "V_AA(r) for the eps_aa of the thesis (R_aa = 0.23)",
+            x: "r [sigma]",
+            y: "V [kT]",
+            log_x: false,
+            log_y: true,
+        },
+        &fig53,
+    )?;
+    let csv = write_csv(ctx, "fig5_3.csv", "eps_aa,V_AA(1.5),V_AA(2.12)", &rows)?;
+    let (u_min, r_min) = (0..2000)
+        .map(|k| 0.95 + k as f64 * 0.001)
+        .map(|r| (cross.energy(r), r))
+        .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "As printed, two like monomers 2 σ apart repel with V_AA(2) = {:.3e} kT (R_aa = 2.30); with R_aa = 0.23 it is {:.2} kT at the A–A distance across a straight A–B–A (2.12 σ) and {:.1} kT at 1.5 σ. The A–B well: minimum {:.2} kT at r = {:.3} σ (shifted force, ε* = {}).",
+        printed.energy(2.0),
+        used.energy(2.12),
+        used.energy(1.5),
+        u_min,
+        r_min,
+        spec.potentials.cross.yukawa_strength
+    );
+    Ok(FigureDoc {
+        id: "fig5_2".into(),
+        title: "Figs. 5.2–5.3: the pair potentials".into(),
+        text,
+        pictures: vec!["fig5_2a".into(), "fig5_2b".into(), "fig5_3".into()],
+        csv: vec![csv],
+    })
+}
+
+fn readings(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String> {
+    let mut text = String::from(
+        "Same random start, periodic box, no shear. A reading that self-assembles linear chains shows valence 2 for most monomers, no branch points (valence ≥ 3), a mean cluster length that grows, and T near 1.\n\n| reading | outcome | T [kT] | pair energy [kT/monomer] | mean chain length (bonded) | valence 0 / 1 / 2 / ≥3 | wall time |\n|---|---|---|---|---|---|---|\n",
+    );
+    let mut rows = Vec::new();
+    for (i, case) in m.readings.case.iter().enumerate() {
+        let sets = sets_for(ctx, &m.readings, case);
+        let o = run(ctx, base, &format!("reading-{i}"), &sets)?;
+        let last = o.series.last().copied().unwrap_or([f64::NAN; 6]);
+        let chains = o.result.as_ref().and_then(|r| r.chains_last.clone());
+        let valence = chains
+            .as_ref()
+            .map(|c| {
+                c.valence_fractions
+                    .iter()
+                    .map(|f| format!("{f:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
+            })
+            .unwrap_or_else(|| "n/a".into());
+        let outcome = match &o.error {
+            None => format!("completed {} steps", o.steps),
+            Some(e) => format!("stopped: {}", e.chars().take(120).collect::<String>()),
+        };
+        let _ = writeln!(
+            text,
+            "| {} | {} | {:.3} | {:.3} | {} | {} | {:.0} s |",
+            case.name,
+            outcome,
+            last[1],
+            last[2],
+            chains
+                .as_ref()
+                .map_or("n/a".into(), |c| format!("{:.2}", c.mean_length_bonded)),
+            valence,
+            o.seconds
+        );
+        rows.push(vec![
+            format!("\"{}\"", case.name),
+            format!("{}", o.error.is_none()),
+            format!("{}", last[1]),
+            format!("{}", last[2]),
+            chains
+                .as_ref()
+                .map_or(String::new(), |c| format!("{}", c.mean_length_bonded)),
+            valence.replace(" / ", ";"),
+        ]);
+        ctx.fact(
+            &format!("micelle_reading_{i}_branched"),
+            super::context::Fact::Num(last[5]),
+        );
+    }
+    let csv = write_csv(
+        ctx,
+        "fig5_readings.csv",
+        "reading,completed,T,pair_energy,mean_chain_length_bonded,valence_0;1;2;3+",
+        &rows,
+    )?;
+    Ok(FigureDoc {
+        id: "fig5_readings".into(),
+        title: "Chapter 5: which parameter reading forms chains".into(),
+        text,
+        pictures: Vec::new(),
+        csv: vec![csv],
+    })
+}
+
+fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String> {
+    let mut text = String::new();
+    let mut pictures = Vec::new();
+    let mut csvs = Vec::new();
+    for case in &m.fig5_5.case {
+        let sets = sets_for(ctx, &m.fig5_5, case);
+        let o = run(ctx, base, &format!("fig5_5{}", case.name), &sets)?;
+        let spec = MicelleSpec::load(base, &sets).map_err(|e| e.to_string())?;
+        let _ = writeln!(
+            text,
+            "**{}** (ε_αα = {:.3e}): {} monomers, {} equilibration + {} shear steps (the thesis: 2·10⁶ discarded + 10⁵ averaged), averaging after {} shear steps; {:.0} s.",
+            case.name,
+            spec.potentials.like.epsilon,
+            o.monomers,
+            spec.equilibration.steps,
+            spec.shear.steps,
+            spec.analysis.discard_steps,
+            o.seconds
+        );
+        if let Some(e) = &o.error {
+            let _ = writeln!(text, "The run stopped: {e}.");
+        }
+        let Some(p) = o.result.as_ref().and_then(|r| r.profile.clone()) else {
+            let _ = writeln!(
+                text,
+                "No profile (the run did not reach the averaging window).\n"
+            );
+            continue;
+        };
+        let v_top = o.result.as_ref().map_or(f64::NAN, |r| r.top_wall_velocity);
+        let id = format!("fig5_5{}", case.name.to_lowercase());
+        plot::line_chart(
+            &ctx.figures_dir().join(&id),
+            &Axes {
+                title: &format!(
+                    "Fig. 5.5 {}: v_x(z), eps_aa = {:.3e}, rho = {}, shear rate {}",
+                    case.name,
+                    spec.potentials.like.epsilon,
+                    spec.system.density,
+                    spec.shear.shear_rate
+                ),
+                x: "z [sigma]",
+                y: "v_x [sigma/tau]",
+                log_x: false,
+                log_y: false,
+            },
+            &[
+                Series::new(
+                    "measured",
+                    p.z.iter().copied().zip(p.vx.iter().copied()).collect(),
+                ),
+                Series::new(
+                    "linear (no banding)",
+                    p.z.iter()
+                        .copied()
+                        .zip(p.vx_linear.iter().copied())
+                        .collect(),
+                )
+                .dashed(),
+            ],
+        )?;
+        pictures.push(id.clone());
+        let rows: Vec<Vec<String>> = (0..p.z.len())
+            .map(|k| {
+                vec![
+                    format!("{}", p.z[k]),
+                    format!("{}", p.vx[k]),
+                    format!("{}", p.vx_linear[k]),
+                    format!("{}", p.temperature[k]),
+                    format!("{}", p.density[k]),
+                ]
+            })
+            .collect();
+        csvs.push(write_csv(
+            ctx,
+            &format!("{id}.csv"),
+            "z,vx,vx_linear,temperature,density",
+            &rows,
+        )?);
+        let t_spread = p
+            .temperature
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            - p.temperature.iter().copied().fold(f64::INFINITY, f64::min);
+        // a verdict only for a developed flow: the two halves of the window must agree
+        let steady = p.drift < 0.05;
+        let banded = p.deviation_from_linear > 0.1 || p.fastest_relative > 1.05;
+        let verdict = match (steady, banded) {
+            (false, _) => "not judged: the flow is still developing",
+            (true, true) => "yes",
+            (true, false) => "no",
+        };
+        let _ = writeln!(
+            text,
+            "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < 0.05). Banding (steady, and deviation > 0.1 or a layer faster than 1.05 × the wall): **{}**.\n",
+            p.samples,
+            p.steps.0,
+            p.steps.1,
+            p.deviation_from_linear,
+            v_top,
+            p.fastest_relative,
+            t_spread,
+            p.drift,
+            verdict
+        );
+        if let Some(c) = o.result.as_ref().and_then(|r| r.chains_last.as_ref()) {
+            let _ = writeln!(
+                text,
+                "Chains at the end: mean length {:.2} (bonded clusters), valence 0/1/2/≥3 = {:?}.\n",
+                c.mean_length_bonded,
+                c.valence_fractions
+                    .iter()
+                    .map(|f| (f * 1000.0).round() / 1000.0)
+                    .collect::<Vec<_>>()
+            );
+        }
+        ctx.fact(
+            &format!("fig5_5{}_deviation", case.name),
+            super::context::Fact::Num(p.deviation_from_linear),
+        );
+    }
+    Ok(FigureDoc {
+        id: "fig5_5".into(),
+        title: "Fig. 5.5: velocity profiles under shear".into(),
+        text,
+        pictures,
+        csv: csvs,
+    })
+}
