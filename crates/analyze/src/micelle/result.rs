@@ -174,8 +174,10 @@ pub fn analyse_recording(
     let z_bottom = plan.wall_thickness;
     let z_top = sys.box_lengths[2] - plan.wall_thickness;
     let v_top = plan.top_wall_velocity;
-    let profile =
-        profile::average(&rec.micelle_observables, discard_until).map(|p| ProfileSummary {
+    let profile = profile::average(&rec.micelle_observables, discard_until).map(|p| {
+        let drift = drift(&rec.micelle_observables, discard_until, &p, v_top);
+        ProfileSummary {
+            drift,
             vx_linear: profile::linear(&p.z, z_bottom, z_top, v_top),
             deviation_from_linear: profile::deviation(&p, z_bottom, z_top, v_top),
             fastest_relative: profile::fastest_relative(&p, v_top),
@@ -185,7 +187,8 @@ pub fn analyse_recording(
             density: p.density,
             samples: p.samples,
             steps: p.steps,
-        });
+        }
+    });
     let cutoff = spec.analysis.bond_cutoff;
     let outcome = rec
         .status()
@@ -208,4 +211,30 @@ pub fn analyse_recording(
             .last()
             .map(|f| chain_summary(&sys, f, cutoff)),
     })
+}
+
+/// RMS difference between the v_x profiles of the two halves of the averaging window of `p`,
+/// relative to the wall speed (NaN when a half has no sample).
+fn drift(
+    observables: &[trajectory::micelle::MicelleObservables],
+    discard_until: u64,
+    p: &profile::Profile,
+    v_top: f64,
+) -> f64 {
+    let half = (p.steps.0 + p.steps.1) / 2;
+    let early: Vec<_> = observables
+        .iter()
+        .filter(|o| o.step <= half)
+        .cloned()
+        .collect();
+    match (
+        profile::average(&early, discard_until),
+        profile::average(observables, half),
+    ) {
+        (Some(a), Some(b)) if a.vx.len() == b.vx.len() && !a.vx.is_empty() => {
+            let ss: f64 = a.vx.iter().zip(&b.vx).map(|(x, y)| (x - y).powi(2)).sum();
+            (ss / a.vx.len() as f64).sqrt() / v_top.abs().max(f64::MIN_POSITIVE)
+        }
+        _ => f64::NAN,
+    }
 }
