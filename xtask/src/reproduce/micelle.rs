@@ -76,6 +76,39 @@ fn load(root: &Path) -> Result<(Manifest, PathBuf), String> {
     Ok((m, base))
 }
 
+/// Runs every micelle case into the cache (shard 1 of a sharded reproduction does this, so
+/// that the merge only draws).
+pub fn prepare(ctx: &Ctx) -> Result<usize, String> {
+    if ctx.skip(&["fig5"]) {
+        return Ok(0);
+    }
+    let (m, base) = load(&crate::root())?;
+    let mut n = 0;
+    for (i, case) in m.readings.case.iter().enumerate() {
+        if !ctx.skip(&["fig5_readings"]) {
+            run(
+                ctx,
+                &base,
+                &format!("reading-{i}"),
+                &sets_for(ctx, &m.readings, case),
+            )?;
+            n += 1;
+        }
+    }
+    for case in &m.fig5_5.case {
+        if !ctx.skip(&["fig5_5"]) {
+            run(
+                ctx,
+                &base,
+                &format!("fig5_5{}", case.name),
+                &sets_for(ctx, &m.fig5_5, case),
+            )?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 /// The micelle figures (render pass only: they declare no Hydra runs).
 pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     if ctx.collecting() || ctx.skip(&["fig5"]) {
@@ -318,7 +351,7 @@ fn potentials(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, Str
 
 fn readings(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String> {
     let mut text = String::from(
-        "Same random start, periodic box, no shear. A reading that self-assembles linear chains shows valence 2 for most monomers, no branch points (valence ≥ 3), a mean cluster length that grows, and T near 1.\n\n| reading | outcome | T [kT] | pair energy [kT/monomer] | mean chain length (bonded) | valence 0 / 1 / 2 / ≥3 | wall time |\n|---|---|---|---|---|---|---|\n",
+        "Same random start, periodic box, no shear. A reading that self-assembles linear chains shows valence 2 for most monomers, no branch points (valence ≥ 3), a mean cluster length that grows, and T near 1.\n\n| reading | outcome | T [kT] | pair energy [kT/monomer] | mean chain length (bonded) | valence 0 / 1 / 2 / ≥3 |\n|---|---|---|---|---|---|\n",
     );
     let mut rows = Vec::new();
     for (i, case) in m.readings.case.iter().enumerate() {
@@ -342,7 +375,7 @@ fn readings(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, Strin
         };
         let _ = writeln!(
             text,
-            "| {} | {} | {:.3} | {:.3} | {} | {} | {:.0} s |",
+            "| {} | {} | {:.3} | {:.3} | {} | {} |",
             case.name,
             outcome,
             last[1],
@@ -350,8 +383,7 @@ fn readings(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, Strin
             chains
                 .as_ref()
                 .map_or("n/a".into(), |c| format!("{:.2}", c.mean_length_bonded)),
-            valence,
-            o.seconds
+            valence
         );
         rows.push(vec![
             format!("\"{}\"", case.name),
@@ -393,14 +425,13 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         let spec = MicelleSpec::load(base, &sets).map_err(|e| e.to_string())?;
         let _ = writeln!(
             text,
-            "**{}** (ε_αα = {:.3e}): {} monomers, {} equilibration + {} shear steps (the thesis: 2·10⁶ discarded + 10⁵ averaged), averaging after {} shear steps; {:.0} s.",
+            "**{}** (ε_αα = {:.3e}): {} monomers, {} equilibration + {} shear steps (the thesis: 2·10⁶ discarded + 10⁵ averaged), averaging after {} shear steps.",
             case.name,
             spec.potentials.like.epsilon,
             o.monomers,
             spec.equilibration.steps,
             spec.shear.steps,
-            spec.analysis.discard_steps,
-            o.seconds
+            spec.analysis.discard_steps
         );
         if let Some(e) = &o.error {
             let _ = writeln!(text, "The run stopped: {e}.");

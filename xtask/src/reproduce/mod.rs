@@ -113,6 +113,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
         };
         ran = runs::run_missing(&cache, &todo, args.quiet)?;
         if let Some((k, n)) = args.shard {
+            // the few long micelle runs go to the first shard
+            if k == 1 {
+                micelle::prepare(&ctx)?;
+            }
             println!(
                 "shard {k}/{n}: {} runs ({ran} run now, {} cached) in {:.1} s; merge with `cargo xtask reproduce --merge DIR...`",
                 todo.len(),
