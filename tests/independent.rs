@@ -84,3 +84,47 @@ fn independent_reader_validates_every_file_kind() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn independent_reader_validates_a_micelle_recording() {
+    let dir = std::env::temp_dir().join(format!("somersault-indep-mic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let sets: Vec<String> = [
+        "system.box_lengths=[16.0, 16.0, 16.0]",
+        "equilibration.steps=200",
+        "equilibration.warmup_steps=150",
+        "shear.steps=100",
+        "analysis.discard_steps=0",
+        "output.observables_every=50",
+        "output.state_every=100",
+        "output.scene_every=100",
+    ]
+    .map(String::from)
+    .to_vec();
+    let spec = spec::micelle::MicelleSpec::load(
+        &workspace_tests::root().join("data/micelle/default.toml"),
+        &sets,
+    )
+    .expect("spec");
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let path = dir.join("micelle.mcap");
+    let mut rec = record::micelle::MicelleRecorder::create(&path, &sys, "test").expect("create");
+    let out = runner::micelle::run(&sys, &spec, &mut rec, &Default::default(), &mut |_, _| {})
+        .expect("run");
+    rec.finish("completed", out.state.step, "").expect("finish");
+    let lines = check(std::slice::from_ref(&path), &[]);
+    assert!(
+        lines[0].contains("\"invalid\": 0")
+            && lines[0].contains("/micelle/monomers")
+            && lines[0].contains("/micelle/state")
+            && lines[0].contains("/micelle/observables"),
+        "{lines:?}"
+    );
+    // the micelle spec validates against its JSON Schema too
+    let lines = check(
+        &[workspace_tests::root().join("data/micelle/default.toml")],
+        &[],
+    );
+    assert!(lines[0].contains("\"invalid\": 0"), "{lines:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -105,43 +105,72 @@ fn states_read_back_bit_for_bit() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-#[test]
-fn shipped_foxglove_layout_names_recorded_topics_and_fields() {
-    let path = workspace_tests::root().join("data/foxglove/hydra-layout.json");
+/// Checks a shipped layout: its 3D panels show `scene_topics`, its plots name fields of the
+/// observables schema on `observables_topic` (array indices allowed), every panel is placed.
+fn check_layout(
+    file: &str,
+    scene_topics: &[&str],
+    observables_topic: &str,
+    schema: serde_json::Value,
+) -> usize {
+    let path = workspace_tests::root().join(file);
     let text = std::fs::read_to_string(&path).expect("layout");
     let layout: serde_json::Value = serde_json::from_str(&text).expect("layout is JSON");
     let configs = layout["configById"].as_object().expect("configById");
-    let schema = serde_json::to_value(schemars::schema_for!(Observables)).expect("schema");
     let fields = schema["properties"].as_object().expect("observable fields");
     let mut plotted = 0;
     for (id, config) in configs {
         if id.starts_with("3D!") {
-            assert!(
-                config["topics"].get(record::scene::TOPIC_SCENE).is_some(),
-                "{id} does not show the scene"
-            );
+            for topic in scene_topics {
+                assert!(
+                    config["topics"].get(*topic).is_some(),
+                    "{file}: {id} does not show {topic}"
+                );
+            }
         }
         for p in config["paths"].as_array().into_iter().flatten() {
             let value = p["value"].as_str().expect("path value");
             let field = value
-                .strip_prefix(&format!("{}.", record::TOPIC_OBSERVABLES))
+                .strip_prefix(&format!("{observables_topic}."))
                 .expect("plots an observable");
+            let name = field.split('[').next().unwrap_or(field);
             assert!(
-                fields.contains_key(field),
-                "{id} plots unknown field {field}"
+                fields.contains_key(name),
+                "{file}: {id} plots unknown field {field}"
             );
             plotted += 1;
         }
     }
-    assert!(plotted >= 5, "energies and tip plots");
     // every panel of the mosaic exists
     let mosaic = layout["layout"].to_string();
     for id in configs.keys() {
         assert!(
             mosaic.contains(id.as_str()),
-            "{id} is not placed in the layout"
+            "{file}: {id} is not placed in the layout"
         );
     }
+    plotted
+}
+
+#[test]
+fn shipped_foxglove_layouts_name_recorded_topics_and_fields() {
+    let hydra = check_layout(
+        "data/foxglove/hydra-layout.json",
+        &[record::scene::TOPIC_SCENE],
+        record::TOPIC_OBSERVABLES,
+        serde_json::to_value(schemars::schema_for!(Observables)).expect("schema"),
+    );
+    assert!(hydra >= 5, "energies and tip plots");
+    let micelle = check_layout(
+        "data/foxglove/micelle-layout.json",
+        &[record::micelle::TOPIC_POINTS, record::micelle::TOPIC_BOX],
+        record::micelle::TOPIC_OBSERVABLES,
+        serde_json::to_value(schemars::schema_for!(
+            trajectory::micelle::MicelleObservables
+        ))
+        .expect("schema"),
+    );
+    assert!(micelle >= 5, "chain and flow plots");
 }
 
 #[test]

@@ -87,11 +87,38 @@ class JsonSchemaDecoders(McapDecoderFactory):
         return decode
 
 
+def decode_micelle_state(data):
+    """postcard MicelleFrame { step, time, x, v (as StateFrame), zone: Vec<u8> }."""
+    step, pos = varint(data, 0)
+    (time,) = struct.unpack_from("<d", data, pos)
+    pos += 8
+    counts = []
+    for _ in range(2):
+        n, pos = varint(data, pos)
+        values = struct.unpack_from("<%dd" % (3 * n), data, pos)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError("non-finite value in micelle frame")
+        pos += 24 * n
+        counts.append(n)
+    n, pos = varint(data, pos)
+    zones = data[pos:pos + n]
+    pos += n
+    if pos != len(data):
+        raise ValueError("micelle frame has %d trailing bytes" % (len(data) - pos))
+    if not (counts[0] == counts[1] == n) or any(z > 2 for z in zones):
+        raise ValueError("micelle frame arrays disagree or a zone is not 0, 1 or 2")
+    return step, time, n
+
+
 class PostcardDecoders(McapDecoderFactory):
-    """Decodes the `postcard` state frames from their documented layout."""
+    """Decodes the `postcard` state frames from their documented layouts."""
 
     def decoder_for(self, message_encoding, schema):
-        return decode_state if message_encoding == "postcard" else None
+        if message_encoding != "postcard":
+            return None
+        if schema is not None and schema.name == "somersault.MicelleFrame":
+            return decode_micelle_state
+        return decode_state
 
 
 def check_mcap(path, allow_truncated):
@@ -111,7 +138,13 @@ def check_mcap(path, allow_truncated):
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
             report["messages"] += 1
             report["topics"][channel.topic] = report["topics"].get(channel.topic, 0) + 1
-            if schema is not None and schema.name == "foxglove.SceneUpdate":
+            if schema is not None and schema.name == "foxglove.PointCloud":
+                names = [f.name for f in decoded.fields]
+                if decoded.point_stride == 0 or len(decoded.data) % decoded.point_stride != 0 \
+                        or not {"x", "y", "z"} <= set(names):
+                    report["invalid"] += 1
+                    problems.append("%s #%d: malformed point cloud" % (channel.topic, message.sequence))
+            if schema is not None and schema.name == "foxglove.SceneUpdate" and channel.topic == "/hydra/scene":
                 if not decoded.entities or not decoded.entities[0].spheres:
                     report["invalid"] += 1
                     problems.append("%s #%d: scene frame without beads" % (channel.topic, message.sequence))
