@@ -212,3 +212,114 @@ fn same_spec_gives_byte_identical_files_whatever_the_thread_count() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `somersault micelle …` on a small box: the overrides that make a run of a few hundred steps.
+const SMALL_MICELLE: [&str; 16] = [
+    "--set",
+    "system.box_lengths=[16.0, 16.0, 16.0]",
+    "--set",
+    "equilibration.steps=200",
+    "--set",
+    "equilibration.warmup_steps=150",
+    "--set",
+    "shear.steps=200",
+    "--set",
+    "analysis.discard_steps=100",
+    "--set",
+    "output.observables_every=50",
+    "--set",
+    "output.state_every=100",
+    "--set",
+    "output.scene_every=100",
+];
+
+#[test]
+fn micelle_run_resume_and_analyze_end_to_end() {
+    let dir = tmp("micelle");
+    let spec = root().join("data/micelle/default.toml");
+    let whole = dir.join("whole.mcap");
+    let out = Command::new(exe())
+        .args(["micelle", "run"])
+        .arg(&spec)
+        .args(SMALL_MICELLE)
+        .args(["--quiet", "--checkpoint-every", "250", "--out"])
+        .arg(&whole)
+        .output()
+        .expect("micelle run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ckpt = whole.with_extension("ckpt");
+    assert!(ckpt.exists(), "no checkpoint");
+    // the resumed tail holds exactly the uninterrupted run's last state
+    let rest = dir.join("rest.mcap");
+    let out = Command::new(exe())
+        .args(["micelle", "resume"])
+        .arg(&ckpt)
+        .args(["--quiet", "--out"])
+        .arg(&rest)
+        .output()
+        .expect("micelle resume");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let a = record::reader::read(&whole).expect("whole");
+    let b = record::reader::read(&rest).expect("rest");
+    assert!(a.finished && b.finished);
+    assert_eq!(a.micelle_states.last(), b.micelle_states.last());
+    let result = dir.join("result.json");
+    let out = Command::new(exe())
+        .args(["micelle", "analyze"])
+        .arg(&whole)
+        .arg("--out")
+        .arg(&result)
+        .output()
+        .expect("micelle analyze");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).expect("result")).expect("json");
+    assert_eq!(json["monomers"], 654);
+    assert!(
+        json["profile"]["vx"]
+            .as_array()
+            .is_some_and(|v| v.len() == 11)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn micelle_bad_input_names_the_field() {
+    let dir = tmp("micelle-bad");
+    let out = Command::new(exe())
+        .args(["micelle", "run"])
+        .arg(root().join("data/micelle/default.toml"))
+        .args(["--set", "shear.wall_thickness=20", "--out"])
+        .arg(dir.join("x.mcap"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("shear.wall_thickness") && !err.contains("panicked"),
+        "{err}"
+    );
+    // a Hydra checkpoint is not a micelle checkpoint
+    let out = Command::new(exe())
+        .args(["micelle", "resume"])
+        .arg(root().join("data/micelle/default.toml"))
+        .arg("--out")
+        .arg(dir.join("y.mcap"))
+        .output()
+        .expect("resume");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("checkpoint"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
