@@ -3,6 +3,7 @@
 
 mod cmd_analyze;
 mod cmd_build;
+mod cmd_export;
 mod cmd_inspect;
 mod cmd_micelle;
 mod cmd_run;
@@ -80,6 +81,11 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Write the same model as input files for another engine.
+    Export {
+        #[command(subcommand)]
+        command: ExportCommand,
+    },
     /// The wormlike-micelle model of chapter 5: run, resume, analyze.
     Micelle {
         #[command(subcommand)]
@@ -89,6 +95,27 @@ enum Command {
     Inspect {
         /// The .mcap file (or a .mcap.part left by an interrupted run).
         file: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExportCommand {
+    /// LAMMPS data file, pair tables and input scripts (micelle specs).
+    Lammps {
+        /// The spec (TOML).
+        spec: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Override a spec field (repeatable).
+        #[arg(long = "set", value_name = "FIELD=VALUE")]
+        sets: Vec<String>,
+        /// Start from the last state recorded in this run instead of the built start.
+        #[arg(long)]
+        state: Option<PathBuf>,
+        /// Steps of the LAMMPS run script.
+        #[arg(long, default_value_t = 10000)]
+        steps: u64,
     },
 }
 
@@ -199,6 +226,15 @@ fn main() -> ExitCode {
         }
         Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
         Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
+        Command::Export { command } => match command {
+            ExportCommand::Lammps {
+                spec,
+                out,
+                sets,
+                state,
+                steps,
+            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps),
+        },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
                 cmd_micelle::run(Some((&spec, &sets)), None, &output.args())

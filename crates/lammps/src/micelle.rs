@@ -1,0 +1,156 @@
+//! A micelle system for LAMMPS: `micelle.data` (atoms with types 1 = A, 2 = B, in the box),
+//! `micelle.table` (V and F of the two pair types, tabulated in r from the same analytic,
+//! cut-off-shifted form somersault uses, `pair_style table`), and `in.micelle` (periodic box,
+//! `fix langevin` + `fix nve` at the same Γ, k_BT and time step, the same neighbour skin).
+//!
+//! Differences: LAMMPS's `fix langevin` adds friction and noise as forces inside velocity
+//! Verlet (not BAOAB's exact Ornstein–Uhlenbeck step), draws its own random numbers, and
+//! interpolates its table with cubic splines in r; the walls, the moving top wall and the layer
+//! thermostat of the shear phase have no stock LAMMPS equivalent and are not exported.
+
+use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
+use std::fmt::Write;
+
+/// Points per table section.
+pub const TABLE_POINTS: usize = 20000;
+/// Inner radius of the tables [σ] (closer pairs do not occur in an equilibrated system).
+pub const TABLE_INNER: f64 = 0.5;
+
+/// The analytic potential of a pair type, as somersault evaluates it without tables.
+pub fn potential(t: &PairTerms, shift: CutoffShift) -> PairPotential {
+    PairPotential::new(PairParams {
+        lj: t.lj,
+        sigma: t.sigma,
+        yukawa: t.yukawa,
+        range: t.range,
+        cutoff: t.cutoff,
+        shift: match shift {
+            CutoffShift::None => Shift::None,
+            CutoffShift::Energy => Shift::Energy,
+            CutoffShift::Force => Shift::Force,
+        },
+    })
+}
+
+/// `micelle.data` for positions `x` (default: the built system's).
+pub fn data_file(sys: &MicelleSystem, x: &[[f64; 3]], v: &[[f64; 3]]) -> String {
+    let [lx, ly, lz] = sys.box_lengths;
+    let mut s = String::new();
+    let _ = writeln!(s, "somersault micelle system ({} monomers)\n", x.len());
+    let _ = writeln!(s, "{} atoms\n2 atom types\n", x.len());
+    let _ = writeln!(s, "0 {lx} xlo xhi\n0 {ly} ylo yhi\n0 {lz} zlo zhi\n");
+    let _ = writeln!(s, "Masses\n\n1 {}\n2 {}\n", sys.mass, sys.mass);
+    let _ = writeln!(s, "Atoms # atomic\n");
+    for (i, p) in x.iter().enumerate() {
+        // fold into the box: LAMMPS wants atoms inside it
+        let q: Vec<f64> = (0..3)
+            .map(|k| {
+                let l = sys.box_lengths[k];
+                let w = p[k] - l * (p[k] / l).floor();
+                if w >= l { 0.0 } else { w }
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "{} {} {:.17e} {:.17e} {:.17e}",
+            i + 1,
+            sys.types[i] + 1,
+            q[0],
+            q[1],
+            q[2]
+        );
+    }
+    let _ = writeln!(s, "\nVelocities\n");
+    for (i, w) in v.iter().enumerate() {
+        let _ = writeln!(s, "{} {:.17e} {:.17e} {:.17e}", i + 1, w[0], w[1], w[2]);
+    }
+    s
+}
+
+/// `micelle.table`: sections LIKE and CROSS, `N` points evenly spaced in r.
+pub fn table_file(sys: &MicelleSystem) -> String {
+    let mut s = String::from(
+        "# somersault micelle pair tables: r [sigma], V [kT], F = -dV/dr [kT/sigma]\n# from the analytic eq. 5.1-5.2 with the spec's cut-off treatment\n\n",
+    );
+    for (name, t) in [("LIKE", &sys.like), ("CROSS", &sys.cross)] {
+        let p = potential(t, sys.shift);
+        let rc = t.cutoff;
+        let _ = writeln!(s, "{name}\nN {TABLE_POINTS} R {TABLE_INNER} {rc}\n");
+        for k in 0..TABLE_POINTS {
+            let r = TABLE_INNER + (rc - TABLE_INNER) * k as f64 / (TABLE_POINTS - 1) as f64;
+            // at r_c itself the energy is 0 but the force is the one just inside it
+            let e = if k + 1 == TABLE_POINTS {
+                p.energy(rc * (1.0 - 1e-15))
+            } else {
+                p.energy(r)
+            };
+            let f = p.force_over_r(r * r * (1.0 - 1e-15)) * r;
+            let _ = writeln!(s, "{} {r:.17e} {e:.17e} {f:.17e}", k + 1);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `in.micelle`: equilibration-phase dynamics for `steps` steps, thermo output every `thermo`.
+pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> String {
+    let p = &sys.plan;
+    let damp = sys.mass / p.friction.max(f64::MIN_POSITIVE);
+    format!(
+        "# somersault micelle system for LAMMPS (lmp -in in.micelle)\n\
+         # friction Gamma = {g} -> fix langevin damp = m / Gamma = {damp}\n\
+         # differs from somersault: velocity-Verlet Langevin (not BAOAB), LAMMPS's own random\n\
+         # numbers, spline interpolation of the tables; no walls or layer thermostat (shear phase)\n\
+         units lj\n\
+         atom_style atomic\n\
+         boundary p p p\n\
+         read_data micelle.data\n\
+         pair_style table spline {TABLE_POINTS}\n\
+         pair_coeff 1 1 micelle.table LIKE {rl}\n\
+         pair_coeff 2 2 micelle.table LIKE {rl}\n\
+         pair_coeff 1 2 micelle.table CROSS {rx}\n\
+         neighbor {skin} bin\n\
+         neigh_modify every 1 delay 0 check yes\n\
+         timestep {dt}\n\
+         fix dynamics all nve\n\
+         fix bath all langevin {kt} {kt} {damp} {seed}\n\
+         thermo_style custom step temp pe ke etotal\n\
+         thermo_modify norm yes\n\
+         thermo {thermo}\n\
+         run {steps}\n",
+        g = p.friction,
+        rl = sys.like.cutoff,
+        rx = sys.cross.cutoff,
+        skin = p.skin,
+        dt = p.dt,
+        kt = sys.kt,
+        seed = seed.max(1) % 900_000_000 + 1,
+    )
+}
+
+/// A script that only evaluates energy and forces of the data file's configuration (run 0)
+/// and dumps per-atom forces to `forces.dump`, for cross-validation.
+pub fn forces_script(sys: &MicelleSystem) -> String {
+    format!(
+        "# one force evaluation of micelle.data (somersault's cross-validation)\n\
+         units lj\n\
+         atom_style atomic\n\
+         atom_modify map array sort 0 0.0\n\
+         boundary p p p\n\
+         read_data micelle.data\n\
+         pair_style table spline {TABLE_POINTS}\n\
+         pair_coeff 1 1 micelle.table LIKE {rl}\n\
+         pair_coeff 2 2 micelle.table LIKE {rl}\n\
+         pair_coeff 1 2 micelle.table CROSS {rx}\n\
+         neighbor {skin} bin\n\
+         thermo_style custom step pe\n\
+         thermo_modify norm no format float %.17g\n\
+         dump forces all custom 1 forces.dump id fx fy fz\n\
+         dump_modify forces sort id format float %.17g\n\
+         run 0\n",
+        rl = sys.like.cutoff,
+        rx = sys.cross.cutoff,
+        skin = sys.plan.skin,
+    )
+}
