@@ -1,0 +1,138 @@
+//! somersault against LAMMPS (Debian's `lammps`, binary `lmp`; `scripts/test` installs it):
+//! the same micelle configuration gives the same pair energy and forces in both engines.
+
+use integrate::pair::forces::PairForces;
+use integrate::simbox::SimBox;
+use std::path::Path;
+use std::process::Command;
+
+fn lmp() -> String {
+    std::env::var("SOMERSAULT_LMP").unwrap_or_else(|_| "lmp".into())
+}
+
+/// Runs LAMMPS on `script` in `dir`, returning its log.
+fn run_lammps(dir: &Path, script: &str) -> String {
+    let out = Command::new(lmp())
+        .current_dir(dir)
+        .args(["-in", script, "-log", "log.lammps", "-screen", "none"])
+        .output()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run LAMMPS ({}): {e}; install Debian's `lammps` (scripts/test does)",
+                lmp()
+            )
+        });
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    assert!(out.status.success(), "LAMMPS failed:\n{log}");
+    log
+}
+
+#[test]
+fn micelle_energy_and_forces_agree_with_lammps() {
+    let sets: Vec<String> = [
+        "system.box_lengths=[16.0, 16.0, 16.0]",
+        "equilibration.steps=1500",
+        "equilibration.warmup_steps=1000",
+        "shear.steps=0",
+        "analysis.discard_steps=0",
+        "output.state_every=0",
+        "output.scene_every=0",
+    ]
+    .map(String::from)
+    .to_vec();
+    let spec = spec::micelle::MicelleSpec::load(
+        &workspace_tests::root().join("data/micelle/default.toml"),
+        &sets,
+    )
+    .expect("spec");
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let mut mem = trajectory::micelle::MicelleMemory::default();
+    runner::micelle::run(&sys, &spec, &mut mem, &Default::default(), &mut |_, _| {})
+        .expect("equilibrate");
+    let frame = mem.states.last().expect("state");
+    // fold into the box exactly as the data file does, then evaluate analytically
+    let bx = SimBox {
+        lengths: sys.box_lengths,
+        periodic: [true; 3],
+    };
+    let x: Vec<[f64; 3]> = frame
+        .x
+        .iter()
+        .map(|p| {
+            let mut q = *p;
+            bx.wrap(&mut q);
+            q
+        })
+        .collect();
+    let like = lammps::micelle::potential(&sys.like, sys.shift);
+    let cross = lammps::micelle::potential(&sys.cross, sys.shift);
+    let mut pair = PairForces::new(
+        sys.types.clone(),
+        2,
+        vec![like.clone(), cross.clone(), cross, like],
+        sys.plan.skin,
+    );
+    let n = x.len();
+    let mut f = vec![[0.0; 3]; n];
+    pair.compute(&x, &bx, &vec![false; n], &mut f);
+    let energy = pair.energy(&x, &bx);
+
+    let dir = std::env::temp_dir().join(format!("somersault-lammps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    lammps::write(
+        &dir,
+        "micelle.data",
+        &lammps::micelle::data_file(&sys, &x, &frame.v),
+    )
+    .expect("data");
+    lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys)).expect("table");
+    lammps::write(&dir, "in.forces", &lammps::micelle::forces_script(&sys)).expect("script");
+    let log = run_lammps(&dir, "in.forces");
+    // thermo: a header line "Step PotEng", then "0 <pe>"
+    let pe: f64 = log
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with("Step"))
+        .nth(1)
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no potential energy in the LAMMPS log:\n{log}"));
+    let dump = std::fs::read_to_string(dir.join("forces.dump")).expect("forces.dump");
+    let mut theirs = vec![[f64::NAN; 3]; n];
+    for line in dump
+        .lines()
+        .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
+        .skip(1)
+    {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|t| t.parse().expect("number"))
+            .collect();
+        theirs[v[0] as usize - 1] = [v[1], v[2], v[3]];
+    }
+    let rms = (f
+        .iter()
+        .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    let worst = f
+        .iter()
+        .zip(&theirs)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{n} monomers: energy somersault {energy:.12e}, LAMMPS {pe:.12e} (relative {:.2e}); worst force component difference {worst:.3e} = {:.2e} of the RMS force {rms:.3}",
+        (pe - energy).abs() / energy.abs(),
+        worst / rms
+    );
+    // LAMMPS interpolates its spline table (20 000 points in r): error ~ h⁴ f⁗, far below 1e-6
+    assert!(
+        (pe - energy).abs() <= 1e-6 * energy.abs(),
+        "energy: {energy} vs {pe}"
+    );
+    assert!(
+        worst <= 1e-6 * rms,
+        "forces differ by {worst} (RMS force {rms})"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
