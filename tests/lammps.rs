@@ -136,3 +136,68 @@ fn micelle_energy_and_forces_agree_with_lammps() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn default_hydra_tip_trajectory_agrees_with_lammps() {
+    let net = workspace_tests::default_network(&[]);
+    lammps::hydra::check(&net).expect("exportable");
+    let every = 500u64;
+    let steps = net.plan.steps;
+    let dir = std::env::temp_dir().join(format!("somersault-lammps-hydra-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    lammps::write(&dir, "hydra.data", &lammps::hydra::data_file(&net)).expect("data");
+    lammps::write(
+        &dir,
+        "in.hydra",
+        &lammps::hydra::input_script(&net, steps, every),
+    )
+    .expect("script");
+    run_lammps(&dir, "in.hydra");
+    let text = std::fs::read_to_string(dir.join("tip.txt")).expect("tip.txt");
+    let theirs: Vec<(u64, [f64; 3])> = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let v: Vec<f64> = l
+                .split_whitespace()
+                .map(|t| t.parse().expect("number"))
+                .collect();
+            (v[0] as u64, [v[1], v[2], v[3]])
+        })
+        .collect();
+    // somersault, same network and time step, the tip sampled at the same steps
+    let mut sim = runner::assemble(&net, Vec::new());
+    let basal = net.basal_ring();
+    let tip = |x: &[[f64; 3]]| {
+        let mut m = [0.0; 3];
+        for b in basal.clone() {
+            for k in 0..3 {
+                m[k] += x[b][k] / basal.len() as f64;
+            }
+        }
+        m
+    };
+    let length = net.report.length;
+    let (mut worst, mut at) = (0.0f64, 0u64);
+    let mut compared = 0;
+    for (step, t) in &theirs {
+        while sim.state.step < *step {
+            sim.step().expect("step");
+        }
+        let ours = tip(&sim.state.x);
+        let d =
+            ((ours[0] - t[0]).powi(2) + (ours[1] - t[1]).powi(2) + (ours[2] - t[2]).powi(2)).sqrt();
+        if d > worst {
+            (worst, at) = (d, *step);
+        }
+        compared += 1;
+    }
+    eprintln!(
+        "{compared} tip samples over {steps} steps: largest distance {worst:.4e} su at step {at} = {:.3e} of the body length {length}",
+        worst / length
+    );
+    assert!(compared > 700, "only {compared} samples");
+    // the engines differ in how drag enters velocity Verlet, an O(Δt) difference
+    assert!(worst < 0.01 * length, "tips {worst} su apart at step {at}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

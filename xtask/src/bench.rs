@@ -1,35 +1,234 @@
-//! `cargo xtask bench`: steps per second of the default Hydra network, bare loop (no output),
-//! 5 repetitions in one run, min and median.
+//! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--no-lammps]`: speed,
+//! measured side by side in one run on this machine, min and median of several repetitions,
+//! written to `docs/performance.md`.
+//!
+//! - Hydra: the default network, bare loop (no output), one thread.
+//! - Micelles: the default 90 × 30 × 30 σ³ system at ρ = 0.160 from an equilibrated state (our
+//!   warm-up and equilibration, untimed), somersault with 1 and 2 threads, and LAMMPS (`lmp`,
+//!   the same configuration, tables, cut-offs, skin and time step, `fix langevin` + `fix nve`)
+//!   serial and with `mpirun -np 2`; LAMMPS's own "Loop time" is used, so its start-up and
+//!   file reading are not counted.
 
+use std::fmt::Write;
+use std::process::Command;
 use std::time::Instant;
 
-/// Runs the benchmark and prints min/median.
-pub fn run(args: &[String]) -> Result<(), String> {
-    let steps: u64 = match args.first() {
-        Some(s) => s
-            .parse()
-            .map_err(|_| format!("STEPS must be a number, got {s}"))?,
-        None => 100_000,
+struct Options {
+    hydra_steps: u64,
+    micelle_steps: u64,
+    reps: usize,
+    lammps: bool,
+}
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        hydra_steps: 100_000,
+        micelle_steps: 10_000,
+        reps: 3,
+        lammps: true,
     };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut num = |name: &str| -> Result<u64, String> {
+            it.next()
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| format!("{name} needs a number"))
+        };
+        match a.as_str() {
+            "--hydra-steps" => o.hydra_steps = num(a)?,
+            "--micelle-steps" => o.micelle_steps = num(a)?,
+            "--reps" => o.reps = num(a)?.max(1) as usize,
+            "--no-lammps" => o.lammps = false,
+            other => return Err(format!("unknown bench option {other}")),
+        }
+    }
+    Ok(o)
+}
+
+/// (min, median) of `times`.
+fn stats(times: &mut [f64]) -> (f64, f64) {
+    times.sort_by(f64::total_cmp);
+    (times[0], times[times.len() / 2])
+}
+
+/// Runs the benchmark, prints it and writes `docs/performance.md`.
+pub fn run(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    let mut md = String::from(
+        "# Performance\n\nWritten by `cargo xtask bench` from one run on this machine (every number below was measured by that run; rerun it to refresh). Times are min / median of the repetitions.\n\n",
+    );
+    let _ = writeln!(
+        md,
+        "Machine: {} cores; `{}`.\n",
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        model_build::CODE_VERSION
+    );
+    hydra(&o, &mut md)?;
+    micelle(&o, &mut md)?;
+    let path = crate::root().join("docs/performance.md");
+    std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
     let path = crate::root().join("data/hydra/default.toml");
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let steps = o.hydra_steps;
     let mut times = Vec::new();
-    for _ in 0..5 {
+    for _ in 0..o.reps.max(3) {
         let mut sim = runner::assemble(&net, Vec::new());
         let t0 = Instant::now();
         sim.advance(steps, 100).map_err(|e| e.to_string())?;
         times.push(t0.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
-    println!(
-        "default Hydra: {} beads, {} springs, {steps} steps, 1 thread: min {:.3} s, median {:.3} s, {:.3e} steps/s, {:.3e} bead-steps/s",
+    let (min, med) = stats(&mut times);
+    let line = format!(
+        "default Hydra: {} beads, {} springs, {steps} steps, 1 thread: min {min:.3} s, median {med:.3} s, {:.3e} bead-steps/s",
         net.bead_count(),
         net.springs.len(),
-        times[0],
-        times[2],
-        steps as f64 / times[2],
-        steps as f64 * net.bead_count() as f64 / times[2]
+        steps as f64 * net.bead_count() as f64 / med
     );
+    println!("{line}");
+    let _ = writeln!(md, "## Hydra\n\n{line}.\n");
+    Ok(())
+}
+
+/// LAMMPS's loop time [s] from its log.
+fn loop_time(log: &str) -> Option<f64> {
+    log.lines()
+        .find(|l| l.starts_with("Loop time of"))
+        .and_then(|l| l.split_whitespace().nth(3))
+        .and_then(|v| v.parse().ok())
+}
+
+fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
+    let path = crate::root().join("data/micelle/default.toml");
+    let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let n = sys.x.len();
+    // an equilibrated state: our warm-up plus 1000 steps, untimed
+    let warm = sys.plan.warmup_steps + 1000;
+    let mut sim = runner::micelle::assemble(
+        &sys,
+        &spec,
+        integrate::langevin::MicelleState {
+            x: sys.x.clone(),
+            v: sys.v.clone(),
+            zone: vec![0; n],
+            step: 0,
+            time: 0.0,
+        },
+        None,
+    );
+    sim.force_cap = Some(sys.plan.warmup_force_cap);
+    sim.params.friction = sys.plan.warmup_friction;
+    sim.refresh();
+    for k in 0..warm {
+        if k == sys.plan.warmup_steps {
+            sim.force_cap = None;
+            sim.params.friction = sys.plan.friction;
+            sim.refresh();
+        }
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    let start = sim.state.clone();
+    let steps = o.micelle_steps;
+    let mut rows: Vec<(String, f64, f64)> = Vec::new();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| e.to_string())?;
+        let mut times = Vec::new();
+        for _ in 0..o.reps {
+            let t = pool.install(|| -> Result<f64, String> {
+                let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+                let t0 = Instant::now();
+                for _ in 0..steps {
+                    s.step().map_err(|e| e.to_string())?;
+                }
+                Ok(t0.elapsed().as_secs_f64())
+            })?;
+            times.push(t);
+        }
+        let (min, med) = stats(&mut times);
+        println!("micelle, somersault, {threads} thread(s): min {min:.2} s, median {med:.2} s");
+        rows.push((format!("somersault, {threads} thread(s)"), min, med));
+    }
+    let mut lammps_note = String::new();
+    if o.lammps {
+        let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        lammps::write(
+            &dir,
+            "micelle.data",
+            &lammps::micelle::data_file(&sys, &start.x, &start.v),
+        )?;
+        lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys))?;
+        lammps::write(
+            &dir,
+            "in.micelle",
+            &lammps::micelle::input_script(&sys, steps, steps, sys.seed),
+        )?;
+        for ranks in [1usize, 2] {
+            let mut times = Vec::new();
+            for _ in 0..o.reps {
+                let mut cmd = if ranks == 1 {
+                    Command::new("lmp")
+                } else {
+                    let mut c = Command::new("mpirun");
+                    c.args(["--allow-run-as-root", "--oversubscribe", "-np", "2", "lmp"]);
+                    c
+                };
+                let out = cmd
+                    .current_dir(&dir)
+                    .args(["-in", "in.micelle", "-log", "log.lammps", "-screen", "none"])
+                    .output()
+                    .map_err(|e| format!("cannot run LAMMPS: {e}"))?;
+                let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+                let t = loop_time(&log)
+                    .filter(|_| out.status.success())
+                    .ok_or_else(|| {
+                        format!(
+                            "LAMMPS ({ranks} ranks) failed:\n{}",
+                            log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
+                        )
+                    })?;
+                times.push(t);
+            }
+            let (min, med) = stats(&mut times);
+            println!("micelle, LAMMPS, {ranks} rank(s): min {min:.2} s, median {med:.2} s");
+            rows.push((format!("LAMMPS, {ranks} MPI rank(s)"), min, med));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    } else {
+        lammps_note = " (LAMMPS not run: --no-lammps)".into();
+    }
+    let _ = writeln!(
+        md,
+        "## Micelles\n\nThe default system ({n} monomers, 90 × 30 × 30 σ³, ρ = 0.160, shifted-force cut-offs 3.0 / 4.75 σ, skin {}, Δt = {}), {steps} steps from an equilibrated state, periodic box, Langevin{lammps_note}.\n\n| engine | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|",
+        sys.plan.skin, sys.plan.dt
+    );
+    for (name, min, med) in &rows {
+        let _ = writeln!(
+            md,
+            "| {name} | {min:.2} | {med:.2} | {:.3e} |",
+            n as f64 * steps as f64 / med
+        );
+    }
+    let find = |p: &str| rows.iter().find(|r| r.0.starts_with(p)).map(|r| r.2);
+    if let (Some(s1), Some(s2)) = (find("somersault, 1"), find("somersault, 2")) {
+        let _ = writeln!(md, "\nsomersault 1 → 2 threads: {:.2}× faster.", s1 / s2);
+        if let (Some(l1), Some(l2)) = (find("LAMMPS, 1"), find("LAMMPS, 2")) {
+            let _ = writeln!(
+                md,
+                "somersault / LAMMPS speed: {:.2}× on one core (1 thread vs 1 rank), {:.2}× on two (2 threads vs 2 ranks).",
+                l1 / s1,
+                l2 / s2
+            );
+        }
+    }
     Ok(())
 }

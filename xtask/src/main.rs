@@ -3,7 +3,7 @@
 //! - `cargo xtask reproduce [--quick] [--only FIG] [--out DIR] [--shard K/N] [--merge DIR...]`:
 //!   the thesis reproduction, figures and report;
 //! - `cargo xtask schemas`: regenerates `schemas/*.schema.json` from the spec types;
-//! - `cargo xtask bench`: times the bare integration loop of the default network.
+//! - `cargo xtask bench`: Hydra and micelle speed, somersault and LAMMPS side by side (docs/performance.md).
 
 mod bench;
 mod reproduce;
@@ -18,7 +18,7 @@ fn main() -> ExitCode {
         Some("schemas") => write_schemas(),
         Some("bench") => bench::run(&args[1..]),
         _ => Err(
-            "usage: cargo xtask <reproduce [--quick] [--out DIR] | schemas | bench [STEPS]>"
+            "usage: cargo xtask <reproduce [--quick] [--out DIR] | schemas | bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--no-lammps]>"
                 .to_string(),
         ),
     };

@@ -18,11 +18,9 @@ pub fn lammps(
         .ok()
         .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)));
     if kind.as_deref() != Some("micelle") {
-        return Err(format!(
-            "{}: field `kind`: LAMMPS export is available for \"micelle\" specs; the Hydra export is not written yet",
-            spec_path.display()
-        ));
+        return hydra(spec_path, sets, dir, steps);
     }
+    let steps = if steps == 0 { 10_000 } else { steps };
     let spec = MicelleSpec::load(spec_path, sets).map_err(|e| e.to_string())?;
     let sys =
         model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", spec_path.display()))?;
@@ -62,6 +60,29 @@ pub fn lammps(
         "wrote {}/{{micelle.data, micelle.table, in.micelle, in.forces}}: {} monomers; run with `lmp -in in.micelle` there",
         dir.display(),
         x.len()
+    );
+    Ok(())
+}
+
+/// The Hydra half: `hydra.data` and `in.hydra` for a spec or a network file.
+fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), String> {
+    let (net, _) = crate::source::network_from(input, sets)?;
+    lammps::hydra::check(&net).map_err(|e| format!("{}: {e}", input.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let steps = if steps == 0 { net.plan.steps } else { steps };
+    lammps::write(dir, "hydra.data", &lammps::hydra::data_file(&net))?;
+    let every = net.plan.observables_every.max(1);
+    lammps::write(
+        dir,
+        "in.hydra",
+        &lammps::hydra::input_script(&net, steps, every),
+    )?;
+    println!(
+        "wrote {}/{{hydra.data, in.hydra}}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` there (basal tip in tip.txt)",
+        dir.display(),
+        net.bead_count(),
+        net.springs.len(),
+        net.plan.time_step
     );
     Ok(())
 }

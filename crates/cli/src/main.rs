@@ -100,7 +100,8 @@ enum Command {
 
 #[derive(Subcommand)]
 enum ExportCommand {
-    /// LAMMPS data file, pair tables and input scripts (micelle specs).
+    /// LAMMPS data file and input script: Hydra (bonds, drag, gravity, floor, anchors) or
+    /// micelles (pair tables, Langevin).
     Lammps {
         /// The spec (TOML).
         spec: PathBuf,
@@ -113,8 +114,8 @@ enum ExportCommand {
         /// Start from the last state recorded in this run instead of the built start.
         #[arg(long)]
         state: Option<PathBuf>,
-        /// Steps of the LAMMPS run script.
-        #[arg(long, default_value_t = 10000)]
+        /// Steps of the LAMMPS run script (0: the Hydra spec's whole run; micelles: 10000).
+        #[arg(long, default_value_t = 0)]
         steps: u64,
     },
 }

@@ -4,6 +4,7 @@
 //! What differs from somersault is written into each script as comments, and in
 //! `docs/pipelines.md`. Architecture invariant: this crate writes text; it runs nothing.
 
+pub mod hydra;
 pub mod micelle;
 
 use std::path::Path;
