@@ -14,6 +14,7 @@ use std::process::Command;
 use std::time::Instant;
 
 struct Options {
+    sweep_duration: f64,
     hydra_steps: u64,
     micelle_steps: u64,
     reps: usize,
@@ -22,6 +23,7 @@ struct Options {
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
+        sweep_duration: 300.0,
         hydra_steps: 100_000,
         micelle_steps: 10_000,
         reps: 3,
@@ -39,6 +41,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--micelle-steps" => o.micelle_steps = num(a)?,
             "--reps" => o.reps = num(a)?.max(1) as usize,
             "--no-lammps" => o.lammps = false,
+            "--sweep-duration" => o.sweep_duration = num(a)? as f64,
             other => return Err(format!("unknown bench option {other}")),
         }
     }
@@ -64,6 +67,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         model_build::CODE_VERSION
     );
     hydra(&o, &mut md)?;
+    sweep(&o, &mut md)?;
     micelle(&o, &mut md)?;
     let path = crate::root().join("docs/performance.md");
     std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -91,7 +95,130 @@ fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
         steps as f64 * net.bead_count() as f64 / med
     );
     println!("{line}");
-    let _ = writeln!(md, "## Hydra\n\n{line}.\n");
+    let _ = writeln!(
+        md,
+        "## Hydra\n\nThe default network ({} beads, {} springs), {steps} steps at Δt = {:.5} su, bare loop.\n\n| engine | min [s] | median [s] | bead-steps/s (median) |\n|---|---|---|---|\n| somersault, 1 thread | {min:.3} | {med:.3} | {:.3e} |",
+        net.bead_count(),
+        net.springs.len(),
+        net.plan.time_step,
+        steps as f64 * net.bead_count() as f64 / med
+    );
+    if o.lammps {
+        let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        lammps::write(&dir, "hydra.data", &lammps::hydra::data_file(&net))?;
+        lammps::write(
+            &dir,
+            "in.hydra",
+            &lammps::hydra::input_script(&net, steps, steps),
+        )?;
+        let mut rows = Vec::new();
+        for ranks in [1usize, 2] {
+            let mut lt = Vec::new();
+            for _ in 0..o.reps.max(3) {
+                lt.push(lammps_loop(&dir, "in.hydra", ranks)?);
+            }
+            let (lmin, lmed) = stats(&mut lt);
+            println!("default Hydra, LAMMPS, {ranks} rank(s): min {lmin:.3} s, median {lmed:.3} s");
+            let _ = writeln!(
+                md,
+                "| LAMMPS, {ranks} MPI rank(s) | {lmin:.3} | {lmed:.3} | {:.3e} |",
+                steps as f64 * net.bead_count() as f64 / lmed
+            );
+            rows.push(lmed);
+        }
+        let _ = writeln!(
+            md,
+            "\nsomersault (1 thread) is {:.2}× as fast as LAMMPS serial and {:.2}× as fast as LAMMPS on 2 ranks.\n",
+            rows[0] / med,
+            rows[1] / med
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    } else {
+        md.push('\n');
+    }
+    Ok(())
+}
+
+/// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks.
+fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64, String> {
+    let mut cmd = if ranks == 1 {
+        Command::new("lmp")
+    } else {
+        let mut c = Command::new("mpirun");
+        c.args(["--allow-run-as-root", "--oversubscribe", "-np"])
+            .arg(ranks.to_string())
+            .arg("lmp");
+        c
+    };
+    let out = cmd
+        .current_dir(dir)
+        .args(["-in", script, "-log", "log.lammps", "-screen", "none"])
+        .output()
+        .map_err(|e| format!("cannot run LAMMPS: {e}"))?;
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    loop_time(&log)
+        .filter(|_| out.status.success())
+        .ok_or_else(|| {
+            format!(
+                "LAMMPS ({ranks} ranks, {script}) failed:\n{}",
+                log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
+            )
+        })
+}
+
+/// A phase-diagram sweep of 32 runs (4 α × 8 density excesses), one run per thread.
+fn sweep(o: &Options, md: &mut String) -> Result<(), String> {
+    use rayon::prelude::*;
+    let path = crate::root().join("data/hydra/default.toml");
+    let mut nets = Vec::new();
+    for alpha in [1.0, 3.0, 10.0, 30.0] {
+        for d in 1..=8 {
+            let sets = vec![
+                format!("elasticity.alpha={alpha}"),
+                format!("environment.density_excess={}", d as f64 * 0.02),
+                format!("integrator.duration={}", o.sweep_duration),
+            ];
+            let spec = spec::hydra::HydraSpec::load(&path, &sets).map_err(|e| e.to_string())?;
+            nets.push(model_build::build(&spec).map_err(|e| e.to_string())?);
+        }
+    }
+    let mut med = Vec::new();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| e.to_string())?;
+        let mut times = Vec::new();
+        for _ in 0..o.reps {
+            let t0 = Instant::now();
+            pool.install(|| {
+                nets.par_iter().try_for_each(|net| {
+                    let mut sink = trajectory::MemorySink::default();
+                    runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
+                        .map(|_| ())
+                        .map_err(|e| e.to_string())
+                })
+            })?;
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        let (min, m) = stats(&mut times);
+        println!(
+            "sweep of {} runs, {threads} thread(s): min {min:.2} s, median {m:.2} s",
+            nets.len()
+        );
+        med.push((threads, min, m));
+    }
+    let _ = writeln!(
+        md,
+        "## Sweeps\n\nA phase-diagram sweep of {} runs (α ∈ {{1, 3, 10, 30}} × Δρ ∈ {{2, …, 16}} %, {} su each, observables recorded in memory), one run per thread.\n\n| threads | min [s] | median [s] |\n|---|---|---|",
+        nets.len(),
+        o.sweep_duration
+    );
+    for (t, min, m) in &med {
+        let _ = writeln!(md, "| {t} | {min:.2} | {m:.2} |");
+    }
+    let _ = writeln!(md, "\n1 → 2 threads: {:.2}× faster.\n", med[0].2 / med[1].2);
     Ok(())
 }
 
@@ -175,28 +302,7 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
         for ranks in [1usize, 2] {
             let mut times = Vec::new();
             for _ in 0..o.reps {
-                let mut cmd = if ranks == 1 {
-                    Command::new("lmp")
-                } else {
-                    let mut c = Command::new("mpirun");
-                    c.args(["--allow-run-as-root", "--oversubscribe", "-np", "2", "lmp"]);
-                    c
-                };
-                let out = cmd
-                    .current_dir(&dir)
-                    .args(["-in", "in.micelle", "-log", "log.lammps", "-screen", "none"])
-                    .output()
-                    .map_err(|e| format!("cannot run LAMMPS: {e}"))?;
-                let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
-                let t = loop_time(&log)
-                    .filter(|_| out.status.success())
-                    .ok_or_else(|| {
-                        format!(
-                            "LAMMPS ({ranks} ranks) failed:\n{}",
-                            log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
-                        )
-                    })?;
-                times.push(t);
+                times.push(lammps_loop(&dir, "in.micelle", ranks)?);
             }
             let (min, med) = stats(&mut times);
             println!("micelle, LAMMPS, {ranks} rank(s): min {min:.2} s, median {med:.2} s");

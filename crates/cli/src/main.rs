@@ -213,7 +213,26 @@ impl RunOutput {
     }
 }
 
+/// A closed stdout (`somersault inspect f | head -1`) ends the program quietly with the
+/// shell's SIGPIPE status instead of a panic message.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let text = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if text.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),

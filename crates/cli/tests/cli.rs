@@ -323,3 +323,48 @@ fn micelle_bad_input_names_the_field() {
     assert!(!out.status.success() && err.contains("checkpoint"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_shell_pipeline_of_docs_pipelines_runs_as_written() {
+    let doc = std::fs::read_to_string(root().join("docs/pipelines.md")).expect("docs/pipelines.md");
+    let block = doc
+        .split("<!-- tested: pipeline -->")
+        .nth(1)
+        .and_then(|rest| rest.split("```sh\n").nth(1))
+        .and_then(|rest| rest.split("```").next())
+        .expect("a tested sh block");
+    let dir = tmp("pipeline");
+    let bin = PathBuf::from(exe());
+    // the doc's paths are relative to the repository; its outputs go to the temp folder
+    let script = block.replace("data/", &format!("{}/data/", root().display()));
+    let out = Command::new("bash")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(&dir)
+        .env(
+            "PATH",
+            format!(
+                "{}:{}",
+                bin.parent().expect("bin dir").display(),
+                std::env::var("PATH").unwrap_or_default()
+            ),
+        )
+        .output()
+        .expect("bash");
+    assert!(
+        out.status.success(),
+        "pipeline failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "a5.json",
+        "a5.csv",
+        "rho-0.02.json",
+        "rho-0.10.json",
+        "mic.json",
+    ] {
+        assert!(dir.join(f).exists(), "{f} was not written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
