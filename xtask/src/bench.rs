@@ -222,7 +222,7 @@ fn sweep(o: &Options, md: &mut String) -> Result<(), String> {
     Ok(())
 }
 
-/// LAMMPS's loop time [s] from its log.
+/// LAMMPS's loop time \[s\] from its log.
 fn loop_time(log: &str) -> Option<f64> {
     log.lines()
         .find(|l| l.starts_with("Loop time of"))

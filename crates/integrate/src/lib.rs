@@ -45,7 +45,7 @@ pub struct State {
     pub v: Vec<Vec3>,
     /// Steps taken since t = 0.
     pub step: u64,
-    /// Time [su].
+    /// Time \[su\].
     pub time: f64,
 }
 
@@ -84,7 +84,7 @@ pub struct Simulation {
     pub integrator: DampedVerlet,
     /// The conservative forces.
     pub forces: ForceSet,
-    /// Positions beyond this distance from the origin count as a blow-up [su].
+    /// Positions beyond this distance from the origin count as a blow-up \[su\].
     pub bound: f64,
 }
 

@@ -1,7 +1,7 @@
 //! Harmonic springs U = ½ k (r − l₀)², r = |x_j − x_i|, F_i = k (r − l₀) (x_j − x_i)/r.
 //!
 //! Springs are kept as a flat list (for per-spring queries and energy groups) and, for speed,
-//! compiled into a [`plan`] on first use: springs whose bead indices differ by the same offset d
+//! compiled into a `plan` on first use: springs whose bead indices differ by the same offset d
 //! over a dense range of i become a *band* (`i → i + d` for i in a contiguous range, with k = 0
 //! fillers for missing pairs), which is evaluated on contiguous structure-of-arrays slices and
 //! vectorises; the rest stay in a generic list. A tube's springs are almost all bands (offsets

@@ -14,7 +14,7 @@ use std::fmt::Write;
 
 /// Points per table section.
 pub const TABLE_POINTS: usize = 20000;
-/// Inner radius of the tables [σ] (closer pairs do not occur in an equilibrated system).
+/// Inner radius of the tables \[σ\] (closer pairs do not occur in an equilibrated system).
 pub const TABLE_INNER: f64 = 0.5;
 
 /// The analytic potential of a pair type, as somersault evaluates it without tables.

@@ -13,7 +13,7 @@ use crate::topology::Geometry;
 use network::{Region, Spring};
 use spec::hydra::{HydraSpec, StrainSplit};
 
-/// The stored energy every α is normalised to [su].
+/// The stored energy every α is normalised to \[su\].
 pub fn target_energy(spec: &HydraSpec, units: &units::Units, g: &Geometry) -> f64 {
     let reference = &spec.elasticity.reference;
     let k_b = units.stiffness_for_young(reference.young_body_pa);

@@ -17,9 +17,9 @@ pub struct Geometry {
     pub per_ring: u32,
     /// Shoulder rings from the head.
     pub shoulder_rings: u32,
-    /// Unstretched length [su].
+    /// Unstretched length \[su\].
     pub length: f64,
-    /// Tube radius [su].
+    /// Tube radius \[su\].
     pub radius: f64,
 }
 

@@ -46,9 +46,9 @@ pub struct Spring {
     pub i: u32,
     /// Second bead.
     pub j: u32,
-    /// Stiffness k [su].
+    /// Stiffness k \[su\].
     pub stiffness: f64,
-    /// Rest length l₀ [su], from the unstretched straight tube.
+    /// Rest length l₀ \[su\], from the unstretched straight tube.
     pub rest_length: f64,
     /// Connection kind.
     pub family: Family,
@@ -61,11 +61,11 @@ pub struct Spring {
 /// The repulsive WCA floor at z = `height` that pushes beads up only (eq. 2.10–2.12).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Floor {
-    /// Height of the floor plane [su].
+    /// Height of the floor plane \[su\].
     pub height: f64,
-    /// WCA length σ [su]; the force vanishes at 2^(1/6) σ above the plane.
+    /// WCA length σ \[su\]; the force vanishes at 2^(1/6) σ above the plane.
     pub sigma: f64,
-    /// WCA energy ε [su].
+    /// WCA energy ε \[su\].
     pub epsilon: f64,
 }
 
@@ -96,7 +96,7 @@ impl RunPlan {
 /// How long to run and how often to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunPlan {
-    /// Time step Δt [su].
+    /// Time step Δt \[su\].
     pub time_step: f64,
     /// Number of steps.
     pub steps: u64,
@@ -127,27 +127,27 @@ pub struct RunPlan {
 /// Numbers computed while building, kept for reports and checks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BuildReport {
-    /// Individual spring stiffness of the body k₀ after equal-energy normalisation [su].
+    /// Individual spring stiffness of the body k₀ after equal-energy normalisation \[su\].
     pub k0: f64,
     /// Stiffness multiplier α of the shoulder.
     pub alpha: f64,
-    /// Target stored energy of the equal-energy normalisation [su].
+    /// Target stored energy of the equal-energy normalisation \[su\].
     pub target_energy: f64,
-    /// Spring energy of the initial pose [su] (equals `target_energy` up to rounding).
+    /// Spring energy of the initial pose \[su\] (equals `target_energy` up to rounding).
     pub pose_energy: f64,
-    /// Spring energy of the initial pose in shoulder springs [su].
+    /// Spring energy of the initial pose in shoulder springs \[su\].
     pub pose_energy_shoulder: f64,
     /// Strain of shoulder and body in the pose.
     pub strain_shoulder: f64,
     /// Strain of the body in the pose.
     pub strain_body: f64,
-    /// Unstretched length [su].
+    /// Unstretched length \[su\].
     pub length: f64,
-    /// Tube radius [su].
+    /// Tube radius \[su\].
     pub radius: f64,
-    /// Stability limit 2/ω_max of the explicit step for the stiffest bead (Gershgorin bound) [su].
+    /// Stability limit 2/ω_max of the explicit step for the stiffest bead (Gershgorin bound) \[su\].
     pub stability_limit: f64,
-    /// Effective gravity magnitude per unit bead mass used [su].
+    /// Effective gravity magnitude per unit bead mass used \[su\].
     pub gravity_per_bead: f64,
     /// Elastogravity number M g_eff L² / B of the body (B estimated for a thin-walled tube).
     pub elastogravity_body: f64,
@@ -158,15 +158,15 @@ pub struct BuildReport {
 pub struct Criteria {
     /// Stands inverted: tip above this fraction of the straight-tube tip height ...
     pub stand_fraction: f64,
-    /// ... for this long at the end of the run [su].
+    /// ... for this long at the end of the run \[su\].
     pub stand_hold: f64,
-    /// Kink threshold between consecutive segments [deg].
+    /// Kink threshold between consecutive segments \[deg\].
     pub kink_angle_deg: f64,
     /// End-of-contraction rule: tip speed below this fraction of its peak.
     pub contraction_speed_fraction: f64,
     /// Completion rule: fraction of the rise covered.
     pub completion_fraction: f64,
-    /// Half-width of the junction-force window around t_c [ms].
+    /// Half-width of the junction-force window around t_c \[ms\].
     pub junction_window_ms: f64,
     /// Smallest rise (fraction of the straight-tube height) that counts as rising.
     pub min_rise_fraction: f64,
@@ -181,15 +181,15 @@ pub struct Network {
     pub beads_per_ring: u32,
     /// Number of rings (from the head) that form the shoulder.
     pub shoulder_rings: u32,
-    /// Initial pose [su]; bead index = ring · beads_per_ring + position in ring.
+    /// Initial pose \[su\]; bead index = ring · beads_per_ring + position in ring.
     pub positions: Vec<[f64; 3]>,
-    /// Bead masses [su].
+    /// Bead masses \[su\].
     pub masses: Vec<f64>,
-    /// Per-bead Stokes drag coefficient γ [su].
+    /// Per-bead Stokes drag coefficient γ \[su\].
     pub drag: Vec<f64>,
     /// Beads held fixed for the whole run (the head ring).
     pub anchored: Vec<bool>,
-    /// External constant force on each bead (effective gravity) [su].
+    /// External constant force on each bead (effective gravity) \[su\].
     pub external_force: Vec<[f64; 3]>,
     /// The springs.
     pub springs: Vec<Spring>,

@@ -17,15 +17,15 @@ pub const TYPE_B: u8 = 1;
 /// V(r) = lj[(σ/r)²⁴ − (σ/r)¹²] + yukawa e^{−r/range}/r for r < cutoff.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PairTerms {
-    /// ε of the 24-12 term [k_BT].
+    /// ε of the 24-12 term \[k_BT\].
     pub lj: f64,
     /// σ of the 24-12 term.
     pub sigma: f64,
     /// Prefactor of the screened Coulomb term [k_BT σ].
     pub yukawa: f64,
-    /// Screening length [σ].
+    /// Screening length \[σ\].
     pub range: f64,
-    /// Cut-off [σ].
+    /// Cut-off \[σ\].
     pub cutoff: f64,
 }
 
@@ -43,11 +43,11 @@ pub enum CutoffShift {
 /// The run plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MicellePlan {
-    /// Time step [τ].
+    /// Time step \[τ\].
     pub dt: f64,
     /// Friction Γ.
     pub friction: f64,
-    /// Neighbour-list skin [σ].
+    /// Neighbour-list skin \[σ\].
     pub skin: f64,
     /// Equilibration steps (periodic in x, y, z).
     pub equilibration_steps: u64,
@@ -59,11 +59,11 @@ pub struct MicellePlan {
     pub warmup_friction: f64,
     /// Shear steps (walls in z).
     pub shear_steps: u64,
-    /// Wall thickness [σ].
+    /// Wall thickness \[σ\].
     pub wall_thickness: f64,
     /// Velocity of the top wall along x [σ/τ] (shear rate × bulk height).
     pub top_wall_velocity: f64,
-    /// Layer thickness [σ].
+    /// Layer thickness \[σ\].
     pub layer_thickness: f64,
     /// Number of bulk layers.
     pub layers: usize,
@@ -72,7 +72,7 @@ pub struct MicellePlan {
 /// A micelle system ready to run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MicelleSystem {
-    /// Box edge lengths [σ].
+    /// Box edge lengths \[σ\].
     pub box_lengths: [f64; 3],
     /// Type of each monomer ([`TYPE_A`] or [`TYPE_B`]).
     pub types: Vec<u8>,

@@ -131,7 +131,7 @@ impl McapFile {
             .map_err(|e| self.err(e))
     }
 
-    /// Log time [ns] of a simulation time.
+    /// Log time \[ns\] of a simulation time.
     pub fn log_time(&self, time: f64) -> u64 {
         log_time_ns(time, self.time_unit_s)
     }

@@ -6,7 +6,7 @@
 //! many leading bytes are safe to hand to the decoder. Everything after the first record that
 //! does not fit is refused with a reason, so a damaged file is still read up to its damage.
 
-/// Largest uncompressed chunk accepted [bytes] (our writer uses 256 KiB chunks).
+/// Largest uncompressed chunk accepted \[bytes\] (our writer uses 256 KiB chunks).
 pub const MAX_CHUNK: u64 = 256 * 1024 * 1024;
 
 /// Opcode of a chunk record.

@@ -91,7 +91,7 @@ pub enum RecordError {
     },
 }
 
-/// Physical log time in nanoseconds for a simulation time and time unit [s].
+/// Physical log time in nanoseconds for a simulation time and time unit \[s\].
 pub fn log_time_ns(time_su: f64, time_unit_s: f64) -> u64 {
     let ns = time_su * time_unit_s * 1e9;
     if ns.is_finite() && ns > 0.0 {

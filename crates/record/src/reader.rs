@@ -16,7 +16,7 @@ pub struct ChannelSummary {
     pub schema: String,
     /// Number of messages read.
     pub messages: usize,
-    /// First and last log time [ns].
+    /// First and last log time \[ns\].
     pub span_ns: Option<(u64, u64)>,
 }
 

@@ -27,11 +27,11 @@ pub struct SceneStyle {
     pub pairs: Vec<[u32; 2]>,
     /// RGBA colour of each bead.
     pub colours: Vec<[f64; 4]>,
-    /// Sphere diameter [su].
+    /// Sphere diameter \[su\].
     pub bead_diameter: f64,
     /// Floor height, if the scene has a floor.
     pub floor_height: Option<f64>,
-    /// Half-width of the drawn floor square [su].
+    /// Half-width of the drawn floor square \[su\].
     pub floor_half_width: f64,
 }
 

@@ -16,7 +16,7 @@ pub struct RunHeader {
     pub metadata: Vec<(String, BTreeMap<String, String>)>,
     /// Attachments: (name, media type, bytes), e.g. the spec file.
     pub attachments: Vec<(String, String, Vec<u8>)>,
-    /// Time unit [s] for log times.
+    /// Time unit \[s\] for log times.
     pub time_unit_s: f64,
     /// How the 3-D scene is drawn; `None` writes no scene channel.
     pub scene: Option<crate::scene::SceneStyle>,

@@ -198,7 +198,7 @@ fn html(ctx: &Ctx, md: &str, docs: &[FigureDoc]) -> Result<String, String> {
     Ok(out)
 }
 
-/// **bold**, `code` and [text](link).
+/// **bold**, `code` and `[text](link)`.
 fn inline(s: &str) -> String {
     let mut out = String::new();
     let mut bold = false;

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 pub struct NeighbourList {
     /// r_c + skin.
     pub list_radius: f64,
-    /// Skin [length].
+    /// Skin \[length\].
     pub skin: f64,
     stride: usize,
     /// Per particle and type, the end of that type's segment in the row (rows are sorted by

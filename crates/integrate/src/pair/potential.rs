@@ -28,15 +28,15 @@ pub enum Shift {
 /// The parameters of one pair type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairParams {
-    /// ε_LJ [k_BT] of the 24-12 term.
+    /// ε_LJ \[k_BT\] of the 24-12 term.
     pub lj: f64,
     /// σ of the 24-12 term.
     pub sigma: f64,
     /// ε_Y [k_BT σ] of the screened Coulomb term.
     pub yukawa: f64,
-    /// Screening length R [σ].
+    /// Screening length R \[σ\].
     pub range: f64,
-    /// Cut-off r_c [σ].
+    /// Cut-off r_c \[σ\].
     pub cutoff: f64,
     /// Cut-off treatment.
     pub shift: Shift,
