@@ -89,8 +89,7 @@ fn independent_reader_validates_every_file_kind() {
 fn independent_reader_validates_a_micelle_recording() {
     let dir = std::env::temp_dir().join(format!("somersault-indep-mic-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
-    let sets: Vec<String> = [
-        "system.box_lengths=[16.0, 16.0, 16.0]",
+    let spec = workspace_tests::small_micelle_spec(&[
         "equilibration.steps=200",
         "equilibration.warmup_steps=150",
         "shear.steps=100",
@@ -98,14 +97,7 @@ fn independent_reader_validates_a_micelle_recording() {
         "output.observables_every=50",
         "output.state_every=100",
         "output.scene_every=100",
-    ]
-    .map(String::from)
-    .to_vec();
-    let spec = spec::micelle::MicelleSpec::load(
-        &workspace_tests::root().join("data/micelle/default.toml"),
-        &sets,
-    )
-    .expect("spec");
+    ]);
     let sys = model_build::micelle::build(&spec).expect("build");
     let path = dir.join("micelle.mcap");
     let mut rec = record::micelle::MicelleRecorder::create(&path, &sys, "test").expect("create");

@@ -29,22 +29,14 @@ fn run_lammps(dir: &Path, script: &str) -> String {
 
 #[test]
 fn micelle_energy_and_forces_agree_with_lammps() {
-    let sets: Vec<String> = [
-        "system.box_lengths=[16.0, 16.0, 16.0]",
+    let spec = workspace_tests::small_micelle_spec(&[
         "equilibration.steps=1500",
         "equilibration.warmup_steps=1000",
         "shear.steps=0",
         "analysis.discard_steps=0",
         "output.state_every=0",
         "output.scene_every=0",
-    ]
-    .map(String::from)
-    .to_vec();
-    let spec = spec::micelle::MicelleSpec::load(
-        &workspace_tests::root().join("data/micelle/default.toml"),
-        &sets,
-    )
-    .expect("spec");
+    ]);
     let sys = model_build::micelle::build(&spec).expect("build");
     let mut mem = trajectory::micelle::MicelleMemory::default();
     runner::micelle::run(&sys, &spec, &mut mem, &Default::default(), &mut |_, _| {})

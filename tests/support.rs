@@ -66,3 +66,11 @@ pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
     }
     sink
 }
+
+/// The default micelle spec on a 16³ box with these overrides (a few seconds to run).
+pub fn small_micelle_spec(sets: &[&str]) -> spec::micelle::MicelleSpec {
+    let mut all: Vec<String> = vec!["system.box_lengths=[16.0, 16.0, 16.0]".into()];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    spec::micelle::MicelleSpec::load(&root().join("data/micelle/default.toml"), &all)
+        .expect("default micelle spec")
+}

@@ -48,6 +48,19 @@ fn parse(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
+/// `reps` timings [s] of `timed` in a pool of `threads` threads.
+fn on_threads(
+    threads: usize,
+    reps: usize,
+    timed: impl Fn() -> Result<f64, String> + Sync,
+) -> Result<Vec<f64>, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    (0..reps).map(|_| pool.install(&timed)).collect()
+}
+
 /// (min, median) of `times`.
 fn stats(times: &mut [f64]) -> (f64, f64) {
     times.sort_by(f64::total_cmp);
@@ -113,12 +126,7 @@ fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
             &lammps::hydra::input_script(&net, steps, steps),
         )?;
         let mut rows = Vec::new();
-        for ranks in [1usize, 2] {
-            let mut lt = Vec::new();
-            for _ in 0..o.reps.max(3) {
-                lt.push(lammps_loop(&dir, "in.hydra", ranks)?);
-            }
-            let (lmin, lmed) = stats(&mut lt);
+        for (ranks, lmin, lmed) in lammps_runs(&dir, "in.hydra", o.reps.max(3))? {
             println!("default Hydra, LAMMPS, {ranks} rank(s): min {lmin:.3} s, median {lmed:.3} s");
             let _ = writeln!(
                 md,
@@ -138,6 +146,24 @@ fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
         md.push('\n');
     }
     Ok(())
+}
+
+/// (ranks, min, median) of LAMMPS's loop time for `script`, serial and on 2 MPI ranks.
+fn lammps_runs(
+    dir: &std::path::Path,
+    script: &str,
+    reps: usize,
+) -> Result<Vec<(usize, f64, f64)>, String> {
+    let mut out = Vec::new();
+    for ranks in [1usize, 2] {
+        let mut times = Vec::new();
+        for _ in 0..reps {
+            times.push(lammps_loop(dir, script, ranks)?);
+        }
+        let (min, med) = stats(&mut times);
+        out.push((ranks, min, med));
+    }
+    Ok(out)
 }
 
 /// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks.
@@ -185,23 +211,16 @@ fn sweep(o: &Options, md: &mut String) -> Result<(), String> {
     }
     let mut med = Vec::new();
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| e.to_string())?;
-        let mut times = Vec::new();
-        for _ in 0..o.reps {
+        let mut times = on_threads(threads, o.reps, || {
             let t0 = Instant::now();
-            pool.install(|| {
-                nets.par_iter().try_for_each(|net| {
-                    let mut sink = trajectory::MemorySink::default();
-                    runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
-                        .map(|_| ())
-                        .map_err(|e| e.to_string())
-                })
+            nets.par_iter().try_for_each(|net| {
+                let mut sink = trajectory::MemorySink::default();
+                runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
             })?;
-            times.push(t0.elapsed().as_secs_f64());
-        }
+            Ok(t0.elapsed().as_secs_f64())
+        })?;
         let (min, m) = stats(&mut times);
         println!(
             "sweep of {} runs, {threads} thread(s): min {min:.2} s, median {m:.2} s",
@@ -264,22 +283,14 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
     let steps = o.micelle_steps;
     let mut rows: Vec<(String, f64, f64)> = Vec::new();
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| e.to_string())?;
-        let mut times = Vec::new();
-        for _ in 0..o.reps {
-            let t = pool.install(|| -> Result<f64, String> {
-                let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
-                let t0 = Instant::now();
-                for _ in 0..steps {
-                    s.step().map_err(|e| e.to_string())?;
-                }
-                Ok(t0.elapsed().as_secs_f64())
-            })?;
-            times.push(t);
-        }
+        let mut times = on_threads(threads, o.reps, || {
+            let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                s.step().map_err(|e| e.to_string())?;
+            }
+            Ok(t0.elapsed().as_secs_f64())
+        })?;
         let (min, med) = stats(&mut times);
         println!("micelle, somersault, {threads} thread(s): min {min:.2} s, median {med:.2} s");
         rows.push((format!("somersault, {threads} thread(s)"), min, med));
@@ -299,12 +310,7 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
             "in.micelle",
             &lammps::micelle::input_script(&sys, steps, steps, sys.seed),
         )?;
-        for ranks in [1usize, 2] {
-            let mut times = Vec::new();
-            for _ in 0..o.reps {
-                times.push(lammps_loop(&dir, "in.micelle", ranks)?);
-            }
-            let (min, med) = stats(&mut times);
+        for (ranks, min, med) in lammps_runs(&dir, "in.micelle", o.reps)? {
             println!("micelle, LAMMPS, {ranks} rank(s): min {min:.2} s, median {med:.2} s");
             rows.push((format!("LAMMPS, {ranks} MPI rank(s)"), min, med));
         }

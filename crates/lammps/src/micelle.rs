@@ -8,7 +8,7 @@
 //! interpolates its table with cubic splines in r; the walls, the moving top wall and the layer
 //! thermostat of the shear phase have no stock LAMMPS equivalent and are not exported.
 
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::pair::potential::PairPotential;
 use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
 use std::fmt::Write;
 
@@ -19,18 +19,7 @@ pub const TABLE_INNER: f64 = 0.5;
 
 /// The analytic potential of a pair type, as somersault evaluates it without tables.
 pub fn potential(t: &PairTerms, shift: CutoffShift) -> PairPotential {
-    PairPotential::new(PairParams {
-        lj: t.lj,
-        sigma: t.sigma,
-        yukawa: t.yukawa,
-        range: t.range,
-        cutoff: t.cutoff,
-        shift: match shift {
-            CutoffShift::None => Shift::None,
-            CutoffShift::Energy => Shift::Energy,
-            CutoffShift::Force => Shift::Force,
-        },
-    })
+    runner::micelle::potential(t, shift, None)
 }
 
 /// `micelle.data` for positions `x` (default: the built system's).
@@ -93,6 +82,24 @@ pub fn table_file(sys: &MicelleSystem) -> String {
     s
 }
 
+/// The lines that read the data file and set up the tabulated pairs and the neighbour list.
+fn pair_setup(sys: &MicelleSystem, extra: &str) -> String {
+    format!(
+        "units lj\n\
+         atom_style atomic\n\
+         {extra}boundary p p p\n\
+         read_data micelle.data\n\
+         pair_style table spline {TABLE_POINTS}\n\
+         pair_coeff 1 1 micelle.table LIKE {rl}\n\
+         pair_coeff 2 2 micelle.table LIKE {rl}\n\
+         pair_coeff 1 2 micelle.table CROSS {rx}\n\
+         neighbor {skin} bin\n",
+        rl = sys.like.cutoff,
+        rx = sys.cross.cutoff,
+        skin = sys.plan.skin,
+    )
+}
+
 /// `in.micelle`: equilibration-phase dynamics for `steps` steps, thermo output every `thermo`.
 pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> String {
     let p = &sys.plan;
@@ -102,15 +109,7 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
          # friction Gamma = {g} -> fix langevin damp = m / Gamma = {damp}\n\
          # differs from somersault: velocity-Verlet Langevin (not BAOAB), LAMMPS's own random\n\
          # numbers, spline interpolation of the tables; no walls or layer thermostat (shear phase)\n\
-         units lj\n\
-         atom_style atomic\n\
-         boundary p p p\n\
-         read_data micelle.data\n\
-         pair_style table spline {TABLE_POINTS}\n\
-         pair_coeff 1 1 micelle.table LIKE {rl}\n\
-         pair_coeff 2 2 micelle.table LIKE {rl}\n\
-         pair_coeff 1 2 micelle.table CROSS {rx}\n\
-         neighbor {skin} bin\n\
+         {setup}\
          neigh_modify every 1 delay 0 check yes\n\
          timestep {dt}\n\
          fix dynamics all nve\n\
@@ -120,9 +119,7 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
          thermo {thermo}\n\
          run {steps}\n",
         g = p.friction,
-        rl = sys.like.cutoff,
-        rx = sys.cross.cutoff,
-        skin = p.skin,
+        setup = pair_setup(sys, ""),
         dt = p.dt,
         kt = sys.kt,
         seed = seed.max(1) % 900_000_000 + 1,
@@ -134,23 +131,12 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
 pub fn forces_script(sys: &MicelleSystem) -> String {
     format!(
         "# one force evaluation of micelle.data (somersault's cross-validation)\n\
-         units lj\n\
-         atom_style atomic\n\
-         atom_modify map array sort 0 0.0\n\
-         boundary p p p\n\
-         read_data micelle.data\n\
-         pair_style table spline {TABLE_POINTS}\n\
-         pair_coeff 1 1 micelle.table LIKE {rl}\n\
-         pair_coeff 2 2 micelle.table LIKE {rl}\n\
-         pair_coeff 1 2 micelle.table CROSS {rx}\n\
-         neighbor {skin} bin\n\
+         {setup}\
          thermo_style custom step pe\n\
          thermo_modify norm no format float %.17g\n\
          dump forces all custom 1 forces.dump id fx fy fz\n\
          dump_modify forces sort id format float %.17g\n\
          run 0\n",
-        rl = sys.like.cutoff,
-        rx = sys.cross.cutoff,
-        skin = sys.plan.skin,
+        setup = pair_setup(sys, "atom_modify map array sort 0 0.0\n"),
     )
 }

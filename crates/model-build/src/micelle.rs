@@ -37,14 +37,8 @@ pub fn monomer_count(spec: &MicelleSpec) -> usize {
     n - n % 2
 }
 
-/// Builds the system of `spec`.
-pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
-    let n = monomer_count(spec);
-    let x = place(spec, n)?;
-    let v = maxwell(spec, n);
-    let types = (0..n)
-        .map(|i| if i % 2 == 0 { TYPE_A } else { TYPE_B })
-        .collect();
+/// The pair terms (A–A = B–B, A–B) and cut-off treatment of a spec (eq. 5.1–5.2).
+pub fn terms(spec: &MicelleSpec) -> (PairTerms, PairTerms, CutoffShift) {
     let p = &spec.potentials;
     let like = PairTerms {
         lj: 0.0,
@@ -65,6 +59,19 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         spec::micelle::CutoffShift::Energy => CutoffShift::Energy,
         spec::micelle::CutoffShift::Force => CutoffShift::Force,
     };
+    (like, cross, shift)
+}
+
+/// Builds the system of `spec`.
+pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
+    let n = monomer_count(spec);
+    let x = place(spec, n)?;
+    let v = maxwell(spec, n);
+    let types = (0..n)
+        .map(|i| if i % 2 == 0 { TYPE_A } else { TYPE_B })
+        .collect();
+    let (like, cross, shift) = terms(spec);
+    let p = &spec.potentials;
     let sh = &spec.shear;
     let bulk = spec.system.box_lengths[2] - 2.0 * sh.wall_thickness;
     let plan = MicellePlan {

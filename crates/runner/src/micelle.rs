@@ -80,7 +80,13 @@ fn cadence(spec: &MicelleSpec) -> Cadence {
     }
 }
 
-fn params(t: &PairTerms, shift: CutoffShift, table: Option<(f64, f64, u64, u64)>) -> PairPotential {
+/// The pair potential of `t` with the cut-off treatment, tabulated when `table` is given as
+/// (inner radius, split radius, inner intervals, outer intervals), analytic otherwise.
+pub fn potential(
+    t: &PairTerms,
+    shift: CutoffShift,
+    table: Option<(f64, f64, u64, u64)>,
+) -> PairPotential {
     let p = PairParams {
         lj: t.lj,
         sigma: t.sigma,
@@ -103,8 +109,8 @@ fn params(t: &PairTerms, shift: CutoffShift, table: Option<(f64, f64, u64, u64)>
 
 /// The pair forces of a system (types A = 0, B = 1).
 pub fn pair_forces(sys: &MicelleSystem) -> PairForces {
-    let like = params(&sys.like, sys.shift, sys.table);
-    let cross = params(&sys.cross, sys.shift, sys.table);
+    let like = potential(&sys.like, sys.shift, sys.table);
+    let cross = potential(&sys.cross, sys.shift, sys.table);
     PairForces::new(
         sys.types.clone(),
         2,

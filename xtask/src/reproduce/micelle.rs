@@ -10,7 +10,7 @@ use super::context::{Ctx, FigureDoc};
 use super::figures::write_csv;
 use super::plot::{self, Axes, Series};
 use analyze::micelle::result::MicelleResult;
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::pair::potential::PairPotential;
 use serde::{Deserialize, Serialize};
 use spec::micelle::MicelleSpec;
 use std::fmt::Write;
@@ -220,32 +220,10 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     Ok(out)
 }
 
+/// The analytic pair potential of a spec (like or cross), as `runner` builds it.
 fn potential(spec: &MicelleSpec, like: bool) -> PairPotential {
-    let p = &spec.potentials;
-    let shift = match p.cutoff_shift {
-        spec::micelle::CutoffShift::None => Shift::None,
-        spec::micelle::CutoffShift::Energy => Shift::Energy,
-        spec::micelle::CutoffShift::Force => Shift::Force,
-    };
-    PairPotential::new(if like {
-        PairParams {
-            lj: 0.0,
-            sigma: 1.0,
-            yukawa: p.like.epsilon,
-            range: p.like.range,
-            cutoff: p.like.cutoff,
-            shift,
-        }
-    } else {
-        PairParams {
-            lj: p.cross.epsilon,
-            sigma: p.cross.sigma,
-            yukawa: p.cross.yukawa_strength,
-            range: p.cross.yukawa_range,
-            cutoff: p.cross.cutoff,
-            shift,
-        }
-    })
+    let (l, c, shift) = model_build::micelle::terms(spec);
+    runner::micelle::potential(if like { &l } else { &c }, shift, None)
 }
 
 fn curve(p: &PairPotential, from: f64, to: f64) -> Vec<(f64, f64)> {
