@@ -53,8 +53,8 @@ pub fn data_file(net: &Network) -> String {
         net.springs.len(),
         net.springs.len()
     );
-    // a fixed, non-periodic box far larger than any pose the body reaches
-    let span = 10.0 * net.report.length.max(1.0);
+    // a non-periodic box; `boundary s s s` shrink-wraps it around the beads as they move
+    let span = 2.0 * net.report.length.max(1.0);
     let _ = writeln!(
         s,
         "{} {} xlo xhi\n{} {} ylo yhi\n{} {} zlo zhi\n",
@@ -90,6 +90,20 @@ pub fn data_file(net: &Network) -> String {
     s
 }
 
+/// Ghost-atom cut-off for MPI runs: three times the longest spring in the pose or at rest, so
+/// that a bond stretched during the motion still finds its partner on the neighbouring rank.
+fn ghost_cutoff(net: &Network) -> f64 {
+    net.springs
+        .iter()
+        .map(|sp| {
+            let (a, b) = (net.positions[sp.i as usize], net.positions[sp.j as usize]);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            d.max(sp.rest_length)
+        })
+        .fold(0.0, f64::max)
+        * 3.0
+}
+
 /// `in.hydra`: `steps` steps, the basal tip written every `every` steps.
 pub fn input_script(net: &Network, steps: u64, every: u64) -> String {
     let first_free = (0..net.bead_count())
@@ -102,14 +116,12 @@ pub fn input_script(net: &Network, steps: u64, every: u64) -> String {
          # drag: fix viscous inside velocity Verlet (somersault: eq. 2.17, semi-implicit)\n\
          units lj\n\
          atom_style bond\n\
-         boundary f f f\n\
+         boundary s s s\n\
          atom_modify map array\n\
          bond_style harmonic\n\
          read_data hydra.data\n\
-         pair_style zero 1.0\n\
-         pair_coeff * *\n\
-         special_bonds lj 1 1 1\n\
-         neighbor 1.0 bin\n\
+         # no pair interactions: no neighbour lists; ghosts reach across the longest bond\n\
+         comm_modify cutoff {:.6}\n\
          group free type 1\n\
          group anchored type 2\n\
          group basal id {}:{}\n\
@@ -119,6 +131,7 @@ pub fn input_script(net: &Network, steps: u64, every: u64) -> String {
          fix hold anchored setforce 0 0 0\n\
          fix drag free viscous {:.17e}\n\
          fix weight free addforce {:.17e} {:.17e} {:.17e}\n",
+        ghost_cutoff(net),
         basal.start + 1,
         basal.end,
         net.plan.time_step,

@@ -24,6 +24,19 @@ struct Manifest {
     fig5_2: Fig52,
     readings: Cases,
     fig5_5: Cases,
+    verdict: Verdict,
+}
+
+/// The rule that calls a profile banded (a choice: the thesis shows the plot, not a number).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Verdict {
+    /// Judge only profiles whose two half-window averages differ by less than this [v_wall].
+    steady_drift: f64,
+    /// Banded when the RMS deviation from linear exceeds this [v_wall] ...
+    deviation: f64,
+    /// ... or some layer moves faster than this × the wall.
+    fastest: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -478,8 +491,9 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             .fold(f64::NEG_INFINITY, f64::max)
             - p.temperature.iter().copied().fold(f64::INFINITY, f64::min);
         // a verdict only for a developed flow: the two halves of the window must agree
-        let steady = p.drift < 0.05;
-        let banded = p.deviation_from_linear > 0.1 || p.fastest_relative > 1.05;
+        let rule = &m.verdict;
+        let steady = p.drift < rule.steady_drift;
+        let banded = p.deviation_from_linear > rule.deviation || p.fastest_relative > rule.fastest;
         let verdict = match (steady, banded) {
             (false, _) => "not judged: the flow is still developing",
             (true, true) => "yes",
@@ -487,7 +501,7 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         };
         let _ = writeln!(
             text,
-            "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < 0.05). Banding (steady, and deviation > 0.1 or a layer faster than 1.05 × the wall): **{}**.\n",
+            "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < {}). Banding (steady, and deviation > {} or a layer faster than {} × the wall; thresholds from `data/reproduce/micelle.toml`): **{}**.\n",
             p.samples,
             p.steps.0,
             p.steps.1,
@@ -496,6 +510,9 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             p.fastest_relative,
             t_spread,
             p.drift,
+            rule.steady_drift,
+            rule.deviation,
+            rule.fastest,
             verdict
         );
         if let Some(c) = o.result.as_ref().and_then(|r| r.chains_last.as_ref()) {
