@@ -51,7 +51,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
 /// What bounds each figure (from profiling with `perf record`; structural, not measured here).
 const BOUNDS: &str = "\n## What bounds it\n\n- Micelles: somersault evaluates every pair twice. Its forces run over a full neighbour list, one particle per work item, so that each particle's sum has a fixed order and the result does not depend on the thread count; LAMMPS uses half lists (Newton's third law) and MPI domains. With tables the pair loop is about 60 % of a step and list builds about 15 % (`perf record` of `somersault micelle run`, default system, one thread). A deterministic half list (pair forces written per list entry, then gathered per particle in a fixed order) would remove most of the factor 2.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n";
 
-/// `reps` timings [s] of `timed` in a pool of `threads` threads.
+/// `reps` timings (seconds) of `timed` in a pool of `threads` threads.
 fn on_threads(
     threads: usize,
     reps: usize,

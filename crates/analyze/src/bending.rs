@@ -16,11 +16,11 @@ use trajectory::StateFrame;
 /// One frame's bending measurement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct BendingSample {
-    /// Time \[su\].
+    /// Time [su].
     pub time: f64,
     /// The fitted circle.
     pub circle: CircleFit,
-    /// U = B L / 2R² \[su\].
+    /// U = B L / 2R² [su].
     pub energy: f64,
 }
 

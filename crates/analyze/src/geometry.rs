@@ -20,7 +20,7 @@ pub struct GeometryCheck {
     pub flipped_axial_springs: usize,
     /// Rings at which the centre line bends more than the kink threshold.
     pub kinks: Vec<u32>,
-    /// Largest bend between consecutive segments \[deg\].
+    /// Largest bend between consecutive segments [deg].
     pub max_bend_deg: f64,
 }
 

@@ -7,6 +7,10 @@
 //!
 //! Architecture invariant: analyze reads recorded data and never calls the integrator.
 
+// Field docs carry units in brackets (`[su]`, `[σ]`); they are text, and they also become the
+// JSON Schema descriptions, so they are not escaped for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod bending;
 pub mod csv;
 pub mod fit;

@@ -19,17 +19,17 @@ use trajectory::Observables;
 pub struct Phases {
     /// Index of the t_c sample, if the contraction ended within the run.
     pub contraction_end_index: Option<usize>,
-    /// End of contraction t_c \[su\].
+    /// End of contraction t_c [su].
     pub contraction_end: Option<f64>,
     /// Peak tip speed along the body during contraction [su/su].
     pub peak_contraction_speed: f64,
-    /// Height gained from t_c to the end of the run \[su\].
+    /// Height gained from t_c to the end of the run [su].
     pub rise: f64,
     /// True when the rise exceeds the `min_rise_fraction` threshold.
     pub rose: bool,
     /// Index of the t_f sample.
     pub completion_index: Option<usize>,
-    /// Completion time t_f \[su\].
+    /// Completion time t_f [su].
     pub completion: Option<f64>,
     /// Index of the rise start t_r (lowest tip height at or after t_c).
     pub rise_start_index: Option<usize>,

@@ -36,7 +36,7 @@ pub struct AnalysisResult {
     pub stands: StandVerdict,
     /// Geometric sanity of the last recorded state.
     pub final_shape: GeometryCheck,
-    /// Largest |potential − (shoulder + basal + gravity + floor)| over all samples \[su\].
+    /// Largest |potential − (shoulder + basal + gravity + floor)| over all samples [su].
     pub energy_bookkeeping_error: f64,
 }
 
@@ -68,22 +68,22 @@ pub struct RunInfo {
     pub density_excess: f64,
     /// Whether gravity acts.
     pub gravity: bool,
-    /// Inertial bead mass \[su\].
+    /// Inertial bead mass [su].
     pub bead_mass: f64,
-    /// Time step \[su\].
+    /// Time step [su].
     pub time_step: f64,
-    /// One simulation time unit \[ms\].
+    /// One simulation time unit [ms].
     pub ms_per_time_unit: f64,
-    /// One simulation energy unit \[J\].
+    /// One simulation energy unit [J].
     pub joule_per_energy_unit: f64,
 }
 
 /// End of contraction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Contraction {
-    /// t_c \[su\], if the contraction ended within the run.
+    /// t_c [su], if the contraction ended within the run.
     pub t_c: Option<f64>,
-    /// t_c \[ms\].
+    /// t_c [ms].
     pub t_c_ms: Option<f64>,
     /// Peak tip speed along the body [su/su].
     pub peak_speed: f64,
@@ -94,30 +94,30 @@ pub struct Contraction {
 pub struct Rise {
     /// False: "did not rise" (and no τ).
     pub rose: bool,
-    /// Height gained from t_c to the end \[su\].
+    /// Height gained from t_c to the end [su].
     pub height_gain: f64,
-    /// Completion time t_f \[su\].
+    /// Completion time t_f [su].
     pub t_f: Option<f64>,
-    /// t_f \[ms\].
+    /// t_f [ms].
     pub t_f_ms: Option<f64>,
-    /// Start of the rise t_r (lowest tip height at or after t_c) \[su\].
+    /// Start of the rise t_r (lowest tip height at or after t_c) [su].
     pub t_r: Option<f64>,
     /// Fit of H(t) = a(1 − e^{−(t − t_r)/τ}) + b from t_r to the end.
     pub fit: Option<ExpFit>,
     /// Why there is no fit, when there is none.
     pub fit_failure: Option<String>,
-    /// τ \[ms\].
+    /// τ [ms].
     pub tau_ms: Option<f64>,
 }
 
 /// Energies.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Energy {
-    /// Stored spring energy at t = 0, E_tot \[su\].
+    /// Stored spring energy at t = 0, E_tot [su].
     pub total_initial: f64,
-    /// Shoulder spring energy at t = 0 \[su\].
+    /// Shoulder spring energy at t = 0 [su].
     pub shoulder_initial: f64,
-    /// Power P = E_tot/τ \[su\].
+    /// Power P = E_tot/τ [su].
     pub power: Option<f64>,
     /// Power in watts.
     pub power_w: Option<f64>,
@@ -130,26 +130,26 @@ pub struct Energy {
 /// Junction force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Junction {
-    /// |F| at t_c \[su\].
+    /// |F| at t_c [su].
     pub at_contraction_end: Option<f64>,
-    /// Mean |F| over t_c ± window \[su\].
+    /// Mean |F| over t_c ± window [su].
     pub window_mean: Option<f64>,
-    /// Mean axial component over the window \[su\] (positive: tension).
+    /// Mean axial component over the window [su] (positive: tension).
     pub window_mean_axial: Option<f64>,
-    /// The window [t_from, t_to] \[su\].
+    /// The window [t_from, t_to] [su].
     pub window: Option<[f64; 2]>,
-    /// Largest |F| over the run \[su\].
+    /// Largest |F| over the run [su].
     pub max: f64,
 }
 
 /// Bending energy summary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Bending {
-    /// Shoulder bending stiffness B = YI used \[su\].
+    /// Shoulder bending stiffness B = YI used [su].
     pub stiffness: f64,
-    /// Largest bending energy \[su\].
+    /// Largest bending energy [su].
     pub peak_energy: f64,
-    /// Time of the largest bending energy \[su\].
+    /// Time of the largest bending energy [su].
     pub peak_time: f64,
     /// The per-frame samples.
     pub samples: Vec<BendingSample>,

@@ -16,13 +16,13 @@ use trajectory::Observables;
 pub struct StandVerdict {
     /// True when the Hydra stands inverted by the criterion.
     pub stands: bool,
-    /// Height of the straight tube's tip, H_straight \[su\].
+    /// Height of the straight tube's tip, H_straight [su].
     pub straight_height: f64,
-    /// Threshold height stand_fraction · H_straight \[su\].
+    /// Threshold height stand_fraction · H_straight [su].
     pub threshold: f64,
-    /// Lowest tip height during the hold window \[su\].
+    /// Lowest tip height during the hold window [su].
     pub min_height_in_hold: f64,
-    /// Final tip height \[su\].
+    /// Final tip height [su].
     pub final_height: f64,
 }
 

@@ -12,13 +12,13 @@ use trajectory::Observables;
 /// The energies of fig. 3.7.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Threshold {
-    /// Drag work from t_c to t_f \[su\].
+    /// Drag work from t_c to t_f [su].
     pub drag_work: f64,
-    /// Effective-gravity potential at t_f \[su\].
+    /// Effective-gravity potential at t_f [su].
     pub gravity_potential: f64,
-    /// E_threshold = drag work + gravity potential \[su\].
+    /// E_threshold = drag work + gravity potential [su].
     pub threshold: f64,
-    /// Spring energy stored in the shoulder at t_c \[su\].
+    /// Spring energy stored in the shoulder at t_c [su].
     pub shoulder_energy_at_contraction_end: f64,
 }
 

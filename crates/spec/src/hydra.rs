@@ -50,9 +50,9 @@ pub struct TubeSpec {
     /// Springs count as shoulder when both their beads are shoulder beads; the junction springs
     /// between the last shoulder ring and the first body ring count as body.
     pub shoulder_rings: u32,
-    /// Radius of the real body column \[m\], converted to su with the length unit.
+    /// Radius of the real body column [m], converted to su with the length unit.
     pub radius_m: f64,
-    /// Mass of each bead \[su\] (the thesis: 1, so the model's mass is 500).
+    /// Mass of each bead [su] (the thesis: 1, so the model's mass is 500).
     pub bead_mass: f64,
     /// Relative stiffness of each spring family (1 = all equal, as in section 2.2).
     pub families: FamilyWeights,
@@ -104,7 +104,7 @@ pub struct ElasticitySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceTube {
-    /// Young's modulus of the reference body region \[Pa\] (measured: 500 Pa below the shoulder).
+    /// Young's modulus of the reference body region [Pa] (measured: 500 Pa below the shoulder).
     pub young_body_pa: f64,
     /// Stiffness ratio of the reference tube (measured: 3).
     pub alpha: f64,
@@ -114,9 +114,9 @@ pub struct ReferenceTube {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
-    /// Angle of the straight shoulder to the substrate at the clamped head \[deg\] (45).
+    /// Angle of the straight shoulder to the substrate at the clamped head [deg] (45).
     pub shoulder_angle_deg: f64,
-    /// Arc length of the bend that joins the shoulder to the body, at the start of the body \[su\].
+    /// Arc length of the bend that joins the shoulder to the body, at the start of the body [su].
     pub bend_length: f64,
     /// Number of rings from the head held fixed for the whole run (1: the head ring).
     pub anchored_rings: u32,
@@ -155,9 +155,9 @@ pub struct EnvironmentSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FloorSpec {
-    /// WCA length σ \[su\].
+    /// WCA length σ [su].
     pub sigma: f64,
-    /// WCA energy ε \[su\].
+    /// WCA energy ε [su].
     pub epsilon: f64,
 }
 
@@ -165,18 +165,18 @@ pub struct FloorSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSpec {
-    /// Time step \[su\]; 0 means "auto": `stability_fraction` × 2/ω_max of the stiffest bead.
+    /// Time step [su]; 0 means "auto": `stability_fraction` × 2/ω_max of the stiffest bead.
     pub time_step: f64,
     /// Fraction of the explicit stability limit used when `time_step = 0`.
     pub stability_fraction: f64,
-    /// Length of the run \[su\] (steps = duration / time step, rounded up).
+    /// Length of the run [su] (steps = duration / time step, rounded up).
     pub duration: f64,
     /// Velocity update: "corrected" (F_n + F_{n+1}) or "as_printed" (F_{n−1} + F_n, eq. 2.17).
     pub force_indices: ForceIndicesSpec,
     /// Stop early once every bead's speed has stayed below this for `settle_hold` [su/su]
     /// (0: never). A state that still moves this slowly is static for any run length here.
     pub settle_speed: f64,
-    /// How long the speeds must stay below `settle_speed` \[su\].
+    /// How long the speeds must stay below `settle_speed` [su].
     pub settle_hold: f64,
 }
 
@@ -194,19 +194,19 @@ pub enum ForceIndicesSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Interval between full-precision states \[su\].
+    /// Interval between full-precision states [su].
     pub state_interval: f64,
-    /// Interval between observable samples \[su\].
+    /// Interval between observable samples [su].
     pub observables_interval: f64,
-    /// Interval between 3-D scene frames \[su\].
+    /// Interval between 3-D scene frames [su].
     pub scene_interval: f64,
-    /// Until this time the `*_interval_early` cadences apply (the fast contraction) \[su\].
+    /// Until this time the `*_interval_early` cadences apply (the fast contraction) [su].
     pub early_until: f64,
-    /// Interval between full-precision states before `early_until` \[su\].
+    /// Interval between full-precision states before `early_until` [su].
     pub state_interval_early: f64,
-    /// Interval between observable samples before `early_until` \[su\].
+    /// Interval between observable samples before `early_until` [su].
     pub observables_interval_early: f64,
-    /// Interval between 3-D scene frames before `early_until` \[su\].
+    /// Interval between 3-D scene frames before `early_until` [su].
     pub scene_interval_early: f64,
 }
 
@@ -355,9 +355,9 @@ pub struct AnalysisSpec {
     /// "Stands inverted": the basal tip stays above this fraction of the height it would have
     /// if the tube were straight at the shoulder angle from the clamped head.
     pub stand_fraction: f64,
-    /// ... for at least this long at the end of the run \[su\].
+    /// ... for at least this long at the end of the run [su].
     pub stand_hold: f64,
-    /// Angle between consecutive ring-to-ring segments above which the centre line has a kink \[deg\].
+    /// Angle between consecutive ring-to-ring segments above which the centre line has a kink [deg].
     pub kink_angle_deg: f64,
     /// End of contraction t_c: the first time after the tip's peak speed along the body at which
     /// that speed has fallen below this fraction of its peak.
@@ -365,7 +365,7 @@ pub struct AnalysisSpec {
     /// Completion t_f: the first time the tip has covered this fraction of its rise from H(t_c)
     /// to its final height.
     pub completion_fraction: f64,
-    /// The junction force is averaged over t_c ± this \[ms\] (fig. 3.6: "50 ms before and after").
+    /// The junction force is averaged over t_c ± this [ms] (fig. 3.6: "50 ms before and after").
     pub junction_window_ms: f64,
     /// A rise smaller than this fraction of the straight-tube height counts as "did not rise".
     pub min_rise_fraction: f64,

@@ -8,6 +8,10 @@
 //!
 //! Architecture invariant: specs are data. This crate does not build networks or run anything.
 
+// Field docs carry units in brackets (`[su]`, `[σ]`); they are text, and they also become the
+// JSON Schema descriptions, so they are not escaped for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod hydra;
 pub mod micelle;
 pub mod overrides;

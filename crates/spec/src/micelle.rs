@@ -42,14 +42,14 @@ pub struct MicelleSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SystemSpec {
-    /// Box edge lengths \[σ\]: x is the shear (flow) direction, z the gradient direction.
+    /// Box edge lengths [σ]: x is the shear (flow) direction, z the gradient direction.
     pub box_lengths: [f64; 3],
     /// Monomer number density [σ⁻³]; the thesis uses 0.150–0.165. N = round(ρV) rounded down
     /// to an even number, half A and half B.
     pub density: f64,
-    /// Smallest distance between two monomers at placement \[σ\].
+    /// Smallest distance between two monomers at placement [σ].
     pub min_separation: f64,
-    /// Monomer mass \[m\] (both types).
+    /// Monomer mass [m] (both types).
     pub mass: f64,
     /// Thermal energy k_BT (the energy unit).
     pub kt: f64,
@@ -77,9 +77,9 @@ pub struct PotentialsSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TableSpec {
-    /// Inner radius \[σ\]; closer pairs are evaluated analytically.
+    /// Inner radius [σ]; closer pairs are evaluated analytically.
     pub inner_radius: f64,
-    /// Radius between the fine and the coarse segment \[σ\].
+    /// Radius between the fine and the coarse segment [σ].
     pub split_radius: f64,
     /// Intervals from the inner to the split radius.
     pub intervals_inner: u64,
@@ -105,9 +105,9 @@ pub enum CutoffShift {
 pub struct LikeSpec {
     /// ε_αα [k_BT σ]; the thesis varies it from 1.25·10⁵ to 5·10⁵.
     pub epsilon: f64,
-    /// R_αα \[σ\]; the thesis prints 2.30 (see docs/model.md for the reading used).
+    /// R_αα [σ]; the thesis prints 2.30 (see docs/model.md for the reading used).
     pub range: f64,
-    /// Cut-off r_c \[σ\] (not printed in the thesis).
+    /// Cut-off r_c [σ] (not printed in the thesis).
     pub cutoff: f64,
 }
 
@@ -115,15 +115,15 @@ pub struct LikeSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CrossSpec {
-    /// ε_AB \[k_BT\] of the 24-12 term; printed 113.4.
+    /// ε_AB [k_BT] of the 24-12 term; printed 113.4.
     pub epsilon: f64,
-    /// σ of the 24-12 term \[σ\].
+    /// σ of the 24-12 term [σ].
     pub sigma: f64,
     /// ε*_AB = ε^c_AB e^{r₀/R_AB} [k_BT σ], the prefactor of e^{−r/R_AB}/r; printed 23.10.
     pub yukawa_strength: f64,
-    /// R_AB \[σ\]; printed 1.9.
+    /// R_AB [σ]; printed 1.9.
     pub yukawa_range: f64,
-    /// Cut-off r_c \[σ\] (not printed in the thesis).
+    /// Cut-off r_c [σ] (not printed in the thesis).
     pub cutoff: f64,
 }
 
@@ -131,11 +131,11 @@ pub struct CrossSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsSpec {
-    /// Time step \[τ\] (not printed in the thesis).
+    /// Time step [τ] (not printed in the thesis).
     pub dt: f64,
     /// Friction Γ [m/τ] of eq. 5.5; printed 0.1.
     pub friction: f64,
-    /// Verlet-list skin \[σ\]: lists are rebuilt when a monomer moved more than half of it.
+    /// Verlet-list skin [σ]: lists are rebuilt when a monomer moved more than half of it.
     pub skin: f64,
 }
 
@@ -186,9 +186,9 @@ pub struct ShearSpec {
     pub steps: u64,
     /// Imposed shear rate γ̇ [τ⁻¹]; the top wall moves at γ̇ × (bulk height) in x.
     pub shear_rate: f64,
-    /// Thickness of each frozen wall at the z ends \[σ\]; printed 2.5.
+    /// Thickness of each frozen wall at the z ends [σ]; printed 2.5.
     pub wall_thickness: f64,
-    /// Thickness of the thermostat and profile layers \[σ\]; printed 1 (25 layers).
+    /// Thickness of the thermostat and profile layers [σ]; printed 1 (25 layers).
     pub layer_thickness: f64,
     /// Layer thermostat (eq. 5.6–5.8).
     pub thermostat: ThermostatMode,
@@ -202,7 +202,7 @@ pub struct ShearSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MicelleAnalysisSpec {
-    /// An A–B pair closer than this is bonded \[σ\].
+    /// An A–B pair closer than this is bonded [σ].
     pub bond_cutoff: f64,
     /// Layer profiles are sampled every this many steps; printed 20.
     pub profile_every: u64,
@@ -243,7 +243,7 @@ impl MicelleSpec {
         toml::to_string(self).unwrap_or_default()
     }
 
-    /// The largest cut-off \[σ\].
+    /// The largest cut-off [σ].
     pub fn max_cutoff(&self) -> f64 {
         self.potentials
             .like

@@ -5,6 +5,10 @@
 //! Architecture invariant: data types only. No integration, no file formats.
 //! [`Checkpoint`] is here, as data; `record::checkpoint` owns its file format.
 
+// Field docs carry units in brackets (`[su]`, `[σ]`); they are text, and they also become the
+// JSON Schema descriptions, so they are not escaped for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod micelle;
 
 use schemars::JsonSchema;
@@ -15,11 +19,11 @@ use serde::{Deserialize, Serialize};
 pub struct StateFrame {
     /// Step index.
     pub step: u64,
-    /// Time \[su\].
+    /// Time [su].
     pub time: f64,
-    /// Positions \[su\].
+    /// Positions [su].
     pub x: Vec<[f64; 3]>,
-    /// Velocities \[su\].
+    /// Velocities [su].
     pub v: Vec<[f64; 3]>,
 }
 
@@ -28,9 +32,9 @@ pub struct StateFrame {
 pub struct Observables {
     /// Step index.
     pub step: u64,
-    /// Time \[su\].
+    /// Time [su].
     pub time: f64,
-    /// Physical time \[ms\].
+    /// Physical time [ms].
     pub time_ms: f64,
     /// Kinetic energy of the free beads.
     pub kinetic: f64,
@@ -74,7 +78,7 @@ pub struct Checkpoint {
     pub network: network::Network,
     /// Step of the state.
     pub step: u64,
-    /// Time of the state \[su\].
+    /// Time of the state [su].
     pub time: f64,
     /// Positions.
     pub x: Vec<[f64; 3]>,
@@ -95,7 +99,7 @@ pub trait Sink {
     fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error>;
     /// An observables sample.
     fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error>;
-    /// Positions for a 3-D scene frame at `time` \[su\].
+    /// Positions for a 3-D scene frame at `time` [su].
     fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error>;
 }
 

@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 pub struct MicelleFrame {
     /// Step.
     pub step: u64,
-    /// Time \[τ\].
+    /// Time [τ].
     pub time: f64,
-    /// Positions \[σ\].
+    /// Positions [σ].
     pub x: Vec<[f64; 3]>,
     /// Velocities [σ/τ].
     pub v: Vec<[f64; 3]>,
@@ -25,14 +25,14 @@ pub struct MicelleFrame {
 pub struct MicelleObservables {
     /// Step.
     pub step: u64,
-    /// Time \[τ\].
+    /// Time [τ].
     pub time: f64,
     /// "equilibration" or "shear".
     pub phase: String,
-    /// Kinetic temperature of the bulk monomers \[k_BT\], from velocities relative to their
+    /// Kinetic temperature of the bulk monomers [k_BT], from velocities relative to their
     /// layer's mean flow under shear, relative to the centre of mass before.
     pub temperature: f64,
-    /// Pair energy per monomer \[k_BT\].
+    /// Pair energy per monomer [k_BT].
     pub potential_per_monomer: f64,
     /// Monomers frozen into the walls.
     pub frozen: u64,
@@ -46,11 +46,11 @@ pub struct MicelleObservables {
     pub list_builds: u64,
     /// Profile samples averaged into the layer arrays.
     pub profile_samples: u64,
-    /// Layer centre heights \[σ\].
+    /// Layer centre heights [σ].
     pub layer_z: Vec<f64>,
     /// Mean v_x per layer [σ/τ].
     pub layer_vx: Vec<f64>,
-    /// Temperature per layer \[k_BT\].
+    /// Temperature per layer [k_BT].
     pub layer_temperature: Vec<f64>,
     /// Number density per layer [σ⁻³].
     pub layer_density: Vec<f64>,

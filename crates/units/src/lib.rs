@@ -12,6 +12,10 @@
 //! (the thesis prints 2·10⁻⁷ kg in Table 2.2, which is the derived value in grams, not kilograms:
 //! see `docs/model.md`).
 
+// Field docs carry units in brackets (`[su]`, `[σ]`); they are text, and they also become the
+// JSON Schema descriptions, so they are not escaped for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -30,20 +34,20 @@ pub enum Estimates {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UnitsSpec {
-    /// Body length L of the real Hydra \[m\]. Table 2.1 prints 5·10⁻⁴ m; eq. 2.21, 2.25 and
+    /// Body length L of the real Hydra [m]. Table 2.1 prints 5·10⁻⁴ m; eq. 2.21, 2.25 and
     /// chapter 1 use 5 mm, which is what we use.
     pub length_m: f64,
-    /// Body diameter D in the drag formula Γ = 3πηL/ln(L/D) \[m\]. Table 2.1 prints "10⁴ m".
+    /// Body diameter D in the drag formula Γ = 3πηL/ln(L/D) [m]. Table 2.1 prints "10⁴ m".
     pub diameter_m: f64,
-    /// Outer radius of the body wall used for the cross-section A (eq. 2.21) \[m\].
+    /// Outer radius of the body wall used for the cross-section A (eq. 2.21) [m].
     pub outer_radius_m: f64,
-    /// Inner radius of the body wall used for the cross-section A (eq. 2.21) \[m\].
+    /// Inner radius of the body wall used for the cross-section A (eq. 2.21) [m].
     pub inner_radius_m: f64,
-    /// Mass of the real Hydra M \[kg\] (Table 2.1).
+    /// Mass of the real Hydra M [kg] (Table 2.1).
     pub mass_kg: f64,
     /// Viscosity of water η [Pa s] (Table 2.1 prints the unit as Pa).
     pub viscosity_pa_s: f64,
-    /// Reference Young's modulus of the unit derivation \[Pa\] (section 2.6 uses 1000 Pa).
+    /// Reference Young's modulus of the unit derivation [Pa] (section 2.6 uses 1000 Pa).
     pub young_modulus_pa: f64,
     /// Strain of the unit derivation (section 2.6 assumes a doubling, ε = 1).
     pub strain: f64,
@@ -51,17 +55,17 @@ pub struct UnitsSpec {
     pub gravity_m_s2: f64,
     /// Which intermediate estimates to use.
     pub estimates: Estimates,
-    /// Printed stored energy E \[J\] (eq. 2.21), used when `estimates = "printed"`.
+    /// Printed stored energy E [J] (eq. 2.21), used when `estimates = "printed"`.
     pub printed_energy_j: f64,
     /// Printed equivalent spring constant k [N/m] (eq. 2.24), used when `estimates = "printed"`.
     pub printed_stiffness_n_per_m: f64,
     /// Printed drag coefficient Γ [N s/m] (eq. 2.22), used when `estimates = "printed"`.
     pub printed_drag_n_s_per_m: f64,
-    /// Model anchor: unstretched length of the model \[su\] (30 in the thesis).
+    /// Model anchor: unstretched length of the model [su] (30 in the thesis).
     pub sim_length: f64,
-    /// Model anchor: effective stiffness of the whole tube at `young_modulus_pa` \[su\] (20).
+    /// Model anchor: effective stiffness of the whole tube at `young_modulus_pa` [su] (20).
     pub sim_stiffness: f64,
-    /// Model anchor: total mass of the model \[su\] (500 beads of unit mass).
+    /// Model anchor: total mass of the model [su] (500 beads of unit mass).
     pub sim_mass: f64,
 }
 
@@ -99,9 +103,9 @@ pub struct Units {
     pub energy_j: f64,
     /// One simulation mass unit in kilograms (derived: energy·time²/length²).
     pub mass_kg: f64,
-    /// Cross-section A of the body wall \[m²\].
+    /// Cross-section A of the body wall [m²].
     pub area_m2: f64,
-    /// Stored elastic energy E of the real Hydra at the derivation strain \[J\].
+    /// Stored elastic energy E of the real Hydra at the derivation strain [J].
     pub energy_real_j: f64,
     /// Equivalent spring constant k = YA/L of the real Hydra [N/m].
     pub stiffness_real_n_per_m: f64,
@@ -109,13 +113,13 @@ pub struct Units {
     pub drag_real_n_s_per_m: f64,
     /// The dimensionless number ξ (eq. 2.19).
     pub xi: f64,
-    /// Stored energy of the model at the derivation strain, ½ k_sim (ε L_sim)² \[su\].
+    /// Stored energy of the model at the derivation strain, ½ k_sim (ε L_sim)² [su].
     pub energy_sim: f64,
-    /// Total drag of the model Γ_sim that keeps ξ (eq. 2.28) \[su\].
+    /// Total drag of the model Γ_sim that keeps ξ (eq. 2.28) [su].
     pub drag_sim: f64,
-    /// τ = ΓL²/E of the real Hydra \[s\].
+    /// τ = ΓL²/E of the real Hydra [s].
     pub tau_real_s: f64,
-    /// τ = ΓL²/E of the model \[su\].
+    /// τ = ΓL²/E of the model [su].
     pub tau_sim: f64,
     /// Gravitational acceleration in simulation units.
     pub gravity_sim: f64,
@@ -249,7 +253,7 @@ impl UnitsSpec {
 }
 
 impl Units {
-    /// Effective stiffness of a whole tube \[su\] for a Young's modulus \[Pa\]: k = Y A / L is linear
+    /// Effective stiffness of a whole tube [su] for a Young's modulus [Pa]: k = Y A / L is linear
     /// in Y, and the model maps the reference modulus onto the anchor `sim_stiffness`.
     pub fn stiffness_for_young(&self, young_pa: f64) -> f64 {
         self.spec.sim_stiffness * young_pa / self.spec.young_modulus_pa
@@ -402,7 +406,7 @@ impl Units {
 /// One row of Table 2.2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TableRow {
-    /// The dimension, e.g. "Length \[L\]".
+    /// The dimension, e.g. "Length [L]".
     pub dimension: String,
     /// One simulation unit of this dimension in SI.
     pub si: f64,

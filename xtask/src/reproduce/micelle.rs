@@ -31,9 +31,9 @@ struct Manifest {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Verdict {
-    /// Judge only profiles whose two half-window averages differ by less than this [v_wall].
+    /// Judge only profiles whose two half-window averages differ by less than this (in units of the wall speed).
     steady_drift: f64,
-    /// Banded when the RMS deviation from linear exceeds this [v_wall] ...
+    /// Banded when the RMS deviation from linear exceeds this (in units of the wall speed) ...
     deviation: f64,
     /// ... or some layer moves faster than this × the wall.
     fastest: f64,

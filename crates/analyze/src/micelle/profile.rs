@@ -8,11 +8,11 @@ use trajectory::micelle::MicelleObservables;
 /// Time-averaged layer profiles.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Profile {
-    /// Layer centres \[σ\].
+    /// Layer centres [σ].
     pub z: Vec<f64>,
     /// Mean v_x [σ/τ].
     pub vx: Vec<f64>,
-    /// Temperature \[k_BT\].
+    /// Temperature [k_BT].
     pub temperature: Vec<f64>,
     /// Number density [σ⁻³].
     pub density: Vec<f64>,

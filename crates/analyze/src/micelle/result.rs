@@ -60,13 +60,13 @@ pub struct MicelleResult {
 /// Averaged profiles with the linear expectation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProfileSummary {
-    /// Layer centres \[σ\].
+    /// Layer centres [σ].
     pub z: Vec<f64>,
     /// Mean v_x [σ/τ].
     pub vx: Vec<f64>,
     /// Linear profile between the walls [σ/τ].
     pub vx_linear: Vec<f64>,
-    /// Temperature \[k_BT\].
+    /// Temperature [k_BT].
     pub temperature: Vec<f64>,
     /// Number density [σ⁻³].
     pub density: Vec<f64>,
