@@ -41,24 +41,39 @@ def varint(buf, pos):
         shift += 7
 
 
-def decode_state(data):
-    """postcard StateFrame { step: u64 varint, time: f64, x: Vec<[f64;3]>, v: Vec<[f64;3]> }."""
+def decode_frame(data, zones):
+    """postcard StateFrame { step: u64 varint, time: f64, x: Vec<[f64;3]>, v: Vec<[f64;3]> },
+    followed by `zone: Vec<u8>` for a MicelleFrame (`zones`)."""
     step, pos = varint(data, 0)
     (time,) = struct.unpack_from("<d", data, pos)
     pos += 8
-    arrays = []
+    counts = []
     for _ in range(2):
         n, pos = varint(data, pos)
         values = struct.unpack_from("<%dd" % (3 * n), data, pos)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError("non-finite value in state frame")
         pos += 24 * n
-        arrays.append(values)
+        counts.append(n)
+    if zones:
+        n, pos = varint(data, pos)
+        if any(z > 2 for z in data[pos:pos + n]):
+            raise ValueError("a zone is not 0, 1 or 2")
+        pos += n
+        counts.append(n)
     if pos != len(data):
         raise ValueError("state frame has %d trailing bytes" % (len(data) - pos))
-    if len(arrays[0]) != len(arrays[1]):
-        raise ValueError("positions and velocities differ in length")
-    if not all(math.isfinite(v) for a in arrays for v in a):
-        raise ValueError("non-finite value in state frame")
-    return step, time, len(arrays[0]) // 3
+    if len(set(counts)) != 1:
+        raise ValueError("state frame arrays differ in length")
+    return step, time, counts[0]
+
+
+def decode_state(data):
+    return decode_frame(data, zones=False)
+
+
+def decode_micelle_state(data):
+    return decode_frame(data, zones=True)
 
 
 class JsonSchemaDecoders(McapDecoderFactory):
@@ -85,29 +100,6 @@ class JsonSchemaDecoders(McapDecoderFactory):
             return value
 
         return decode
-
-
-def decode_micelle_state(data):
-    """postcard MicelleFrame { step, time, x, v (as StateFrame), zone: Vec<u8> }."""
-    step, pos = varint(data, 0)
-    (time,) = struct.unpack_from("<d", data, pos)
-    pos += 8
-    counts = []
-    for _ in range(2):
-        n, pos = varint(data, pos)
-        values = struct.unpack_from("<%dd" % (3 * n), data, pos)
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError("non-finite value in micelle frame")
-        pos += 24 * n
-        counts.append(n)
-    n, pos = varint(data, pos)
-    zones = data[pos:pos + n]
-    pos += n
-    if pos != len(data):
-        raise ValueError("micelle frame has %d trailing bytes" % (len(data) - pos))
-    if not (counts[0] == counts[1] == n) or any(z > 2 for z in zones):
-        raise ValueError("micelle frame arrays disagree or a zone is not 0, 1 or 2")
-    return step, time, n
 
 
 class PostcardDecoders(McapDecoderFactory):

@@ -213,12 +213,10 @@ impl MicelleSink for MicelleRecorder {
     type Error = RecordError;
 
     fn state(&mut self, frame: &MicelleFrame) -> Result<(), RecordError> {
-        let buf = std::mem::take(&mut self.scratch);
-        match postcard::to_extend(frame, {
-            let mut b = buf;
-            b.clear();
-            b
-        }) {
+        // encode into the reused buffer (cleared first)
+        let mut buf = std::mem::take(&mut self.scratch);
+        buf.clear();
+        match postcard::to_extend(frame, buf) {
             Ok(b) => self.scratch = b,
             Err(e) => return Err(self.decode_err(TOPIC_STATE, 0, e.to_string())),
         }
