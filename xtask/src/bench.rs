@@ -1,6 +1,7 @@
-//! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--no-lammps]`: speed,
-//! measured side by side in one run on this machine, min and median of several repetitions,
-//! written to `docs/performance.md`.
+//! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--no-lammps]
+//! [--only hydra|sweep|micelle]`: speed, measured side by side in one run on this machine, min
+//! and median of several repetitions, written to `docs/performance.md` (not with `--only`,
+//! which times one part while working on it and only prints).
 //!
 //! - Hydra: the default network, bare loop (no output), one thread.
 //! - Micelles: the default 90 × 30 × 30 σ³ system at ρ = 0.160 from an equilibrated state (our
@@ -19,6 +20,7 @@ struct Options {
     micelle_steps: u64,
     reps: usize,
     lammps: bool,
+    only: Option<String>,
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
@@ -28,6 +30,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         micelle_steps: 10_000,
         reps: 3,
         lammps: true,
+        only: None,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -42,6 +45,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--reps" => o.reps = num(a)?.max(1) as usize,
             "--no-lammps" => o.lammps = false,
             "--sweep-duration" => o.sweep_duration = num(a)? as f64,
+            "--only" => match it.next().map(String::as_str) {
+                Some(part @ ("hydra" | "sweep" | "micelle")) => o.only = Some(part.into()),
+                _ => return Err("--only needs one of hydra, sweep, micelle".into()),
+            },
             other => return Err(format!("unknown bench option {other}")),
         }
     }
@@ -82,9 +89,19 @@ pub fn run(args: &[String]) -> Result<(), String> {
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         model_build::CODE_VERSION
     );
-    hydra(&o, &mut md)?;
-    sweep(&o, &mut md)?;
-    micelle(&o, &mut md)?;
+    let wanted = |part: &str| o.only.as_deref().is_none_or(|p| p == part);
+    if wanted("hydra") {
+        hydra(&o, &mut md)?;
+    }
+    if wanted("sweep") {
+        sweep(&o, &mut md)?;
+    }
+    if wanted("micelle") {
+        micelle(&o, &mut md)?;
+    }
+    if o.only.is_some() {
+        return Ok(());
+    }
     md.push_str(BOUNDS);
     let path = crate::root().join("docs/performance.md");
     std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -290,10 +307,16 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
         let mut times = on_threads(threads, o.reps, || {
             let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
             let t0 = Instant::now();
+            let builds = s.forces.list.builds();
             for _ in 0..steps {
                 s.step().map_err(|e| e.to_string())?;
             }
-            Ok(t0.elapsed().as_secs_f64())
+            let t = t0.elapsed().as_secs_f64();
+            println!(
+                "  {} list builds in {steps} steps",
+                s.forces.list.builds() - builds
+            );
+            Ok(t)
         })?;
         let (min, med) = stats(&mut times);
         println!("micelle, somersault, {threads} thread(s): min {min:.2} s, median {med:.2} s");

@@ -2,11 +2,11 @@
 //! ([`potential`]), Verlet neighbour lists built from cell lists ([`list`]), and the force
 //! evaluation ([`forces`]).
 //!
-//! Forces are computed per particle over a full neighbour list (each pair seen from both
-//! sides), in parallel over particles with rayon. Each particle's sum runs over its neighbours
-//! in increasing index order, so the result does not depend on the thread count or on when the
-//! list was last rebuilt. The price is evaluating every pair twice; in exchange no atomic or
-//! per-thread force buffers are needed.
+//! Forces are computed over a half neighbour list (each pair once, Newton's third law) over
+//! particles sorted by space, cut into slabs one list radius thick: the even slabs in
+//! parallel, then the odd ones, so no two threads write to one particle. Each particle's sum
+//! has one fixed order set by the list, so the result does not depend on the thread count,
+//! without atomics or per-thread force buffers.
 
 pub mod forces;
 pub mod list;

@@ -1,4 +1,17 @@
-//! Pair forces and energies over a neighbour list.
+//! Pair forces and energies over a half neighbour list, independent of the thread count.
+//!
+//! The list (see [`super::list`]) cuts the box into K slabs and names, in the row of a slot of
+//! slab k, only particles of slabs k and k + 1. Forces are then evaluated in two phases: first
+//! the rows of the even slabs, then those of the odd ones. Within a phase no two slabs write to
+//! the same particle, so each slab is one work item that applies f_pq to p and −f_pq to q
+//! directly (each pair evaluated once, Newton's third law), in row order, with no atomics,
+//! buffers per pair, or per-thread copies of the forces. Every particle's sum has one fixed
+//! order — its slab's rows in slot order during one phase, the previous slab's during the
+//! other — that depends only on the list, never on how the work was split between threads,
+//! so the result is the same whatever the thread count.
+//!
+//! Per evaluation: positions are gathered into slot order, the two phases run, and the forces
+//! go back to particle order.
 
 use super::list::{INDEX_BITS, INDEX_MASK, NeighbourList};
 use super::potential::PairPotential;
@@ -6,7 +19,7 @@ use crate::Vec3;
 use crate::simbox::SimBox;
 use rayon::prelude::*;
 
-/// Particles per parallel work item: large enough to amortise scheduling, small enough to
+/// Slots per parallel work item: large enough to amortise scheduling, small enough to
 /// balance two to a few dozen threads.
 const CHUNK: usize = 256;
 
@@ -21,7 +34,9 @@ pub struct PairForces {
     pub table: Vec<PairPotential>,
     /// The neighbour list.
     pub list: NeighbourList,
-    energies: Vec<f64>,
+    slot_x: Vec<Vec3>,
+    slot_f: Vec<Vec3>,
+    slot_e: Vec<f64>,
 }
 
 impl PairForces {
@@ -33,7 +48,9 @@ impl PairForces {
             n_types,
             table,
             list: NeighbourList::new(&cutoffs, n_types, skin),
-            energies: Vec::new(),
+            slot_x: Vec::new(),
+            slot_f: Vec::new(),
+            slot_e: Vec::new(),
         }
     }
 
@@ -61,81 +78,175 @@ impl PairForces {
     }
 
     /// As [`PairForces::compute`], with the list as it is (the caller keeps it current).
-    pub fn compute_with_current_list(&self, x: &[Vec3], skip: &[bool], f: &mut [Vec3]) {
-        let this = self;
+    pub fn compute_with_current_list(&mut self, x: &[Vec3], skip: &[bool], f: &mut [Vec3]) {
+        self.gather(x);
+        self.slot_f.clear();
+        self.slot_f.resize(x.len(), [0.0; 3]);
+        let slot_f = &mut self.slot_f;
+        let this = Slabs {
+            list: &self.list,
+            table: &self.table,
+            x: &self.slot_x,
+        };
+        for phase in 0..2 {
+            this.phase(phase, slot_f);
+        }
+        let (slots, slot_f) = (self.list.slots(), &self.slot_f);
         f.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
             for (k, fi) in out.iter_mut().enumerate() {
                 let i = c * CHUNK + k;
                 *fi = if skip.get(i).copied().unwrap_or(false) {
                     [0.0; 3]
                 } else {
-                    this.force_on(i, x)
+                    slot_f[slots[i] as usize]
                 };
             }
         });
     }
 
-    /// The pair force on particle `i` (the list must be current).
-    #[inline]
-    pub fn force_on(&self, i: usize, x: &[Vec3]) -> Vec3 {
-        let ti = self.types[i];
-        let xi = x[i];
-        let mut acc = [0.0; 3];
-        for t in 0..self.n_types {
-            let p = self.potential(ti, t as u8);
-            for &e in self.list.of_type(i, t) {
-                let j = (e & INDEX_MASK) as usize;
-                let s = self.list.shift(e >> INDEX_BITS);
-                let xj = &x[j];
-                let d = [
-                    xi[0] - xj[0] - s[0],
-                    xi[1] - xj[1] - s[1],
-                    xi[2] - xj[2] - s[2],
-                ];
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let f = p.force_over_r(r2);
-                acc[0] += f * d[0];
-                acc[1] += f * d[1];
-                acc[2] += f * d[2];
-            }
-        }
-        acc
-    }
-
-    /// Total pair energy (each pair once), summed in particle order whatever the thread count.
-    pub fn energy(&mut self, x: &[Vec3], bx: &SimBox) -> f64 {
-        self.update(x, bx);
-        self.energies.resize(x.len(), 0.0);
-        let mut energies = std::mem::take(&mut self.energies);
-        let this = &*self;
-        energies
+    /// The positions in slot order.
+    fn gather(&mut self, x: &[Vec3]) {
+        self.slot_x.resize(x.len(), [0.0; 3]);
+        let order = self.list.order();
+        self.slot_x
             .par_chunks_mut(CHUNK)
             .enumerate()
             .for_each(|(c, out)| {
-                for (k, e) in out.iter_mut().enumerate() {
-                    *e = 0.5 * this.energy_of(c * CHUNK + k, x);
+                for (k, xs) in out.iter_mut().enumerate() {
+                    *xs = x[order[c * CHUNK + k] as usize];
                 }
             });
-        let total = energies.iter().sum();
-        self.energies = energies;
-        total
     }
 
-    /// The pair energy of particle `i` with all its neighbours (each pair in full).
-    pub fn energy_of(&self, i: usize, x: &[Vec3]) -> f64 {
-        let ti = self.types[i];
-        let mut e = 0.0;
-        for &entry in self.list.of(i) {
-            let j = (entry & INDEX_MASK) as usize;
-            let s = self.list.shift(entry >> INDEX_BITS);
-            let d = [
-                x[i][0] - x[j][0] - s[0],
-                x[i][1] - x[j][1] - s[1],
-                x[i][2] - x[j][2] - s[2],
-            ];
-            let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            e += self.potential(ti, self.types[j]).energy(r);
+    /// Total pair energy (each pair once), summed in slot order whatever the thread count.
+    pub fn energy(&mut self, x: &[Vec3], bx: &SimBox) -> f64 {
+        self.update(x, bx);
+        self.gather(x);
+        self.slot_e.resize(x.len(), 0.0);
+        let (list, table, xs) = (&self.list, &self.table, &self.slot_x);
+        let nt = self.n_types;
+        self.slot_e
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, out)| {
+                for (k, ep) in out.iter_mut().enumerate() {
+                    let p = c * CHUNK + k;
+                    let tp = list.slot_types()[p] as usize;
+                    let seg = &list.segments()[2 * p * nt..=2 * (p + 1) * nt];
+                    let mut e_sum = 0.0;
+                    for t in 0..nt {
+                        let pot = &table[tp * nt + t];
+                        // both sides (own slab, next slab) of type t are contiguous
+                        for &e in &list.entries()[seg[2 * t] as usize..seg[2 * t + 2] as usize] {
+                            let q = (e & INDEX_MASK) as usize;
+                            let s = list.shift(e >> INDEX_BITS);
+                            let d = [0, 1, 2].map(|a| xs[p][a] - xs[q][a] - s[a]);
+                            e_sum += pot.energy((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+                        }
+                    }
+                    *ep = e_sum;
+                }
+            });
+        self.slot_e.iter().sum()
+    }
+}
+
+/// What one phase of slabs reads: the list, the potentials, the positions in slot order.
+struct Slabs<'a> {
+    list: &'a NeighbourList,
+    table: &'a [PairPotential],
+    x: &'a [Vec3],
+}
+
+impl Slabs<'_> {
+    /// The rows of every slab k with k mod 2 = `phase`, slabs in parallel, into `slot_f`.
+    fn phase(&self, phase: usize, slot_f: &mut [Vec3]) {
+        let k_slabs = self.list.slabs();
+        if phase >= k_slabs {
+            return;
         }
-        e
+        let starts = self.list.slab_starts();
+        // the slabs before the phase's first one: slab 0 in the odd phase, which the rows of
+        // slab K − 1 name on a periodic axis
+        let (head, rest) = slot_f.split_at_mut(starts[phase] as usize);
+        let wrap = (self.list.next_slab(k_slabs - 1) == Some(0)).then_some(head);
+        let tasks = (k_slabs - phase).div_ceil(2);
+        self.split(phase, tasks, rest, wrap);
+    }
+
+    /// Runs `tasks` slabs `first`, `first + 2`, …, owning `region` (from the start of slab
+    /// `first` to the end of the last one's next slab, or of the box), in halves on rayon.
+    fn split(&self, first: usize, tasks: usize, region: &mut [Vec3], wrap: Option<&mut [Vec3]>) {
+        let starts = self.list.slab_starts();
+        if tasks == 1 {
+            let own_len = (starts[first + 1] - starts[first]) as usize;
+            let (own, after) = region.split_at_mut(own_len);
+            let next = match self.list.next_slab(first) {
+                Some(0) => wrap,
+                Some(_) => Some(after),
+                None => None,
+            };
+            self.slab(first, own, next);
+            return;
+        }
+        let half = tasks / 2;
+        let mid = first + 2 * half;
+        let (lo, hi) = region.split_at_mut((starts[mid] - starts[first]) as usize);
+        rayon::join(
+            || self.split(first, half, lo, None),
+            || self.split(mid, tasks - half, hi, wrap),
+        );
+    }
+
+    /// The rows of slab `k`: f_pq onto `own` (the forces of slab k) and −f_pq onto `own` or
+    /// `next` (the forces of the next slab).
+    fn slab(&self, k: usize, own: &mut [Vec3], mut next: Option<&mut [Vec3]>) {
+        let list = self.list;
+        let nt = list.n_types();
+        let starts = list.slab_starts();
+        let own_first = starts[k] as usize;
+        let next_first = list.next_slab(k).map_or(0, |j| starts[j] as usize);
+        let (entries, segments, types) = (list.entries(), list.segments(), list.slot_types());
+        for p in own_first..starts[k + 1] as usize {
+            let xp = self.x[p];
+            let tp = types[p] as usize;
+            let seg = &segments[2 * p * nt..=2 * (p + 1) * nt];
+            let mut acc = [0.0; 3];
+            for t in 0..nt {
+                let pot = &self.table[tp * nt + t];
+                for side in 0..2 {
+                    let (out, first) = match (side, next.as_deref_mut()) {
+                        (0, _) => (&mut *own, own_first),
+                        (_, Some(n)) => (n, next_first),
+                        // no next slab: its segments are empty
+                        (_, None) => continue,
+                    };
+                    let run = &entries[seg[2 * t + side] as usize..seg[2 * t + side + 1] as usize];
+                    for &e in run {
+                        let q = (e & INDEX_MASK) as usize;
+                        let s = list.shift(e >> INDEX_BITS);
+                        let xq = &self.x[q];
+                        let d = [
+                            xp[0] - xq[0] - s[0],
+                            xp[1] - xq[1] - s[1],
+                            xp[2] - xq[2] - s[2],
+                        ];
+                        let w = pot.force_over_r(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                        let fv = [w * d[0], w * d[1], w * d[2]];
+                        acc[0] += fv[0];
+                        acc[1] += fv[1];
+                        acc[2] += fv[2];
+                        let fq = &mut out[q - first];
+                        fq[0] -= fv[0];
+                        fq[1] -= fv[1];
+                        fq[2] -= fv[2];
+                    }
+                }
+            }
+            let fp = &mut own[p - own_first];
+            fp[0] += acc[0];
+            fp[1] += acc[1];
+            fp[2] += acc[2];
+        }
     }
 }

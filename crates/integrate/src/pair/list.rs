@@ -1,50 +1,75 @@
-//! Verlet neighbour lists built from a cell list.
+//! Verlet neighbour lists built from a cell list: each pair once, in a spatially sorted order,
+//! cut into slabs that threads can work on without sharing a particle.
 //!
-//! The list holds, for every particle i, every other particle j within r_c(t_i, t_j) + skin
-//! (each type pair has its own cut-off), sorted by index. It stays valid until some particle
-//! has moved more than skin/2 since the build (then no pair can have crossed from beyond its
-//! list radius to within its cut-off). Building bins the particles into cells of side ≥ the
-//! largest list radius (a counting sort), then scans the 27 cells around each particle, in
-//! parallel. Storage is a fixed stride per particle, grown only when a particle has more
-//! neighbours than any before, so steady-state rebuilds do not allocate.
+//! At every build the box is cut, along its longest axis, into K slabs at least one list
+//! radius thick (K even, or 1, on a periodic axis; see [`NeighbourList::slabs`]), and the
+//! particles are sorted into *slots* by (slab, type, cell): a counting sort on cells of side
+//! ≥ the largest list radius. Particles near in space are then near in memory (the force loop
+//! reads and writes its neighbours from cache), the slots of one slab are contiguous, and
+//! within a slab those of one type are.
 //!
-//! Each entry also stores the periodic image of j that is nearest to i at build time (a code
-//! of 5 bits for the 27 image shifts, above the 27-bit index), so the force loop computes
-//! x_i − x_j − shift without any minimum-image branches, and positions need folding back into
-//! the box only when the list is rebuilt. Each row is sorted by (type, index), so the force
-//! loop runs one segment per type with one potential and no per-pair type look-up.
+//! The list is a half list: the row of slot p holds every q within r_c(t_p, t_q) + skin (each
+//! type pair has its own cut-off) that is either a later slot of p's slab or any slot of the
+//! next slab (k + 1, modulo K on a periodic axis), so every pair appears once and a row only
+//! names particles of two slabs. Rows come out in segments by (type, same slab / next slab),
+//! so the force loop runs each segment with one potential and one output slice, without
+//! per-pair look-ups or branches.
+//!
+//! The list stays valid until some particle has moved more than skin/2 since the build (then
+//! no pair can have crossed from beyond its list radius to within its cut-off). Each entry
+//! also stores the periodic image of q that is nearest to p at build time (a code of 5 bits
+//! for the 27 image shifts, above the 27-bit slot), so the force loop computes
+//! x_p − x_q − shift without any minimum-image branches, and positions need folding back into
+//! the box only when the list is rebuilt. Building scans the 27 cells around each slot in
+//! parallel; storage grows only when a row is longer than any before, so steady-state
+//! rebuilds do not allocate.
 
 use crate::Vec3;
 use crate::simbox::SimBox;
 use rayon::prelude::*;
 
-/// A full (both directions) neighbour list.
+/// A half neighbour list over spatially sorted slots, cut into slabs.
 #[derive(Debug, Clone)]
 pub struct NeighbourList {
     /// r_c + skin.
     pub list_radius: f64,
     /// Skin \[length\].
     pub skin: f64,
-    stride: usize,
-    /// Per particle and type, the end of that type's segment in the row (rows are sorted by
-    /// (type, index)); the last one is the row length.
-    ends: Vec<u32>,
-    neighbours: Vec<u32>,
-    reference: Vec<Vec3>,
-    cell_of: Vec<u32>,
-    cell_start: Vec<u32>,
-    cell_members: Vec<u32>,
-    cell_fill: Vec<u32>,
-    cells: [usize; 3],
-    builds: u64,
     n_types: usize,
     radius2: Vec<f64>,
     shifts: [Vec3; 27],
+    builds: u64,
+    reference: Vec<Vec3>,
+    /// Slot → particle.
+    order: Vec<u32>,
+    /// Particle → slot.
+    slot: Vec<u32>,
+    slot_types: Vec<u8>,
+    slot_x: Vec<Vec3>,
+    cells: [usize; 3],
+    /// Slabs, the axis they cut, and cells per slab along it.
+    slabs: usize,
+    slab_axis: usize,
+    slab_width: usize,
+    periodic_axis: bool,
+    /// First slot of each slab, `slabs + 1` values.
+    slab_start: Vec<u32>,
+    cell_of: Vec<u32>,
+    /// Start slot of each (slab, type, cell in slab) bin, `n_types · cells + 1` values.
+    bin_start: Vec<u32>,
+    bin_fill: Vec<u32>,
+    /// Rows while building: a fixed stride per slot, and the end of each type segment.
+    stride: usize,
+    scratch: Vec<u32>,
+    scratch_ends: Vec<u32>,
+    /// Start of each (slot, type, side) segment in `entries`, `2 · n · n_types + 1` values.
+    segments: Vec<u32>,
+    entries: Vec<u32>,
 }
 
-/// Bits of an entry that hold the particle index.
+/// Bits of an entry that hold the slot.
 pub const INDEX_BITS: u32 = 27;
-/// Mask of the particle index in an entry.
+/// Mask of the slot in an entry.
 pub const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
 
 /// The code of image shift (sx, sy, sz) ∈ {−1, 0, 1}³.
@@ -59,21 +84,31 @@ impl NeighbourList {
     pub fn new(cutoffs: &[f64], n_types: usize, skin: f64) -> Self {
         let cutoff = cutoffs.iter().copied().fold(0.0, f64::max);
         Self {
+            list_radius: cutoff + skin,
+            skin,
             n_types,
             radius2: cutoffs.iter().map(|c| (c + skin) * (c + skin)).collect(),
             shifts: [[0.0; 3]; 27],
-            list_radius: cutoff + skin,
-            skin,
-            stride: 64,
-            ends: Vec::new(),
-            neighbours: Vec::new(),
-            reference: Vec::new(),
-            cell_of: Vec::new(),
-            cell_start: Vec::new(),
-            cell_members: Vec::new(),
-            cell_fill: Vec::new(),
-            cells: [0; 3],
             builds: 0,
+            reference: Vec::new(),
+            order: Vec::new(),
+            slot: Vec::new(),
+            slot_types: Vec::new(),
+            slot_x: Vec::new(),
+            cells: [0; 3],
+            slabs: 1,
+            slab_axis: 0,
+            slab_width: 1,
+            periodic_axis: false,
+            slab_start: Vec::new(),
+            cell_of: Vec::new(),
+            bin_start: Vec::new(),
+            bin_fill: Vec::new(),
+            stride: 32,
+            scratch: Vec::new(),
+            scratch_ends: Vec::new(),
+            segments: Vec::new(),
+            entries: Vec::new(),
         }
     }
 
@@ -87,32 +122,77 @@ impl NeighbourList {
         self.builds = builds;
     }
 
-    /// The positions the list was last built from.
+    /// The positions the list was last built from (in particle order).
     pub fn reference(&self) -> &[Vec3] {
         &self.reference
     }
 
-    /// The image shift of entry code `code`: the separation is x_i − x_j − shift.
+    /// The particle in each slot.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The slot of each particle.
+    pub fn slots(&self) -> &[u32] {
+        &self.slot
+    }
+
+    /// The type of the particle in each slot.
+    pub fn slot_types(&self) -> &[u8] {
+        &self.slot_types
+    }
+
+    /// Number of particle types.
+    pub fn n_types(&self) -> usize {
+        self.n_types
+    }
+
+    /// The image shift of entry code `code`: the separation is x_p − x_q − shift.
     #[inline(always)]
     pub fn shift(&self, code: u32) -> &Vec3 {
         &self.shifts[code as usize]
     }
 
-    /// The entries of particle `i` (index in the low [`INDEX_BITS`] bits, shift code above),
-    /// in increasing index order.
+    /// All entries (slot in the low [`INDEX_BITS`] bits, shift code above), row after row.
     #[inline(always)]
-    pub fn of(&self, i: usize) -> &[u32] {
-        let start = i * self.stride;
-        &self.neighbours[start..start + self.ends[(i + 1) * self.n_types - 1] as usize]
+    pub fn entries(&self) -> &[u32] {
+        &self.entries
     }
 
-    /// The entries of particle `i` whose particle has type `t`, in increasing index order.
+    /// Start of each (slot, type, side) segment in [`NeighbourList::entries`]: slot p's
+    /// neighbours of type t in its own slab (side 0) or the next slab (side 1) are
+    /// `entries[s[k] .. s[k + 1]]` with k = 2·(p·n_types + t) + side.
     #[inline(always)]
-    pub fn of_type(&self, i: usize, t: usize) -> &[u32] {
-        let start = i * self.stride;
-        let row = &self.ends[i * self.n_types..(i + 1) * self.n_types];
-        let from = if t == 0 { 0 } else { row[t - 1] as usize };
-        &self.neighbours[start + from..start + row[t] as usize]
+    pub fn segments(&self) -> &[u32] {
+        &self.segments
+    }
+
+    /// Number of slabs K: the box's longest axis holds ⌊L/r_list⌋ cells of side ≥ the list
+    /// radius, and K is that number (rounded down to even on a periodic axis, so that the
+    /// slabs pair up around the ring), or 1 when the axis holds too few (fewer than 4 on a
+    /// periodic axis, 2 on another). With one slab, forces run on one thread.
+    pub fn slabs(&self) -> usize {
+        self.slabs
+    }
+
+    /// First slot of each slab, and one past the last slot.
+    pub fn slab_starts(&self) -> &[u32] {
+        &self.slab_start
+    }
+
+    /// The slab after slab `k`, whose particles the rows of `k` may name.
+    pub fn next_slab(&self, k: usize) -> Option<usize> {
+        if k + 1 < self.slabs {
+            Some(k + 1)
+        } else if self.slabs > 1 && self.periodic_slabs() {
+            Some(0)
+        } else {
+            None
+        }
+    }
+
+    fn periodic_slabs(&self) -> bool {
+        self.slabs >= 4 && self.slabs % 2 == 0 && self.periodic_axis
     }
 
     /// True when the list must be rebuilt for positions `x`.
@@ -142,7 +222,6 @@ impl NeighbourList {
     /// Builds the list for positions `x`, which must lie in the box along periodic axes (fold
     /// them first with [`SimBox::wrap`]).
     pub fn build(&mut self, x: &[Vec3], types: &[u8], bx: &SimBox) {
-        let n = x.len();
         for (code, s) in self.shifts.iter_mut().enumerate() {
             let c = [code % 3, (code / 3) % 3, code / 9].map(|k| k as f64 - 1.0);
             *s = [0, 1, 2].map(|k| c[k] * bx.lengths[k]);
@@ -150,114 +229,204 @@ impl NeighbourList {
         self.builds += 1;
         self.reference.clear();
         self.reference.extend_from_slice(x);
+        self.sort_into_slots(x, types, bx);
+        self.fill_rows(bx);
+        self.compact_rows();
+    }
+
+    /// Cells along each axis, the slabs along the longest one.
+    fn lay_out_cells(&mut self, bx: &SimBox) {
         for k in 0..3 {
             self.cells[k] = ((bx.lengths[k] / self.list_radius).floor() as usize).max(1);
         }
-        let [cx, cy, cz] = self.cells;
-        let ncells = cx * cy * cz;
-        // counting sort of particles into cells
+        let axis = (0..3).fold(0, |a, k| if self.cells[k] > self.cells[a] { k } else { a });
+        let c = self.cells[axis];
+        self.slab_axis = axis;
+        self.periodic_axis = bx.periodic[axis];
+        self.slabs = match bx.periodic[axis] {
+            true if c >= 4 => c - c % 2,
+            false if c >= 2 => c,
+            _ => 1,
+        };
+        if self.slabs > 1 {
+            self.cells[axis] = self.slabs;
+        }
+        self.slab_width = self.cells[axis] / self.slabs;
+    }
+
+    /// The (slab, type, cell in slab) bin of cell coordinates `c` and type `t`.
+    #[inline(always)]
+    fn bin(&self, c: [usize; 3], t: usize) -> usize {
+        let a = self.slab_axis;
+        let (b, d) = ((a + 1) % 3, (a + 2) % 3);
+        let per_slab = self.slab_width * self.cells[b] * self.cells[d];
+        let local = c[a] % self.slab_width + self.slab_width * (c[b] + self.cells[b] * c[d]);
+        (self.slab_of(c) * self.n_types + t) * per_slab + local
+    }
+
+    #[inline(always)]
+    fn slab_of(&self, c: [usize; 3]) -> usize {
+        c[self.slab_axis] / self.slab_width
+    }
+
+    /// Counting sort of the particles by (type, cell) into slots.
+    fn sort_into_slots(&mut self, x: &[Vec3], types: &[u8], bx: &SimBox) {
+        let n = x.len();
+        self.lay_out_cells(bx);
+        let ncells = self.cells.iter().product::<usize>();
+        let bins = self.n_types * ncells;
         self.cell_of.resize(n, 0);
-        self.cell_start.clear();
-        self.cell_start.resize(ncells + 1, 0);
+        self.bin_start.clear();
+        self.bin_start.resize(bins + 1, 0);
         for (i, p) in x.iter().enumerate() {
             let c = self.cell_index(p, bx);
             self.cell_of[i] = c as u32;
-            self.cell_start[c + 1] += 1;
+            let b = self.bin(self.cell_coords(c), types[i] as usize);
+            self.bin_start[b + 1] += 1;
         }
-        for c in 0..ncells {
-            self.cell_start[c + 1] += self.cell_start[c];
+        for b in 0..bins {
+            self.bin_start[b + 1] += self.bin_start[b];
         }
-        self.cell_members.resize(n, 0);
-        self.cell_fill.clear();
-        self.cell_fill.extend_from_slice(&self.cell_start);
+        self.bin_fill.clear();
+        self.bin_fill.extend_from_slice(&self.bin_start);
+        self.order.resize(n, 0);
+        self.slot.resize(n, 0);
+        self.slot_types.resize(n, 0);
+        self.slot_x.resize(n, [0.0; 3]);
         for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            self.cell_members[self.cell_fill[c] as usize] = i as u32;
-            self.cell_fill[c] += 1;
+            let b = self.bin(self.cell_coords(self.cell_of[i] as usize), types[i] as usize);
+            let s = self.bin_fill[b] as usize;
+            self.bin_fill[b] += 1;
+            self.order[s] = i as u32;
+            self.slot[i] = s as u32;
+            self.slot_types[s] = types[i];
+            self.slot_x[s] = x[i];
         }
-        self.ends.resize(n * self.n_types, 0);
+        let per_slab = self.n_types * ncells / self.slabs;
+        self.slab_start.clear();
+        self.slab_start
+            .extend((0..=self.slabs).map(|k| self.bin_start[k * per_slab]));
+    }
+
+    #[inline(always)]
+    fn cell_coords(&self, c: usize) -> [usize; 3] {
+        let cells = self.cells;
+        [c % cells[0], (c / cells[0]) % cells[1], c / (cells[0] * cells[1])]
+    }
+
+    /// Every row in the strided scratch storage (growing the stride until all rows fit).
+    fn fill_rows(&mut self, bx: &SimBox) {
+        let n = self.order.len();
+        let nt = self.n_types;
+        self.scratch_ends.resize(n * 2 * nt, 0);
+        self.scratch_ends.fill(0);
+        // out of `self` while rows are written, so the scan can borrow the rest
+        let (mut scratch, mut scratch_ends) = (
+            std::mem::take(&mut self.scratch),
+            std::mem::take(&mut self.scratch_ends),
+        );
         loop {
-            self.neighbours.resize(n * self.stride, 0);
+            scratch.resize(n * self.stride, 0);
             let stride = self.stride;
-            let (cells, cell_of, cell_start, cell_members) = (
-                self.cells,
-                &self.cell_of,
-                &self.cell_start,
-                &self.cell_members,
-            );
-            let (radius2, n_types) = (&self.radius2, self.n_types);
-            let most = self
-                .neighbours
+            let this = &*self;
+            let longest = scratch
                 .par_chunks_mut(stride)
-                .zip(self.ends.par_chunks_mut(n_types))
+                .zip(scratch_ends.par_chunks_mut(2 * nt))
                 .enumerate()
-                .map(|(i, (row, ends))| {
-                    let mut m = 0usize;
-                    let c = cell_of[i] as usize;
-                    let home = [
-                        c % cells[0],
-                        (c / cells[0]) % cells[1],
-                        c / (cells[0] * cells[1]),
-                    ];
-                    for_each_adjacent(home, cells, bx, |cell| {
-                        let members =
-                            &cell_members[cell_start[cell] as usize..cell_start[cell + 1] as usize];
-                        let row_radius2 = &radius2[types[i] as usize * n_types..];
-                        for &j in members {
-                            if j as usize == i {
-                                continue;
-                            }
-                            let (xi, xj) = (&x[i], &x[j as usize]);
-                            // positions lie within the box at build time: one image shift
-                            // at most per axis (comparisons, not `round`, which is a library
-                            // call on baseline x86-64)
-                            let mut s = [0i64; 3];
-                            let mut d2 = 0.0;
-                            for k in 0..3 {
-                                let mut d = xi[k] - xj[k];
-                                if bx.periodic[k] {
-                                    let l = bx.lengths[k];
-                                    if d > 0.5 * l {
-                                        s[k] = 1;
-                                        d -= l;
-                                    } else if d < -0.5 * l {
-                                        s[k] = -1;
-                                        d += l;
-                                    }
-                                }
-                                d2 += d * d;
-                            }
-                            if d2 < row_radius2[types[j as usize] as usize] {
-                                if m < stride {
-                                    row[m] = j | (shift_code(s) << INDEX_BITS);
-                                }
-                                m += 1;
-                            }
-                        }
-                    });
-                    if m <= stride {
-                        // by type, then index: the force loop runs one segment per type
-                        row[..m].sort_unstable_by_key(|e| {
-                            let j = e & INDEX_MASK;
-                            (types[j as usize], j)
-                        });
-                        let mut at = 0;
-                        for (t, end) in ends.iter_mut().enumerate() {
-                            while at < m && types[(row[at] & INDEX_MASK) as usize] as usize == t {
-                                at += 1;
-                            }
-                            *end = at as u32;
-                        }
-                    }
-                    m
-                })
+                .map(|(p, (row, ends))| this.fill_row(p, bx, row, ends))
                 .max()
                 .unwrap_or(0);
-            if most <= stride {
+            if longest <= self.stride {
                 break;
             }
-            self.stride = most + most / 4 + 8;
+            self.stride = longest + longest / 4 + 8;
         }
+        self.scratch = scratch;
+        self.scratch_ends = scratch_ends;
+    }
+
+    /// The row of slot `p` into `row` (as far as it fits), the end of each (type, side)
+    /// segment into `ends`; returns the row's length.
+    fn fill_row(&self, p: usize, bx: &SimBox, row: &mut [u32], ends: &mut [u32]) -> usize {
+        let home = self.cell_coords(self.cell_of[self.order[p] as usize] as usize);
+        let mut around = [[0usize; 3]; 27];
+        let mut n_around = 0;
+        for_each_adjacent(home, self.cells, bx, |cell| {
+            around[n_around] = cell;
+            n_around += 1;
+        });
+        let own = self.slab_of(home);
+        let next = self.next_slab(own);
+        let xp = &self.slot_x[p];
+        let nt = self.n_types;
+        let row_radius2 = &self.radius2[self.slot_types[p] as usize * nt..];
+        let mut m = 0usize;
+        for t in 0..nt {
+            let r2 = row_radius2[t];
+            for side in 0..2 {
+                for &cell in &around[..n_around] {
+                    let slab = self.slab_of(cell);
+                    let bin = self.bin(cell, t);
+                    let (start, end) = (self.bin_start[bin] as usize, self.bin_start[bin + 1] as usize);
+                    // each pair once: later slots of the own slab, all of the next slab
+                    let from = match side {
+                        0 if slab == own => start.max(p + 1),
+                        1 if slab != own && Some(slab) == next => start,
+                        _ => continue,
+                    };
+                    for q in from..end {
+                        let xq = &self.slot_x[q];
+                        // positions lie within the box at build time: one image shift at
+                        // most per axis (comparisons, not `round`, which is a library call on
+                        // baseline x86-64)
+                        let mut s = [0i64; 3];
+                        let mut d2 = 0.0;
+                        for k in 0..3 {
+                            let mut d = xp[k] - xq[k];
+                            if bx.periodic[k] {
+                                let l = bx.lengths[k];
+                                if d > 0.5 * l {
+                                    s[k] = 1;
+                                    d -= l;
+                                } else if d < -0.5 * l {
+                                    s[k] = -1;
+                                    d += l;
+                                }
+                            }
+                            d2 += d * d;
+                        }
+                        if d2 < r2 {
+                            if m < row.len() {
+                                row[m] = q as u32 | (shift_code(s) << INDEX_BITS);
+                            }
+                            m += 1;
+                        }
+                    }
+                }
+                ends[2 * t + side] = m as u32;
+            }
+        }
+        m
+    }
+
+    /// Copies the rows back to back into `entries` and records the segment starts.
+    fn compact_rows(&mut self) {
+        let n = self.order.len();
+        let per_row = 2 * self.n_types;
+        self.segments.clear();
+        self.segments.reserve(n * per_row + 1);
+        self.entries.clear();
+        for p in 0..n {
+            let ends = &self.scratch_ends[p * per_row..(p + 1) * per_row];
+            let base = self.entries.len() as u32;
+            self.segments.push(base);
+            for &end in &ends[..per_row - 1] {
+                self.segments.push(base + end);
+            }
+            let row = &self.scratch[p * self.stride..p * self.stride + ends[per_row - 1] as usize];
+            self.entries.extend_from_slice(row);
+        }
+        self.segments.push(self.entries.len() as u32);
     }
 
     fn cell_index(&self, p: &Vec3, bx: &SimBox) -> usize {
@@ -281,13 +450,14 @@ impl NeighbourList {
     }
 }
 
-/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`.
+/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`, with its
+/// coordinates.
 #[inline]
 fn for_each_adjacent(
     home: [usize; 3],
     cells: [usize; 3],
     bx: &SimBox,
-    mut visit: impl FnMut(usize),
+    mut visit: impl FnMut([usize; 3]),
 ) {
     let mut seen = [usize::MAX; 27];
     let mut n_seen = 0;
@@ -310,7 +480,7 @@ fn for_each_adjacent(
                 }
                 seen[n_seen] = cell;
                 n_seen += 1;
-                visit(cell);
+                visit([xc, y, z]);
             }
         }
     }

@@ -61,7 +61,9 @@ pub struct PairPotential {
 
 /// Cubic Hermite table in s = r² of F/r (`force`) and V (`energy`): per interval the four
 /// coefficients of c0 + c1 t + c2 t² + c3 t³ with t ∈ [0, 1). Two segments of uniform
-/// spacing: [s0, s1) with `n1` intervals, [s1, r_c²) after them.
+/// spacing: [s0, s1) with `n1` intervals, [s1, r_c²) after them, then one interval of zeros
+/// that every s ≥ r_c² falls into, so the force loop needs no cut-off branch (a list entry in
+/// the skin, beyond the cut-off, is a branch mispredicted at random otherwise).
 #[derive(Debug, Clone, PartialEq)]
 struct Table {
     s0: f64,
@@ -156,6 +158,8 @@ impl PairPotential {
                 a = b;
             }
         }
+        force.push([0.0; 4]);
+        energy.push([0.0; 4]);
         p.table = Some(Table {
             s0,
             s1,
@@ -207,15 +211,16 @@ impl PairPotential {
     #[inline]
     pub fn energy(&self, r: f64) -> f64 {
         let rc = self.params.cutoff;
-        if r >= rc {
-            return 0.0;
-        }
         if let Some(t) = &self.table {
             let s = r * r;
             if s >= t.s0 {
+                // zero from the cut-off on (the table's last interval)
                 let (k, u) = t.locate(s);
                 return eval(&t.energy[k], u);
             }
+        }
+        if r >= rc {
+            return 0.0;
         }
         let (v, _) = self.raw(r);
         v - self.e_shift - (r - rc) * self.slope_c
@@ -225,14 +230,15 @@ impl PairPotential {
     /// Zero beyond r_c.
     #[inline(always)]
     pub fn force_over_r(&self, r2: f64) -> f64 {
-        if r2 >= self.cutoff2 {
-            return 0.0;
-        }
         if let Some(t) = &self.table {
             if r2 >= t.s0 {
+                // zero from the cut-off on (the table's last interval): no cut-off branch
                 let (k, u) = t.locate(r2);
                 return eval(&t.force[k], u);
             }
+        }
+        if r2 >= self.cutoff2 {
+            return 0.0;
         }
         // one square root and one division per pair
         let inv_r2 = 1.0 / r2;
