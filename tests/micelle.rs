@@ -219,13 +219,25 @@ fn pair_forces_are_minus_the_gradient_of_the_potentials() {
 
 #[test]
 fn list_forces_equal_brute_force_and_sum_to_zero() {
-    let bx = SimBox {
-        lengths: [20.0, 17.0, 16.0],
-        periodic: [true; 3],
-    };
+    // one slab (serial), slabs around a periodic axis (an even number, and the odd cell count
+    // rounded down), and slabs along an axis without wrap-around
+    for (lengths, periodic, slabs) in [
+        ([20.0, 17.0, 16.0], [true; 3], 1),
+        ([42.0, 11.0, 11.0], [true; 3], 8),
+        ([37.0, 11.0, 12.0], [true, true, false], 6),
+        ([37.0, 11.0, 12.0], [false, true, true], 7),
+    ] {
+        check_list_forces(SimBox { lengths, periodic }, slabs);
+    }
+}
+
+/// List forces against a sum over all pairs, Newton's third law, and the same bits on 1, 2
+/// and 3 threads.
+fn check_list_forces(bx: SimBox, slabs: usize) {
     let mut seed = 5;
     let mut x: Vec<Vec3> = Vec::new();
-    while x.len() < 600 {
+    let target = (0.11 * bx.volume()) as usize;
+    while x.len() < target {
         let p = [0, 1, 2].map(|k| bx.lengths[k] * uniform(&mut seed));
         if x.iter().all(|q| {
             let d = bx.delta(&p, q);
@@ -237,14 +249,26 @@ fn list_forces_equal_brute_force_and_sum_to_zero() {
     let n = x.len();
     let types: Vec<u8> = (0..n).map(|i| (i % 2) as u8).collect();
     let (l, c) = (PairPotential::new(like()), PairPotential::new(cross()));
-    let mut forces = PairForces::new(
-        types.clone(),
-        2,
-        vec![l.clone(), c.clone(), c.clone(), l.clone()],
-        0.4,
-    );
-    let mut f = vec![[0.0; 3]; n];
-    forces.compute(&x, &bx, &vec![false; n], &mut f);
+    let on = |threads: usize| {
+        let mut forces = PairForces::new(
+            types.clone(),
+            2,
+            vec![l.clone(), c.clone(), c.clone(), l.clone()],
+            0.4,
+        );
+        let mut f = vec![[0.0; 3]; n];
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| forces.compute(&x, &bx, &vec![false; n], &mut f));
+        assert_eq!(forces.list.slabs(), slabs, "{bx:?}");
+        f
+    };
+    let f = on(1);
+    for threads in [2, 3] {
+        assert!(f == on(threads), "{threads} threads differ from one ({bx:?})");
+    }
     let mut total = [0.0; 3];
     let mut scale = 0.0f64;
     for i in 0..n {
@@ -253,7 +277,12 @@ fn list_forces_equal_brute_force_and_sum_to_zero() {
             if i == j {
                 continue;
             }
-            let d = bx.delta(&x[i], &x[j]);
+            let mut d = [0, 1, 2].map(|a| x[i][a] - x[j][a]);
+            for a in 0..3 {
+                if bx.periodic[a] {
+                    d[a] -= bx.lengths[a] * (d[a] / bx.lengths[a]).round();
+                }
+            }
             let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             let p = if types[i] == types[j] { &l } else { &c };
             let s = p.force_over_r(r2);
@@ -267,7 +296,7 @@ fn list_forces_equal_brute_force_and_sum_to_zero() {
             // same pairs, summation in another order: round-off only
             assert!(
                 (f[i][a] - brute[a]).abs() <= 1e-10 * m,
-                "monomer {i}: list {:?} vs brute {brute:?}",
+                "{bx:?} monomer {i}: list {:?} vs brute {brute:?}",
                 f[i]
             );
             total[a] += f[i][a];

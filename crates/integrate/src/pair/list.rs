@@ -52,6 +52,10 @@ pub struct NeighbourList {
     slab_axis: usize,
     slab_width: usize,
     periodic_axis: bool,
+    /// Per cell: its slab, and its index among the cells of its slab.
+    cell_slab: Vec<u32>,
+    cell_local: Vec<u32>,
+    per_slab: usize,
     /// First slot of each slab, `slabs + 1` values.
     slab_start: Vec<u32>,
     cell_of: Vec<u32>,
@@ -100,6 +104,9 @@ impl NeighbourList {
             slab_axis: 0,
             slab_width: 1,
             periodic_axis: false,
+            cell_slab: Vec::new(),
+            cell_local: Vec::new(),
+            per_slab: 1,
             slab_start: Vec::new(),
             cell_of: Vec::new(),
             bin_start: Vec::new(),
@@ -201,12 +208,17 @@ impl NeighbourList {
             return true;
         }
         let limit = 0.25 * self.skin * self.skin;
-        x.par_iter().zip(self.reference.par_iter()).any(|(a, b)| {
-            let d = bx.delta(a, b);
-            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            // NaN positions also force a rebuild; the integrator reports them
-            d2.is_nan() || d2 > limit
-        })
+        // whole chunks per work item: rayon's `any` per element polls a shared flag each time
+        x.par_chunks(1024)
+            .zip(self.reference.par_chunks(1024))
+            .any(|(xs, refs)| {
+                xs.iter().zip(refs).any(|(a, b)| {
+                    let d = bx.delta(a, b);
+                    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    // NaN positions also force a rebuild; the integrator reports them
+                    d2.is_nan() || d2 > limit
+                })
+            })
     }
 
     /// Rebuilds the list if it is stale; returns whether it did.
@@ -252,21 +264,25 @@ impl NeighbourList {
             self.cells[axis] = self.slabs;
         }
         self.slab_width = self.cells[axis] / self.slabs;
+        // per cell, once: the bin arithmetic of the scan then needs no integer division
+        let (b, d) = ((axis + 1) % 3, (axis + 2) % 3);
+        let cells = self.cells;
+        self.per_slab = self.slab_width * cells[b] * cells[d];
+        let ncells = cells.iter().product::<usize>();
+        self.cell_slab.resize(ncells, 0);
+        self.cell_local.resize(ncells, 0);
+        for c in 0..ncells {
+            let at = [c % cells[0], (c / cells[0]) % cells[1], c / (cells[0] * cells[1])];
+            let w = self.slab_width;
+            self.cell_slab[c] = (at[axis] / w) as u32;
+            self.cell_local[c] = (at[axis] % w + w * (at[b] + cells[b] * at[d])) as u32;
+        }
     }
 
-    /// The (slab, type, cell in slab) bin of cell coordinates `c` and type `t`.
+    /// The (slab, type, cell in slab) bin of cell `c` and type `t`.
     #[inline(always)]
-    fn bin(&self, c: [usize; 3], t: usize) -> usize {
-        let a = self.slab_axis;
-        let (b, d) = ((a + 1) % 3, (a + 2) % 3);
-        let per_slab = self.slab_width * self.cells[b] * self.cells[d];
-        let local = c[a] % self.slab_width + self.slab_width * (c[b] + self.cells[b] * c[d]);
-        (self.slab_of(c) * self.n_types + t) * per_slab + local
-    }
-
-    #[inline(always)]
-    fn slab_of(&self, c: [usize; 3]) -> usize {
-        c[self.slab_axis] / self.slab_width
+    fn bin(&self, c: usize, t: usize) -> usize {
+        (self.cell_slab[c] as usize * self.n_types + t) * self.per_slab + self.cell_local[c] as usize
     }
 
     /// Counting sort of the particles by (type, cell) into slots.
@@ -281,7 +297,7 @@ impl NeighbourList {
         for (i, p) in x.iter().enumerate() {
             let c = self.cell_index(p, bx);
             self.cell_of[i] = c as u32;
-            let b = self.bin(self.cell_coords(c), types[i] as usize);
+            let b = self.bin(c, types[i] as usize);
             self.bin_start[b + 1] += 1;
         }
         for b in 0..bins {
@@ -294,7 +310,7 @@ impl NeighbourList {
         self.slot_types.resize(n, 0);
         self.slot_x.resize(n, [0.0; 3]);
         for i in 0..n {
-            let b = self.bin(self.cell_coords(self.cell_of[i] as usize), types[i] as usize);
+            let b = self.bin(self.cell_of[i] as usize, types[i] as usize);
             let s = self.bin_fill[b] as usize;
             self.bin_fill[b] += 1;
             self.order[s] = i as u32;
@@ -348,14 +364,15 @@ impl NeighbourList {
     /// The row of slot `p` into `row` (as far as it fits), the end of each (type, side)
     /// segment into `ends`; returns the row's length.
     fn fill_row(&self, p: usize, bx: &SimBox, row: &mut [u32], ends: &mut [u32]) -> usize {
-        let home = self.cell_coords(self.cell_of[self.order[p] as usize] as usize);
-        let mut around = [[0usize; 3]; 27];
+        let home_cell = self.cell_of[self.order[p] as usize] as usize;
+        let home = self.cell_coords(home_cell);
+        let mut around = [0usize; 27];
         let mut n_around = 0;
         for_each_adjacent(home, self.cells, bx, |cell| {
             around[n_around] = cell;
             n_around += 1;
         });
-        let own = self.slab_of(home);
+        let own = self.cell_slab[home_cell] as usize;
         let next = self.next_slab(own);
         let xp = &self.slot_x[p];
         let nt = self.n_types;
@@ -365,7 +382,7 @@ impl NeighbourList {
             let r2 = row_radius2[t];
             for side in 0..2 {
                 for &cell in &around[..n_around] {
-                    let slab = self.slab_of(cell);
+                    let slab = self.cell_slab[cell] as usize;
                     let bin = self.bin(cell, t);
                     let (start, end) = (self.bin_start[bin] as usize, self.bin_start[bin + 1] as usize);
                     // each pair once: later slots of the own slab, all of the next slab
@@ -450,14 +467,13 @@ impl NeighbourList {
     }
 }
 
-/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`, with its
-/// coordinates.
+/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`.
 #[inline]
 fn for_each_adjacent(
     home: [usize; 3],
     cells: [usize; 3],
     bx: &SimBox,
-    mut visit: impl FnMut([usize; 3]),
+    mut visit: impl FnMut(usize),
 ) {
     let mut seen = [usize::MAX; 27];
     let mut n_seen = 0;
@@ -480,7 +496,7 @@ fn for_each_adjacent(
                 }
                 seen[n_seen] = cell;
                 n_seen += 1;
-                visit([xc, y, z]);
+                visit(cell);
             }
         }
     }
