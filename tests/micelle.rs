@@ -267,7 +267,10 @@ fn check_list_forces(bx: SimBox, slabs: usize) {
     };
     let f = on(1);
     for threads in [2, 3] {
-        assert!(f == on(threads), "{threads} threads differ from one ({bx:?})");
+        assert!(
+            f == on(threads),
+            "{threads} threads differ from one ({bx:?})"
+        );
     }
     let mut total = [0.0; 3];
     let mut scale = 0.0f64;

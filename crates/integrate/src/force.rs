@@ -12,6 +12,13 @@ pub trait Force: Send + Sync {
     fn name(&self) -> &'static str;
     /// Adds this force at positions `x` to `f`.
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]);
+    /// Writes this force at positions `x` over `f` (called for the first force of a set, so
+    /// a force that can write without reading `f` saves the set its zeroing pass; the default
+    /// zeroes `f` and accumulates).
+    fn assign(&mut self, x: &[Vec3], f: &mut [Vec3]) {
+        f.fill([0.0; 3]);
+        self.accumulate(x, f);
+    }
     /// Potential energy at positions `x`.
     fn energy(&self, x: &[Vec3]) -> f64;
 }
@@ -32,10 +39,14 @@ impl ForceSet {
         self.forces.push(force);
     }
 
-    /// Zeroes `f`, then accumulates every force at `x`.
+    /// Overwrites `f` with the sum of every force at `x` (the first assigns, the rest add).
     pub fn compute(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        f.fill([0.0; 3]);
-        for force in &mut self.forces {
+        let Some((first, rest)) = self.forces.split_first_mut() else {
+            f.fill([0.0; 3]);
+            return;
+        };
+        first.assign(x, f);
+        for force in rest {
             force.accumulate(x, f);
         }
     }

@@ -75,6 +75,15 @@ impl HarmonicSprings {
             .map(|p| p.banded_springs() as f64 / self.len().max(1) as f64)
     }
 
+    fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
+        if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
+            self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
+        }
+        if let Some(plan) = self.plan.as_mut() {
+            plan.evaluate(x, f, assign);
+        }
+    }
+
     fn delta(&self, x: &[Vec3], s: usize) -> (Vec3, f64) {
         let [i, j] = self.ij[s];
         let (a, b) = (x[i as usize], x[j as usize]);
@@ -89,12 +98,11 @@ impl Force for HarmonicSprings {
     }
 
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
-            self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
-        }
-        if let Some(plan) = self.plan.as_mut() {
-            plan.accumulate(x, f);
-        }
+        self.evaluate(x, f, false);
+    }
+
+    fn assign(&mut self, x: &[Vec3], f: &mut [Vec3]) {
+        self.evaluate(x, f, true);
     }
 
     fn energy(&self, x: &[Vec3]) -> f64 {

@@ -199,7 +199,7 @@ impl NeighbourList {
     }
 
     fn periodic_slabs(&self) -> bool {
-        self.slabs >= 4 && self.slabs % 2 == 0 && self.periodic_axis
+        self.slabs >= 4 && self.slabs.is_multiple_of(2) && self.periodic_axis
     }
 
     /// True when the list must be rebuilt for positions `x`.
@@ -272,7 +272,11 @@ impl NeighbourList {
         self.cell_slab.resize(ncells, 0);
         self.cell_local.resize(ncells, 0);
         for c in 0..ncells {
-            let at = [c % cells[0], (c / cells[0]) % cells[1], c / (cells[0] * cells[1])];
+            let at = [
+                c % cells[0],
+                (c / cells[0]) % cells[1],
+                c / (cells[0] * cells[1]),
+            ];
             let w = self.slab_width;
             self.cell_slab[c] = (at[axis] / w) as u32;
             self.cell_local[c] = (at[axis] % w + w * (at[b] + cells[b] * at[d])) as u32;
@@ -282,7 +286,8 @@ impl NeighbourList {
     /// The (slab, type, cell in slab) bin of cell `c` and type `t`.
     #[inline(always)]
     fn bin(&self, c: usize, t: usize) -> usize {
-        (self.cell_slab[c] as usize * self.n_types + t) * self.per_slab + self.cell_local[c] as usize
+        (self.cell_slab[c] as usize * self.n_types + t) * self.per_slab
+            + self.cell_local[c] as usize
     }
 
     /// Counting sort of the particles by (type, cell) into slots.
@@ -327,7 +332,11 @@ impl NeighbourList {
     #[inline(always)]
     fn cell_coords(&self, c: usize) -> [usize; 3] {
         let cells = self.cells;
-        [c % cells[0], (c / cells[0]) % cells[1], c / (cells[0] * cells[1])]
+        [
+            c % cells[0],
+            (c / cells[0]) % cells[1],
+            c / (cells[0] * cells[1]),
+        ]
     }
 
     /// Every row in the strided scratch storage (growing the stride until all rows fit).
@@ -384,7 +393,10 @@ impl NeighbourList {
                 for &cell in &around[..n_around] {
                     let slab = self.cell_slab[cell] as usize;
                     let bin = self.bin(cell, t);
-                    let (start, end) = (self.bin_start[bin] as usize, self.bin_start[bin + 1] as usize);
+                    let (start, end) = (
+                        self.bin_start[bin] as usize,
+                        self.bin_start[bin + 1] as usize,
+                    );
                     // each pair once: later slots of the own slab, all of the next slab
                     let from = match side {
                         0 if slab == own => start.max(p + 1),

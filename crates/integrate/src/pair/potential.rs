@@ -211,13 +211,12 @@ impl PairPotential {
     #[inline]
     pub fn energy(&self, r: f64) -> f64 {
         let rc = self.params.cutoff;
-        if let Some(t) = &self.table {
-            let s = r * r;
-            if s >= t.s0 {
-                // zero from the cut-off on (the table's last interval)
-                let (k, u) = t.locate(s);
-                return eval(&t.energy[k], u);
-            }
+        if let Some(t) = &self.table
+            && r * r >= t.s0
+        {
+            // zero from the cut-off on (the table's last interval)
+            let (k, u) = t.locate(r * r);
+            return eval(&t.energy[k], u);
         }
         if r >= rc {
             return 0.0;
@@ -230,12 +229,12 @@ impl PairPotential {
     /// Zero beyond r_c.
     #[inline(always)]
     pub fn force_over_r(&self, r2: f64) -> f64 {
-        if let Some(t) = &self.table {
-            if r2 >= t.s0 {
-                // zero from the cut-off on (the table's last interval): no cut-off branch
-                let (k, u) = t.locate(r2);
-                return eval(&t.force[k], u);
-            }
+        if let Some(t) = &self.table
+            && r2 >= t.s0
+        {
+            // zero from the cut-off on (the table's last interval): no cut-off branch
+            let (k, u) = t.locate(r2);
+            return eval(&t.force[k], u);
         }
         if r2 >= self.cutoff2 {
             return 0.0;

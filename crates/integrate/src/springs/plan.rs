@@ -2,37 +2,55 @@
 
 use crate::Vec3;
 
-/// Springs i → i + `offset` for i in `start .. start + k.len()`; k = 0 where there is none.
+/// Springs i → i + `offset` for i in `start .. start + len`; k = 0 where there is none. The
+/// stiffnesses and rest lengths live in the plan's buffer at `k_at` and `rest_at`.
 #[derive(Debug, Clone)]
 struct Band {
     offset: usize,
     start: usize,
-    k: Vec<f64>,
-    rest: Vec<f64>,
+    len: usize,
+    k_at: usize,
+    rest_at: usize,
     springs: usize,
 }
 
-/// Structure-of-arrays work space, reused every step (no allocation in the hot loop).
-#[derive(Debug, Clone, Default)]
-struct Work {
-    x: [Vec<f64>; 3],
-    f: [Vec<f64>; 3],
-    f2: [Vec<f64>; 3],
-}
-
-/// Bands, the generic remainder and the work space.
+/// Bands, the generic remainder, and one buffer for every array the kernel touches.
+///
+/// The buffer holds the bands' coefficients, then nine work arrays of length `beads`
+/// (positions x, y, z; the first beads' force shares; the second beads' shares), reused every
+/// step (no allocation in the hot loop). Each array starts 192 bytes further along modulo
+/// 4096 than the one before: arrays that start at the same address modulo 4 KiB make the
+/// CPU's store-to-load check see false dependencies between the kernel's stores and its next
+/// loads ("4K aliasing"), which slowed the kernel 2–4× in a microbenchmark on this machine —
+/// separately allocated 500-bead arrays land 16 bytes apart modulo 4 KiB, the worst case.
 #[derive(Debug, Clone)]
 pub(super) struct Plan {
     beads: usize,
     bands: Vec<Band>,
     generic: Vec<([usize; 2], f64, f64)>,
-    work: Work,
+    buf: Vec<f64>,
+    /// Where the work arrays begin (everything before is coefficients).
+    work_at: usize,
+    work: [usize; 9],
 }
 
 /// A band is used when it would be at least this full.
 const MIN_FILL: f64 = 0.5;
 /// ... and has at least this many springs.
 const MIN_SPRINGS: usize = 16;
+/// Stagger between consecutive arrays, in doubles (192 bytes), and the 4 KiB period.
+const STAGGER: usize = 24;
+const PERIOD: usize = 512;
+
+/// Reserves `len` doubles for the next array of a staggered layout: the first offset from
+/// `*end` on that is `STAGGER · slot` modulo `PERIOD`.
+fn place(end: &mut usize, slot: &mut usize, len: usize) -> usize {
+    let want = (STAGGER * *slot) % PERIOD;
+    let at = *end + (want + PERIOD - *end % PERIOD) % PERIOD;
+    *end = at + len;
+    *slot += 1;
+    at
+}
 
 impl Plan {
     pub(super) fn new(ij: &[[u32; 2]], k: &[f64], rest: &[f64], beads: usize) -> Self {
@@ -49,7 +67,9 @@ impl Plan {
                 slot.insert(lo, s);
             }
         }
+        let (mut end, mut slot) = (0, 0);
         let mut bands = Vec::new();
+        let mut coefficients: Vec<(usize, f64, f64)> = Vec::new();
         for (offset, members) in by_offset {
             let (Some((&first, _)), Some((&last, _))) =
                 (members.first_key_value(), members.last_key_value())
@@ -66,28 +86,43 @@ impl Plan {
                 }
                 continue;
             }
-            let mut band = Band {
+            let band = Band {
                 offset,
                 start: first,
-                k: vec![0.0; span],
-                rest: vec![0.0; span],
+                len: span,
+                k_at: place(&mut end, &mut slot, span),
+                rest_at: place(&mut end, &mut slot, span),
                 springs: members.len(),
             };
             for (&lo, &s) in &members {
-                band.k[lo - first] = k[s];
-                band.rest[lo - first] = rest[s];
+                coefficients.push((lo - first + band.k_at, k[s], rest[s]));
             }
             bands.push(band);
         }
-        let work = Work {
-            x: std::array::from_fn(|_| vec![0.0; beads]),
-            f: std::array::from_fn(|_| vec![0.0; beads]),
-            f2: std::array::from_fn(|_| vec![0.0; beads]),
-        };
+        // the longest band first: it writes instead of adding (see `evaluate`)
+        if let Some(longest) =
+            (0..bands.len()).max_by_key(|&q| (bands[q].len, std::cmp::Reverse(q)))
+        {
+            bands.swap(0, longest);
+        }
+        let work_at = end;
+        let work: [usize; 9] = std::array::from_fn(|_| place(&mut end, &mut slot, beads));
+        let mut buf = vec![0.0; end];
+        for b in &bands {
+            for (at, k, l0) in coefficients
+                .iter()
+                .filter(|c| (b.k_at..b.k_at + b.len).contains(&c.0))
+            {
+                buf[*at] = *k;
+                buf[at - b.k_at + b.rest_at] = *l0;
+            }
+        }
         Self {
             beads,
             bands,
             generic,
+            buf,
+            work_at,
             work,
         }
     }
@@ -100,48 +135,77 @@ impl Plan {
         self.bands.iter().map(|b| b.springs).sum()
     }
 
-    pub(super) fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        let w = &mut self.work;
-        scatter_positions(x, &mut w.x);
+    /// Adds the spring forces at `x` to `f`, or with `assign` writes them over `f`.
+    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
+        let (coef, work) = self.buf.split_at_mut(self.work_at);
+        let [x0, x1, x2, f0, f1, f2, g0, g1, g2] =
+            split_work(work, &self.work, self.work_at, self.beads);
+        let mut xs = [x0, x1, x2];
+        scatter_positions(x, &mut xs);
+        let xs = [&*xs[0], &*xs[1], &*xs[2]];
+        let mut fa = [f0, f1, f2];
+        let mut fb = [g0, g1, g2];
+        // the first (longest) band writes its range instead of adding to it: zero the rest
+        let (a0, b0, n0) = self
+            .bands
+            .first()
+            .map_or((0, 0, 0), |b| (b.start, b.start + b.offset, b.len));
         for c in 0..3 {
-            w.f[c].fill(0.0);
-            w.f2[c].fill(0.0);
+            fa[c][..a0].fill(0.0);
+            fa[c][a0 + n0..].fill(0.0);
+            fb[c][..b0].fill(0.0);
+            fb[c][b0 + n0..].fill(0.0);
         }
-        for band in &self.bands {
-            band_forces(band, w);
+        for (q, band) in self.bands.iter().enumerate() {
+            let (n, a, b) = (band.len, band.start, band.start + band.offset);
+            let [fax, fay, faz] = &mut fa;
+            let [fbx, fby, fbz] = &mut fb;
+            band_kernel(
+                [&xs[0][a..a + n], &xs[1][a..a + n], &xs[2][a..a + n]],
+                [&xs[0][b..b + n], &xs[1][b..b + n], &xs[2][b..b + n]],
+                &coef[band.k_at..band.k_at + n],
+                &coef[band.rest_at..band.rest_at + n],
+                [&mut fax[a..a + n], &mut fay[a..a + n], &mut faz[a..a + n]],
+                [&mut fbx[b..b + n], &mut fby[b..b + n], &mut fbz[b..b + n]],
+                q == 0,
+            );
         }
         for &([i, j], k, l0) in &self.generic {
             let d = [
-                w.x[0][j] - w.x[0][i],
-                w.x[1][j] - w.x[1][i],
-                w.x[2][j] - w.x[2][i],
+                xs[0][j] - xs[0][i],
+                xs[1][j] - xs[1][i],
+                xs[2][j] - xs[2][i],
             ];
             let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let stretch = r - l0;
             let m = k * stretch / r.max(f64::MIN_POSITIVE);
             for c in 0..3 {
-                w.f[c][i] += m * d[c];
-                w.f[c][j] -= m * d[c];
+                fa[c][i] += m * d[c];
+                fa[c][j] -= m * d[c];
             }
         }
-        gather_forces(&w.f, &w.f2, f);
+        gather_forces(&fa, &fb, f, assign);
     }
 }
 
-/// Forces of one band: the first beads' share into `w.f`, the second beads' into `w.f2`.
-fn band_forces(band: &Band, w: &mut Work) {
-    let n = band.k.len();
-    let (a, b) = (band.start, band.start + band.offset);
-    let [fx, fy, fz] = &mut w.f;
-    let [gx, gy, gz] = &mut w.f2;
-    band_kernel(
-        [&w.x[0][a..a + n], &w.x[1][a..a + n], &w.x[2][a..a + n]],
-        [&w.x[0][b..b + n], &w.x[1][b..b + n], &w.x[2][b..b + n]],
-        &band.k,
-        &band.rest,
-        [&mut fx[a..a + n], &mut fy[a..a + n], &mut fz[a..a + n]],
-        [&mut gx[b..b + n], &mut gy[b..b + n], &mut gz[b..b + n]],
-    );
+/// The nine work arrays (each `len` long, starting at `starts`, offsets into the buffer that
+/// `work` begins at `base` of) as separate slices.
+fn split_work<'a>(
+    mut work: &'a mut [f64],
+    starts: &[usize; 9],
+    base: usize,
+    len: usize,
+) -> [&'a mut [f64]; 9] {
+    let mut out: [&mut [f64]; 9] = Default::default();
+    let mut at = base;
+    for (o, &start) in out.iter_mut().zip(starts) {
+        let (_, tail) = std::mem::take(&mut work).split_at_mut(start - at);
+        let (array, tail) = tail.split_at_mut(len);
+        *o = array;
+        work = tail;
+        at = start + len;
+    }
+    out
 }
 
 /// The vectorised inner loop, compiled for several instruction sets and chosen at run time.
@@ -155,6 +219,7 @@ fn band_kernel(
     rest: &[f64],
     fa: [&mut [f64]; 3],
     fb: [&mut [f64]; 3],
+    assign: bool,
 ) {
     let [fax, fay, faz] = fa;
     let [fbx, fby, fbz] = fb;
@@ -172,18 +237,28 @@ fn band_kernel(
         let stretch = r - rest[t];
         let m = k[t] * stretch / r.max(f64::MIN_POSITIVE);
         let (px, py, pz) = (m * dx, m * dy, m * dz);
-        fax[t] += px;
-        fay[t] += py;
-        faz[t] += pz;
-        fbx[t] -= px;
-        fby[t] -= py;
-        fbz[t] -= pz;
+        // hoisted out of the loop by the compiler: two loops, one branch per call
+        if assign {
+            fax[t] = px;
+            fay[t] = py;
+            faz[t] = pz;
+            fbx[t] = -px;
+            fby[t] = -py;
+            fbz[t] = -pz;
+        } else {
+            fax[t] += px;
+            fay[t] += py;
+            faz[t] += pz;
+            fbx[t] -= px;
+            fby[t] -= py;
+            fbz[t] -= pz;
+        }
     }
 }
 
 /// Array-of-structs positions into three coordinate arrays.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn scatter_positions(x: &[Vec3], soa: &mut [Vec<f64>; 3]) {
+fn scatter_positions(x: &[Vec3], soa: &mut [&mut [f64]; 3]) {
     let [sx, sy, sz] = soa;
     for (((p, a), b), c) in x
         .iter()
@@ -197,12 +272,23 @@ fn scatter_positions(x: &[Vec3], soa: &mut [Vec<f64>; 3]) {
     }
 }
 
-/// f += fa + fb, coordinate arrays back into array-of-structs forces.
+/// f += fa + fb (or f = fa + fb with `assign`), coordinate arrays back into array-of-structs
+/// forces.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn gather_forces(fa: &[Vec<f64>; 3], fb: &[Vec<f64>; 3], f: &mut [Vec3]) {
-    for (i, fi) in f.iter_mut().enumerate().take(fa[0].len()) {
-        fi[0] += fa[0][i] + fb[0][i];
-        fi[1] += fa[1][i] + fb[1][i];
-        fi[2] += fa[2][i] + fb[2][i];
+fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], assign: bool) {
+    let n = f.len().min(fa[0].len());
+    let [ax, ay, az] = fa;
+    let [bx, by, bz] = fb;
+    let (ax, ay, az) = (&ax[..n], &ay[..n], &az[..n]);
+    let (bx, by, bz) = (&bx[..n], &by[..n], &bz[..n]);
+    for (i, fi) in f[..n].iter_mut().enumerate() {
+        let sum = [ax[i] + bx[i], ay[i] + by[i], az[i] + bz[i]];
+        if assign {
+            *fi = sum;
+        } else {
+            fi[0] += sum[0];
+            fi[1] += sum[1];
+            fi[2] += sum[2];
+        }
     }
 }
