@@ -107,20 +107,35 @@ impl Simulation {
 
     /// Advances one step.
     pub fn step(&mut self) -> Result<(), BlowUp> {
-        self.integrator.step(&mut self.state, &mut self.forces);
-        if self.state.step % FINITE_CHECK_EVERY == 0
-            && !self.state.x.iter().flatten().all(|c| c.is_finite())
-        {
-            return Err(self.diagnose("a position is not finite".into()));
+        self.advance_to(self.state.step + 1)
+    }
+
+    /// Advances to step `target`: the same states as stepping one at a time, with positions
+    /// checked for finiteness at the same steps (every [`FINITE_CHECK_EVERY`]), in runs of
+    /// steps that the integrator can fuse ([`DampedVerlet::steps`]).
+    pub fn advance_to(&mut self, target: u64) -> Result<(), BlowUp> {
+        while self.state.step < target {
+            let next_check = (self.state.step / FINITE_CHECK_EVERY + 1) * FINITE_CHECK_EVERY;
+            let n = target.min(next_check) - self.state.step;
+            self.integrator.steps(&mut self.state, &mut self.forces, n);
+            if self.state.step % FINITE_CHECK_EVERY == 0
+                && !self.state.x.iter().flatten().all(|c| c.is_finite())
+            {
+                return Err(self.diagnose("a position is not finite".into()));
+            }
         }
         Ok(())
     }
 
     /// Advances `n` steps, checking the bounds every `check_every` steps.
     pub fn advance(&mut self, n: u64, check_every: u64) -> Result<(), BlowUp> {
-        for k in 0..n {
-            self.step()?;
-            if check_every > 0 && (k + 1) % check_every == 0 {
+        let start = self.state.step;
+        let every = if check_every > 0 { check_every } else { n.max(1) };
+        while self.state.step < start + n {
+            let done = self.state.step - start;
+            let end = start + n.min((done / every + 1) * every);
+            self.advance_to(end)?;
+            if check_every > 0 && (self.state.step - start) % check_every == 0 {
                 self.check_bounds()?;
             }
         }

@@ -180,6 +180,63 @@ impl DampedVerlet {
             .sum()
     }
 
+    /// `n` steps, the same bits as `n` calls of [`DampedVerlet::step`]. With the corrected
+    /// scheme and uniform coefficients (the usual case) the velocity update of one step and
+    /// the position update of the next run as one pass over the beads, which saves reading
+    /// the velocities and forces a second time.
+    pub fn steps(&mut self, state: &mut State, forces: &mut ForceSet, n: u64) {
+        if self.coef_dt != self.dt {
+            self.update_coefficients();
+        }
+        let (Some(c), Variant::Corrected, true) = (self.uniform, self.variant, n > 1) else {
+            for _ in 0..n {
+                self.step(state, forces);
+            }
+            return;
+        };
+        // anchored beads never move: remember them once, put them back after each update
+        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
+            *slot = state.x[i];
+        }
+        advance_positions_uniform(
+            state.x.as_flattened_mut(),
+            state.v.as_flattened(),
+            self.f_now.as_flattened(),
+            c[0],
+            c[1],
+        );
+        for k in 0..n {
+            for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
+                state.x[i] = *slot;
+            }
+            forces.compute(&state.x, &mut self.f_new);
+            if k + 1 < n {
+                advance_velocities_then_positions_uniform(
+                    state.x.as_flattened_mut(),
+                    state.v.as_flattened_mut(),
+                    self.f_now.as_flattened(),
+                    self.f_new.as_flattened(),
+                    c,
+                );
+            } else {
+                advance_velocities_uniform(
+                    state.v.as_flattened_mut(),
+                    self.f_now.as_flattened(),
+                    self.f_new.as_flattened(),
+                    c[2],
+                    c[3],
+                );
+            }
+            for &i in &self.anchored {
+                state.v[i] = [0.0; 3];
+            }
+            std::mem::swap(&mut self.f_prev, &mut self.f_now);
+            std::mem::swap(&mut self.f_now, &mut self.f_new);
+            state.step += 1;
+            state.time = state.step as f64 * self.dt;
+        }
+    }
+
     /// One step of the scheme; see the module docs for the order.
     pub fn step(&mut self, state: &mut State, forces: &mut ForceSet) {
         if self.coef_dt != self.dt {
@@ -266,5 +323,22 @@ fn advance_positions_uniform(x: &mut [f64], v: &[f64], f: &[f64], pv: f64, pf: f
 fn advance_velocities_uniform(v: &mut [f64], fa: &[f64], fb: &[f64], qv: f64, qf: f64) {
     for ((v, a), b) in v.iter_mut().zip(fa).zip(fb) {
         *v = qv * *v + qf * (a + b);
+    }
+}
+
+/// v ← q_v·v + q_f·(F_a + F_b), then x += p_v·v + p_f·F_b, bead by bead in one pass: the end
+/// of one step and the start of the next, with the same arithmetic as the two passes.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn advance_velocities_then_positions_uniform(
+    x: &mut [f64],
+    v: &mut [f64],
+    fa: &[f64],
+    fb: &[f64],
+    c: [f64; 4],
+) {
+    let [pv, pf, qv, qf] = c;
+    for (((x, v), a), b) in x.iter_mut().zip(v.iter_mut()).zip(fa).zip(fb) {
+        *v = qv * *v + qf * (a + b);
+        *x += pv * *v + pf * b;
     }
 }
