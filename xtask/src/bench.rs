@@ -55,8 +55,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
-/// What bounds each figure (from profiling with `perf record`; structural, not measured here).
-const BOUNDS: &str = "\n## What bounds it\n\n- Micelles: somersault evaluates every pair twice. Its forces run over a full neighbour list, one particle per work item, so that each particle's sum has a fixed order and the result does not depend on the thread count; LAMMPS uses half lists (Newton's third law) and MPI domains. With tables the pair loop is about 60 % of a step and list builds about 15 % (`perf record` of `somersault micelle run`, default system, one thread). A deterministic half list (pair forces written per list entry, then gathered per particle in a fixed order) would remove most of the factor 2.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n";
+/// What bounds each figure (from profiling with `perf record` and microbenchmarks, not
+/// measured by this run; the issue notes give the profiles' numbers and commands).
+const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel, one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; square root and division per spring). It is bound by its loads and stores per spring — both beads' positions, stiffness, rest length, and both force accumulators — not by the arithmetic: a multiply-only inverse square root (Newton steps) and dropping the square root altogether barely changed its speed in a microbenchmark. Laying every array the kernel touches out in one buffer, staggered modulo 4 KiB (separately allocated 500-bead arrays land 16 bytes apart modulo 4 KiB, and the CPU then sees false store-to-load dependencies), was worth a factor of up to 3 in that microbenchmark. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
 
 /// `reps` timings (seconds) of `timed` in a pool of `threads` threads.
 fn on_threads(
@@ -90,17 +91,44 @@ pub fn run(args: &[String]) -> Result<(), String> {
         model_build::CODE_VERSION
     );
     let wanted = |part: &str| o.only.as_deref().is_none_or(|p| p == part);
-    if wanted("hydra") {
-        hydra(&o, &mut md)?;
-    }
-    if wanted("sweep") {
-        sweep(&o, &mut md)?;
-    }
-    if wanted("micelle") {
-        micelle(&o, &mut md)?;
-    }
+    let hydra_ratio = if wanted("hydra") {
+        hydra(&o, &mut md)?
+    } else {
+        None
+    };
+    let sweep_ratio = if wanted("sweep") {
+        sweep(&o, &mut md)?
+    } else {
+        None
+    };
+    let micelle_ratio = if wanted("micelle") {
+        micelle(&o, &mut md)?
+    } else {
+        None
+    };
     if o.only.is_some() {
         return Ok(());
+    }
+    md.push_str("\n## Targets\n\n| target | this run | |\n|---|---|---|\n");
+    for (what, got, want) in [
+        (
+            "Hydra: ≥ 5× as fast as LAMMPS (serial, medians)",
+            hydra_ratio,
+            5.0,
+        ),
+        ("Sweep: ≥ 1.8× from 1 to 2 threads", sweep_ratio, 1.8),
+        (
+            "Micelles: ≥ LAMMPS's monomer-steps/s with 2 threads vs 2 ranks",
+            micelle_ratio,
+            1.0,
+        ),
+    ] {
+        let (value, verdict) = match got {
+            Some(r) if r >= want => (format!("{r:.2}×"), "met"),
+            Some(r) => (format!("{r:.2}×"), "missed"),
+            None => ("not measured (--no-lammps)".to_string(), ""),
+        };
+        let _ = writeln!(md, "| {what} | {value} | {verdict} |");
     }
     md.push_str(BOUNDS);
     let path = crate::root().join("docs/performance.md");
@@ -109,7 +137,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
+fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let path = crate::root().join("data/hydra/default.toml");
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let net = model_build::build(&spec).map_err(|e| e.to_string())?;
@@ -163,10 +191,11 @@ fn hydra(o: &Options, md: &mut String) -> Result<(), String> {
             rows[1] / med
         );
         let _ = std::fs::remove_dir_all(&dir);
+        Ok(Some(rows[0] / med))
     } else {
         md.push('\n');
+        Ok(None)
     }
-    Ok(())
 }
 
 /// (ranks, min, median) of LAMMPS's loop time for `script`, serial and on 2 MPI ranks.
@@ -215,7 +244,7 @@ fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64,
 }
 
 /// A phase-diagram sweep of 32 runs (4 α × 8 density excesses), one run per thread.
-fn sweep(o: &Options, md: &mut String) -> Result<(), String> {
+fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     use rayon::prelude::*;
     let path = crate::root().join("data/hydra/default.toml");
     let mut nets = Vec::new();
@@ -259,7 +288,7 @@ fn sweep(o: &Options, md: &mut String) -> Result<(), String> {
         let _ = writeln!(md, "| {t} | {min:.2} | {m:.2} |");
     }
     let _ = writeln!(md, "\n1 → 2 threads: {:.2}× faster.\n", med[0].2 / med[1].2);
-    Ok(())
+    Ok(Some(med[0].2 / med[1].2))
 }
 
 /// LAMMPS's loop time \[s\] from its log.
@@ -270,7 +299,7 @@ fn loop_time(log: &str) -> Option<f64> {
         .and_then(|v| v.parse().ok())
 }
 
-fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
+fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let path = crate::root().join("data/micelle/default.toml");
     let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
@@ -312,10 +341,9 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
                 s.step().map_err(|e| e.to_string())?;
             }
             let t = t0.elapsed().as_secs_f64();
-            println!(
-                "  {} list builds in {steps} steps",
-                s.forces.list.builds() - builds
-            );
+            let builds = s.forces.list.builds() - builds;
+            BUILDS.store(builds, std::sync::atomic::Ordering::Relaxed);
+            println!("  {builds} list builds in {steps} steps");
             Ok(t)
         })?;
         let (min, med) = stats(&mut times);
@@ -357,7 +385,13 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
             n as f64 * steps as f64 / med
         );
     }
+    let builds = BUILDS.load(std::sync::atomic::Ordering::Relaxed);
+    let _ = writeln!(
+        md,
+        "\nThe neighbour list was rebuilt {builds} times in {steps} steps (last repetition)."
+    );
     let find = |p: &str| rows.iter().find(|r| r.0.starts_with(p)).map(|r| r.2);
+    let mut two_core = None;
     if let (Some(s1), Some(s2)) = (find("somersault, 1"), find("somersault, 2")) {
         let _ = writeln!(md, "\nsomersault 1 → 2 threads: {:.2}× faster.", s1 / s2);
         if let (Some(l1), Some(l2)) = (find("LAMMPS, 1"), find("LAMMPS, 2")) {
@@ -367,7 +401,11 @@ fn micelle(o: &Options, md: &mut String) -> Result<(), String> {
                 l1 / s1,
                 l2 / s2
             );
+            two_core = Some(l2 / s2);
         }
     }
-    Ok(())
+    Ok(two_core)
 }
+
+/// List builds in the last timed micelle repetition.
+static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);

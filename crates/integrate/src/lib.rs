@@ -130,7 +130,11 @@ impl Simulation {
     /// Advances `n` steps, checking the bounds every `check_every` steps.
     pub fn advance(&mut self, n: u64, check_every: u64) -> Result<(), BlowUp> {
         let start = self.state.step;
-        let every = if check_every > 0 { check_every } else { n.max(1) };
+        let every = if check_every > 0 {
+            check_every
+        } else {
+            n.max(1)
+        };
         while self.state.step < start + n {
             let done = self.state.step - start;
             let end = start + n.min((done / every + 1) * every);

@@ -18,7 +18,7 @@ struct Band {
 ///
 /// The buffer holds the bands' coefficients, then nine work arrays of length `beads`
 /// (positions x, y, z; the first beads' force shares; the second beads' shares), reused every
-/// step (no allocation in the hot loop). Each array starts 192 bytes further along modulo
+/// step (no allocation in the hot loop). Each array starts 320 bytes further along modulo
 /// 4096 than the one before: arrays that start at the same address modulo 4 KiB make the
 /// CPU's store-to-load check see false dependencies between the kernel's stores and its next
 /// loads ("4K aliasing"), which slowed the kernel 2–4× in a microbenchmark on this machine —
@@ -38,8 +38,8 @@ pub(super) struct Plan {
 const MIN_FILL: f64 = 0.5;
 /// ... and has at least this many springs.
 const MIN_SPRINGS: usize = 16;
-/// Stagger between consecutive arrays, in doubles (192 bytes), and the 4 KiB period.
-const STAGGER: usize = 24;
+/// Stagger between consecutive arrays, in doubles (320 bytes; 192 and 448 measured the same within noise), and the 4 KiB period.
+const STAGGER: usize = 40;
 const PERIOD: usize = 512;
 
 /// Reserves `len` doubles for the next array of a staggered layout: the first offset from
