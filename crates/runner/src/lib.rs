@@ -227,7 +227,28 @@ fn drive<S: Sink>(
     let settle2 = plan.settle_speed * plan.settle_speed;
     let mut slow_since: Option<u64> = slow_since.flatten();
     while sim.state.step < total {
-        sim.step()?;
+        // every step up to the next one at which anything below fires, in one stretch (the
+        // integrator fuses the steps of a stretch; the states are the same bits)
+        let at = sim.state.step;
+        let (state_every, observables_every, scene_every) = plan.cadence(at);
+        let checkpoint_every = options.checkpoint.as_ref().map_or(0, |(every, _)| *every);
+        let mut next = total;
+        for every in [
+            check_every,
+            report_every,
+            state_every,
+            observables_every,
+            scene_every,
+            checkpoint_every,
+        ] {
+            if every > 0 {
+                next = next.min((at / every + 1) * every);
+            }
+        }
+        if at < plan.early_until_step {
+            next = next.min(plan.early_until_step);
+        }
+        sim.advance_to(next)?;
         let k = sim.state.step;
         if k % check_every == 0 {
             sim.check_bounds()?;
