@@ -375,22 +375,26 @@ impl NeighbourList {
     fn fill_row(&self, p: usize, bx: &SimBox, row: &mut [u32], ends: &mut [u32]) -> usize {
         let home_cell = self.cell_of[self.order[p] as usize] as usize;
         let home = self.cell_coords(home_cell);
-        let mut around = [0usize; 27];
+        // the adjacent cells and, when every periodic axis has at least three cells (so that
+        // no cell is adjacent twice), the image shift of each: a pair within the list radius
+        // then has exactly that image nearest, and the scan needs no per-pair minimum image
+        let unique = (0..3).all(|k| !bx.periodic[k] || self.cells[k] >= 3);
+        let mut around = [(0usize, [0i64; 3]); 27];
         let mut n_around = 0;
-        for_each_adjacent(home, self.cells, bx, |cell| {
-            around[n_around] = cell;
+        for_each_adjacent(home, self.cells, bx, |cell, wrap| {
+            around[n_around] = (cell, wrap);
             n_around += 1;
         });
         let own = self.cell_slab[home_cell] as usize;
         let next = self.next_slab(own);
-        let xp = &self.slot_x[p];
+        let xp = self.slot_x[p];
         let nt = self.n_types;
         let row_radius2 = &self.radius2[self.slot_types[p] as usize * nt..];
         let mut m = 0usize;
         for t in 0..nt {
             let r2 = row_radius2[t];
             for side in 0..2 {
-                for &cell in &around[..n_around] {
+                for &(cell, wrap) in &around[..n_around] {
                     let slab = self.cell_slab[cell] as usize;
                     let bin = self.bin(cell, t);
                     let (start, end) = (
@@ -403,8 +407,23 @@ impl NeighbourList {
                         1 if slab != own && Some(slab) == next => start,
                         _ => continue,
                     };
-                    for q in from..end {
-                        let xq = &self.slot_x[q];
+                    let candidates = &self.slot_x[from..end.max(from)];
+                    if unique {
+                        let code = shift_code(wrap) << INDEX_BITS;
+                        let sv = [0, 1, 2].map(|k| wrap[k] as f64 * bx.lengths[k]);
+                        let o = [xp[0] - sv[0], xp[1] - sv[1], xp[2] - sv[2]];
+                        for (q, xq) in (from..).zip(candidates) {
+                            let d = [o[0] - xq[0], o[1] - xq[1], o[2] - xq[2]];
+                            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                            if m < row.len() {
+                                row[m] = q as u32 | code;
+                            }
+                            // branch-free append: the slot is overwritten unless accepted
+                            m += usize::from(d2 < r2);
+                        }
+                        continue;
+                    }
+                    for (q, xq) in (from..).zip(candidates) {
                         // positions lie within the box at build time: one image shift at
                         // most per axis (comparisons, not `round`, which is a library call on
                         // baseline x86-64)
@@ -479,13 +498,15 @@ impl NeighbourList {
     }
 }
 
-/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`.
+/// Calls `visit` once for each distinct cell adjacent to (or equal to) `home`, with the image
+/// shift (in box lengths, per axis) under which it is adjacent: +1 where the step wrapped past
+/// the upper face, −1 past the lower one.
 #[inline]
 fn for_each_adjacent(
     home: [usize; 3],
     cells: [usize; 3],
     bx: &SimBox,
-    mut visit: impl FnMut(usize),
+    mut visit: impl FnMut(usize, [i64; 3]),
 ) {
     let mut seen = [usize::MAX; 27];
     let mut n_seen = 0;
@@ -508,7 +529,22 @@ fn for_each_adjacent(
                 }
                 seen[n_seen] = cell;
                 n_seen += 1;
-                visit(cell);
+                let wrap = [
+                    (home[0], dx, cells[0]),
+                    (home[1], dy, cells[1]),
+                    (home[2], dz, cells[2]),
+                ]
+                .map(|(h, d, n)| {
+                    let c = h as i64 + d;
+                    if c >= n as i64 {
+                        1
+                    } else if c < 0 {
+                        -1
+                    } else {
+                        0
+                    }
+                });
+                visit(cell, wrap);
             }
         }
     }
