@@ -209,3 +209,22 @@ fn energy_is_conserved_without_drag_to_second_order() {
         "energy: max deviation {max_dev:.3e} (bound {bound:.3e}), rms {r1:.3e} / {r2:.3e}, printed scheme {drift:.3e}"
     );
 }
+
+#[test]
+fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
+    // the default network: drag, gravity, floor and anchored beads all in play
+    let net = workspace_tests::default_network(&[]);
+    let mut single = runner::assemble(&net, Vec::new());
+    let mut fused = runner::assemble(&net, Vec::new());
+    for _ in 0..257 {
+        single.step().expect("single steps");
+    }
+    fused.advance_to(257).expect("fused stretch");
+    assert_eq!(fused.state.step, 257);
+    assert!(single.state.x == fused.state.x, "positions differ");
+    assert!(single.state.v == fused.state.v, "velocities differ");
+    assert!(
+        single.integrator.previous_forces() == fused.integrator.previous_forces(),
+        "the remembered forces differ"
+    );
+}

@@ -194,10 +194,7 @@ impl DampedVerlet {
             }
             return;
         };
-        // anchored beads never move: remember them once, put them back after each update
-        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
-            *slot = state.x[i];
-        }
+        self.remember_anchored(&state.x);
         advance_positions_uniform(
             state.x.as_flattened_mut(),
             state.v.as_flattened(),
@@ -206,9 +203,7 @@ impl DampedVerlet {
             c[1],
         );
         for k in 0..n {
-            for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
-                state.x[i] = *slot;
-            }
+            self.restore_anchored(&mut state.x);
             forces.compute(&state.x, &mut self.f_new);
             if k + 1 < n {
                 advance_velocities_then_positions_uniform(
@@ -227,13 +222,8 @@ impl DampedVerlet {
                     c[3],
                 );
             }
-            for &i in &self.anchored {
-                state.v[i] = [0.0; 3];
-            }
-            std::mem::swap(&mut self.f_prev, &mut self.f_now);
-            std::mem::swap(&mut self.f_now, &mut self.f_new);
-            state.step += 1;
-            state.time = state.step as f64 * self.dt;
+            self.stop_anchored(&mut state.v);
+            self.end_step(state);
         }
     }
 
@@ -245,10 +235,7 @@ impl DampedVerlet {
         }
         match self.uniform {
             Some(c) => {
-                // anchored beads have v = 0 but F ≠ 0: keep their positions exactly
-                for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
-                    *slot = state.x[i];
-                }
+                self.remember_anchored(&state.x);
                 advance_positions_uniform(
                     state.x.as_flattened_mut(),
                     state.v.as_flattened(),
@@ -256,9 +243,7 @@ impl DampedVerlet {
                     c[0],
                     c[1],
                 );
-                for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
-                    state.x[i] = *slot;
-                }
+                self.restore_anchored(&mut state.x);
             }
             None => advance_positions(&mut state.x, &state.v, &self.f_now, &self.coef),
         }
@@ -276,13 +261,35 @@ impl DampedVerlet {
                     c[2],
                     c[3],
                 );
-                for &i in &self.anchored {
-                    state.v[i] = [0.0; 3];
-                }
+                self.stop_anchored(&mut state.v);
             }
             None => advance_velocities(&mut state.v, fa, fb, &self.coef),
         }
-        // rotate buffers: prev <- now <- new
+        self.end_step(state);
+    }
+
+    /// Anchored beads have v = 0 but F ≠ 0, and the uniform passes move every bead: their
+    /// positions are remembered before and put back after.
+    fn remember_anchored(&mut self, x: &[Vec3]) {
+        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
+            *slot = x[i];
+        }
+    }
+
+    fn restore_anchored(&self, x: &mut [Vec3]) {
+        for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
+            x[i] = *slot;
+        }
+    }
+
+    fn stop_anchored(&self, v: &mut [Vec3]) {
+        for &i in &self.anchored {
+            v[i] = [0.0; 3];
+        }
+    }
+
+    /// Rotates the force buffers (prev ← now ← new) and advances the clock.
+    fn end_step(&mut self, state: &mut State) {
         std::mem::swap(&mut self.f_prev, &mut self.f_now);
         std::mem::swap(&mut self.f_now, &mut self.f_new);
         state.step += 1;
