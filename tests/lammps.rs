@@ -193,3 +193,86 @@ fn default_hydra_tip_trajectory_agrees_with_lammps() {
     assert!(worst < 0.01 * length, "tips {worst} su apart at step {at}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
+    // a small system, equilibrated briefly by somersault, exported from its last state
+    let spec = workspace_tests::small_micelle_spec(&[
+        "equilibration.steps=3000",
+        "equilibration.warmup_steps=1000",
+        "output.state_every=500",
+    ]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let mut mem = trajectory::micelle::MicelleMemory::default();
+    let options = runner::micelle::MicelleOptions {
+        common: runner::RunOptions {
+            steps: Some(3000),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    let last = mem.states.last().expect("a state");
+    let dir = std::env::temp_dir().join(format!("somersault-shear-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let steps = 400;
+    lammps::write(
+        &dir,
+        "micelle.data",
+        &lammps::micelle::data_file(&sys, &last.x, &last.v),
+    )
+    .expect("data");
+    lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys)).expect("table");
+    lammps::write(
+        &dir,
+        "in.micelle",
+        &lammps::micelle::input_script(&sys, 100, 100, 7),
+    )
+    .expect("in.micelle");
+    lammps::write(
+        &dir,
+        "in.shear",
+        &lammps::micelle::shear_script(&sys, steps, steps, 7),
+    )
+    .expect("in.shear");
+    run_lammps(&dir, "in.micelle");
+    let log = run_lammps(&dir, "in.shear");
+    // thermo: "Step c_flow PotEng KinEng c_top_vx c_bottom_vx c_top_com[1]", then one line per output
+    let rows: Vec<Vec<f64>> = log
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with("Step"))
+        .skip(1)
+        .take_while(|l| !l.starts_with("Loop time"))
+        .map(|l| {
+            l.split_whitespace()
+                .filter_map(|v| v.parse().ok())
+                .collect()
+        })
+        .collect();
+    let end = rows
+        .last()
+        .unwrap_or_else(|| panic!("no thermo output:\n{log}"));
+    assert_eq!(end[0], steps as f64, "the shear run did not finish:\n{log}");
+    let u = sys.plan.top_wall_velocity;
+    assert!(u > 0.0);
+    // the walls move as solids: the top at the wall velocity, the bottom at rest
+    assert!(
+        (end[4] - u).abs() <= 1e-9 * u,
+        "top wall vx {} vs {u}",
+        end[4]
+    );
+    assert!(end[5].abs() <= 1e-12, "bottom wall vx {}", end[5]);
+    // the centre of mass (unwrapped) of the top wall moved by u t
+    let moved = end[6] - rows[0][6];
+    let expected = u * steps as f64 * sys.plan.dt;
+    assert!(
+        (moved - expected).abs() <= 1e-6 * expected,
+        "top wall moved {moved}, expected {expected}"
+    );
+    assert!(
+        end[1].is_finite() && end[1] > 0.0,
+        "flow temperature {}",
+        end[1]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -55,9 +55,14 @@ pub fn lammps(
         "in.micelle",
         &lammps::micelle::input_script(&sys, steps, (steps / 10).max(1), sys.seed),
     )?;
+    lammps::write(
+        dir,
+        "in.shear",
+        &lammps::micelle::shear_script(&sys, steps, (steps / 10).max(1), sys.seed),
+    )?;
     lammps::write(dir, "in.forces", &lammps::micelle::forces_script(&sys))?;
     println!(
-        "wrote {}/{{micelle.data, micelle.table, in.micelle, in.forces}}: {} monomers; run with `lmp -in in.micelle` there",
+        "wrote {}/{{micelle.data, micelle.table, in.micelle, in.shear, in.forces}}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, there",
         dir.display(),
         x.len()
     );

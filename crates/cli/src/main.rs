@@ -101,7 +101,7 @@ enum Command {
 #[derive(Subcommand)]
 enum ExportCommand {
     /// LAMMPS data file and input script: Hydra (bonds, drag, gravity, floor, anchors) or
-    /// micelles (pair tables, Langevin).
+    /// micelles (pair tables, Langevin; the shear phase with its walls in `in.shear`).
     Lammps {
         /// The spec (TOML).
         spec: PathBuf,

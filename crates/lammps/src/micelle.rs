@@ -1,12 +1,21 @@
 //! A micelle system for LAMMPS: `micelle.data` (atoms with types 1 = A, 2 = B, in the box),
 //! `micelle.table` (V and F of the two pair types, tabulated in r from the same analytic,
-//! cut-off-shifted form somersault uses, `pair_style table`), and `in.micelle` (periodic box,
-//! `fix langevin` + `fix nve` at the same Γ, k_BT and time step, the same neighbour skin).
+//! cut-off-shifted form somersault uses, `pair_style table`), `in.micelle` (equilibration:
+//! periodic box, `fix langevin` + `fix nve` at the same Γ, k_BT and time step, the same
+//! neighbour skin; it ends by writing `equilibrated.data`) and `in.shear` (the shear phase from
+//! `equilibrated.data`: z no longer periodic, the monomers within `wall_thickness` of the bottom
+//! and top faces frozen into walls — the bottom at rest, the top moved at the top-wall velocity
+//! along x by `fix move` — and Langevin friction on the others relative to the layer flow,
+//! through `compute temp/profile` over layers of `layer_thickness`).
 //!
 //! Differences: LAMMPS's `fix langevin` adds friction and noise as forces inside velocity
 //! Verlet (not BAOAB's exact Ornstein–Uhlenbeck step), draws its own random numbers, and
-//! interpolates its table with cubic splines in r; the walls, the moving top wall and the layer
-//! thermostat of the shear phase have no stock LAMMPS equivalent and are not exported.
+//! interpolates its table with cubic splines in r. In the shear phase the wall groups are fixed
+//! when the phase starts (somersault also freezes a monomer that later enters a wall), free
+//! monomers are kept in the box by reflecting faces, and the layer thermostat of eq. 5.6–5.8
+//! (a rescaling per layer) has no stock equivalent: the exported run has only the
+//! profile-unbiased Langevin bath, i.e. `thermostat = "off"` with `friction_reference =
+//! "layer_flow"`.
 
 use integrate::pair::potential::PairPotential;
 use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
@@ -117,12 +126,73 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
          thermo_style custom step temp pe ke etotal\n\
          thermo_modify norm yes\n\
          thermo {thermo}\n\
-         run {steps}\n",
+         run {steps}\n\
+         write_data equilibrated.data\n",
         g = p.friction,
         setup = pair_setup(sys, ""),
         dt = p.dt,
         kt = sys.kt,
         seed = seed.max(1) % 900_000_000 + 1,
+    )
+}
+
+/// `in.shear`: the shear phase for `steps` steps from `equilibrated.data` (written by
+/// `in.micelle`), thermo output every `thermo`.
+pub fn shear_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> String {
+    let p = &sys.plan;
+    let damp = sys.mass / p.friction.max(f64::MIN_POSITIVE);
+    let lz = sys.box_lengths[2];
+    let w = p.wall_thickness;
+    let layers = ((lz / p.layer_thickness).round() as u64).max(1);
+    format!(
+        "# somersault micelle shear phase for LAMMPS (lmp -in in.shear, after in.micelle)\n\
+         # walls: z < {w} at rest, z >= {top} moving at {u} along x; friction Gamma = {g}\n\
+         # (fix langevin damp = m / Gamma = {damp}) relative to the flow of {layers} layers\n\
+         # differs from somersault: wall groups fixed at the start, reflecting faces, no\n\
+         # per-layer rescaling thermostat (eq. 5.6-5.8); see somersault's lammps crate docs\n\
+         units lj\n\
+         atom_style atomic\n\
+         boundary p p f\n\
+         read_data equilibrated.data\n\
+         pair_style table spline {TABLE_POINTS}\n\
+         pair_coeff 1 1 micelle.table LIKE {rl}\n\
+         pair_coeff 2 2 micelle.table LIKE {rl}\n\
+         pair_coeff 1 2 micelle.table CROSS {rx}\n\
+         neighbor {skin} bin\n\
+         neigh_modify every 1 delay 0 check yes\n\
+         timestep {dt}\n\
+         region bottom_slab block INF INF INF INF INF {w} units box\n\
+         region top_slab block INF INF INF INF {top} INF units box\n\
+         group bottom region bottom_slab\n\
+         group top region top_slab\n\
+         group walls union bottom top\n\
+         group free subtract all walls\n\
+         velocity bottom set 0 0 0\n\
+         velocity top set {u} 0 0\n\
+         fix hold bottom setforce 0 0 0\n\
+         fix slide top move linear {u} 0 0 units box\n\
+         fix dynamics free nve\n\
+         compute flow free temp/profile 1 0 0 z {layers}\n\
+         fix bath free langevin {kt} {kt} {damp} {seed}\n\
+         fix_modify bath temp flow\n\
+         fix faces free wall/reflect zlo EDGE zhi EDGE\n\
+         compute top_vx top reduce ave vx\n\
+         compute bottom_vx bottom reduce ave vx\n\
+         compute top_com top com\n\
+         thermo_style custom step c_flow pe ke c_top_vx c_bottom_vx c_top_com[1]\n\
+         thermo_modify format float %.15g\n\
+         thermo_modify norm yes\n\
+         thermo {thermo}\n\
+         run {steps}\n",
+        top = lz - w,
+        u = p.top_wall_velocity,
+        g = p.friction,
+        rl = sys.like.cutoff,
+        rx = sys.cross.cutoff,
+        skin = p.skin,
+        dt = p.dt,
+        kt = sys.kt,
+        seed = seed.max(1) % 900_000_000 + 2,
     )
 }
 
