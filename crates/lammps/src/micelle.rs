@@ -91,13 +91,14 @@ pub fn table_file(sys: &MicelleSystem) -> String {
     s
 }
 
-/// The lines that read the data file and set up the tabulated pairs and the neighbour list.
-fn pair_setup(sys: &MicelleSystem, extra: &str) -> String {
+/// The lines that read `data` with `boundary` and set up the tabulated pairs and the
+/// neighbour list.
+fn pair_setup(sys: &MicelleSystem, extra: &str, boundary: &str, data: &str) -> String {
     format!(
         "units lj\n\
          atom_style atomic\n\
-         {extra}boundary p p p\n\
-         read_data micelle.data\n\
+         {extra}boundary {boundary}\n\
+         read_data {data}\n\
          pair_style table spline {TABLE_POINTS}\n\
          pair_coeff 1 1 micelle.table LIKE {rl}\n\
          pair_coeff 2 2 micelle.table LIKE {rl}\n\
@@ -129,7 +130,7 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
          run {steps}\n\
          write_data equilibrated.data\n",
         g = p.friction,
-        setup = pair_setup(sys, ""),
+        setup = pair_setup(sys, "", "p p p", "micelle.data"),
         dt = p.dt,
         kt = sys.kt,
         seed = seed.max(1) % 900_000_000 + 1,
@@ -150,15 +151,7 @@ pub fn shear_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
          # (fix langevin damp = m / Gamma = {damp}) relative to the flow of {layers} layers\n\
          # differs from somersault: wall groups fixed at the start, reflecting faces, no\n\
          # per-layer rescaling thermostat (eq. 5.6-5.8); see somersault's lammps crate docs\n\
-         units lj\n\
-         atom_style atomic\n\
-         boundary p p f\n\
-         read_data equilibrated.data\n\
-         pair_style table spline {TABLE_POINTS}\n\
-         pair_coeff 1 1 micelle.table LIKE {rl}\n\
-         pair_coeff 2 2 micelle.table LIKE {rl}\n\
-         pair_coeff 1 2 micelle.table CROSS {rx}\n\
-         neighbor {skin} bin\n\
+         {setup}\
          neigh_modify every 1 delay 0 check yes\n\
          timestep {dt}\n\
          region bottom_slab block INF INF INF INF INF {w} units box\n\
@@ -187,9 +180,7 @@ pub fn shear_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
         top = lz - w,
         u = p.top_wall_velocity,
         g = p.friction,
-        rl = sys.like.cutoff,
-        rx = sys.cross.cutoff,
-        skin = p.skin,
+        setup = pair_setup(sys, "", "p p f", "equilibrated.data"),
         dt = p.dt,
         kt = sys.kt,
         seed = seed.max(1) % 900_000_000 + 2,
@@ -207,6 +198,11 @@ pub fn forces_script(sys: &MicelleSystem) -> String {
          dump forces all custom 1 forces.dump id fx fy fz\n\
          dump_modify forces sort id format float %.17g\n\
          run 0\n",
-        setup = pair_setup(sys, "atom_modify map array sort 0 0.0\n"),
+        setup = pair_setup(
+            sys,
+            "atom_modify map array sort 0 0.0\n",
+            "p p p",
+            "micelle.data"
+        ),
     )
 }
