@@ -228,3 +228,76 @@ fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
         "the remembered forces differ"
     );
 }
+
+/// The springs' banded evaluation against the direct sum of each spring's force: a 60-bead
+/// chain with dense offset families (bands), sparse ones, a repeated pair and a zero-length
+/// pair (generic), at irregular positions. Both sum the same terms in different orders, so
+/// they agree to rounding: a few ulps of the largest force.
+#[test]
+fn banded_springs_equal_the_direct_sum_of_spring_forces() {
+    let n = 60u32;
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let t = f64::from(i);
+            [
+                t.sin() * 1.3,
+                (0.7 * t).cos() + 0.05 * t,
+                0.1 * t + (1.9 * t).sin(),
+            ]
+        })
+        .collect();
+    let mut springs = HarmonicSprings::new();
+    let mut added = Vec::new();
+    let mut add = |s: &mut HarmonicSprings, i: u32, j: u32| {
+        let k = 1.0 + 0.37 * f64::from((i * 7 + j) % 11);
+        let rest = 0.2 + 0.05 * f64::from((i + 3 * j) % 13);
+        s.add(i, j, k, rest, 0);
+        added.push((i, j));
+    };
+    for d in [1, 4, 9] {
+        for i in 0..n - d {
+            if (i + d) % 7 != 3 {
+                add(&mut springs, i, i + d);
+            }
+        }
+    }
+    for i in (0..n - 23).step_by(5) {
+        add(&mut springs, i + 23, i); // sparse family, written high → low
+    }
+    add(&mut springs, 2, 3); // repeats a band pair
+    springs.add(5, 5, 100.0, 1.0, 0); // zero length, k l₀ = 100: no force, no NaN
+    added.push((5, 5));
+    let mut banded = vec![[0.0; 3]; n as usize];
+    springs.assign(&x, &mut banded);
+    assert!(
+        springs
+            .banded_fraction()
+            .is_some_and(|b| b > 0.8 && b < 1.0)
+    );
+    let mut direct = vec![[0.0; 3]; n as usize];
+    for (s, &(i, j)) in added.iter().enumerate() {
+        let f = springs.force_on_first(&x, s);
+        for c in 0..3 {
+            direct[i as usize][c] += f[c];
+            direct[j as usize][c] -= f[c];
+        }
+    }
+    let scale = direct.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = banded
+        .iter()
+        .flatten()
+        .zip(direct.iter().flatten())
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(banded.iter().flatten().all(|v| v.is_finite()));
+    assert!(
+        worst <= 16.0 * f64::EPSILON * scale,
+        "worst {worst:e} of {scale:e}"
+    );
+    // a clone (its buffer elsewhere in memory) evaluates to the same bits; accumulate adds
+    let mut clone = springs.clone();
+    let mut again = vec![[1.0; 3]; n as usize];
+    clone.accumulate(&x, &mut again);
+    for (a, b) in again.iter().flatten().zip(banded.iter().flatten()) {
+        assert_eq!(*a, 1.0 + b);
+    }
+}

@@ -9,6 +9,9 @@
 use crate::Vec3;
 use crate::force::Force;
 
+/// Beads tested together for contact with the floor.
+const CHUNK: usize = 16;
+
 /// The WCA floor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WcaFloor {
@@ -48,10 +51,19 @@ impl Force for WcaFloor {
 
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         let cutoff = self.cutoff();
-        for (xi, fi) in x.iter().zip(f.iter_mut()) {
-            let h = xi[2] - self.height;
-            if h < cutoff {
-                fi[2] += self.at(h).1;
+        // most beads are far above the floor: a branch-free test per chunk of beads skips them
+        for (xc, fc) in x.chunks(CHUNK).zip(f.chunks_mut(CHUNK)) {
+            let touching = xc
+                .iter()
+                .fold(false, |any, xi| any | (xi[2] - self.height < cutoff));
+            if !touching {
+                continue;
+            }
+            for (xi, fi) in xc.iter().zip(fc.iter_mut()) {
+                let h = xi[2] - self.height;
+                if h < cutoff {
+                    fi[2] += self.at(h).1;
+                }
             }
         }
     }

@@ -9,10 +9,15 @@
 //! on every instruction set (no fused multiply-add), and sums run in a fixed order, so results
 //! do not depend on the CPU's vector width.
 //!
-//! Separations are floored at the smallest positive double before dividing, so two beads at the
-//! same point (or a k = 0 filler) give zero force instead of NaN.
+//! Separations are floored at [`MIN_SEPARATION`] before dividing, so two beads at the same point
+//! (or a k = 0 filler) give zero force instead of NaN: m = k (r − l₀)/r stays finite for any
+//! k l₀ below 10¹⁵⁸, and m · 0 = 0. (The smallest positive double would overflow m to infinity
+//! for k l₀ > 4, and ∞ · 0 is NaN.)
 
 mod plan;
+
+/// The separation below which a spring divides by this instead of r \[su\].
+pub const MIN_SEPARATION: f64 = 1e-150;
 
 use crate::Vec3;
 use crate::force::Force;
@@ -64,7 +69,7 @@ impl HarmonicSprings {
     /// Force that spring `s` exerts on its first bead i (towards j when stretched).
     pub fn force_on_first(&self, x: &[Vec3], s: usize) -> Vec3 {
         let (d, r) = self.delta(x, s);
-        let m = self.k[s] * (r - self.rest[s]) / r.max(f64::MIN_POSITIVE);
+        let m = self.k[s] * (r - self.rest[s]) / r.max(MIN_SEPARATION);
         [m * d[0], m * d[1], m * d[2]]
     }
 
@@ -73,6 +78,14 @@ impl HarmonicSprings {
         self.plan
             .as_ref()
             .map(|p| p.banded_springs() as f64 / self.len().max(1) as f64)
+    }
+
+    /// Fraction of band elements that are real springs rather than k = 0 fillers (which cost
+    /// as much to evaluate), after the first evaluation.
+    pub fn band_fill(&self) -> Option<f64> {
+        self.plan
+            .as_ref()
+            .map(|p| p.banded_springs() as f64 / p.band_slots().max(1) as f64)
     }
 
     fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {

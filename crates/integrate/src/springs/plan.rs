@@ -1,5 +1,6 @@
 //! The evaluation plan of a spring list: dense offset bands plus a generic remainder.
 
+use super::MIN_SEPARATION;
 use crate::Vec3;
 
 /// Springs i → i + `offset` for i in `start .. start + len`; k = 0 where there is none. The
@@ -28,7 +29,13 @@ pub(super) struct Plan {
     beads: usize,
     bands: Vec<Band>,
     generic: Vec<([usize; 2], f64, f64)>,
+    /// The layout below, starting at `base`: up to [`SLACK`] doubles in, so that it starts
+    /// on a 64-byte boundary (vector stores that straddle cache lines cost the kernel about 8 % in
+    /// a microbenchmark).
     buf: Vec<f64>,
+    base: usize,
+    /// Length of the layout.
+    len: usize,
     /// Where the work arrays begin (everything before is coefficients).
     work_at: usize,
     work: [usize; 9],
@@ -41,6 +48,13 @@ const MIN_SPRINGS: usize = 16;
 /// Stagger between consecutive arrays, in doubles (320 bytes; 192 and 448 measured the same within noise), and the 4 KiB period.
 const STAGGER: usize = 40;
 const PERIOD: usize = 512;
+/// Doubles of room in front of the layout for aligning it (64 bytes).
+const SLACK: usize = 8;
+
+/// Where a 64-byte aligned layout starts in `buf` (a `Vec<f64>` is only 8- or 16-byte aligned).
+fn aligned_base(buf: &[f64]) -> usize {
+    buf.as_ptr().align_offset(64).min(SLACK - 1)
+}
 
 /// Reserves `len` doubles for the next array of a staggered layout: the first offset from
 /// `*end` on that is `STAGGER · slot` modulo `PERIOD`.
@@ -107,14 +121,15 @@ impl Plan {
         }
         let work_at = end;
         let work: [usize; 9] = std::array::from_fn(|_| place(&mut end, &mut slot, beads));
-        let mut buf = vec![0.0; end];
+        let mut buf = vec![0.0; end + SLACK];
+        let base = aligned_base(&buf);
         for b in &bands {
             for (at, k, l0) in coefficients
                 .iter()
                 .filter(|c| (b.k_at..b.k_at + b.len).contains(&c.0))
             {
-                buf[*at] = *k;
-                buf[at - b.k_at + b.rest_at] = *l0;
+                buf[base + at] = *k;
+                buf[base + at - b.k_at + b.rest_at] = *l0;
             }
         }
         Self {
@@ -122,6 +137,8 @@ impl Plan {
             bands,
             generic,
             buf,
+            base,
+            len: end,
             work_at,
             work,
         }
@@ -135,9 +152,21 @@ impl Plan {
         self.bands.iter().map(|b| b.springs).sum()
     }
 
+    /// Band elements evaluated per step (springs plus k = 0 fillers).
+    pub(super) fn band_slots(&self) -> usize {
+        self.bands.iter().map(|b| b.len).sum()
+    }
+
     /// Adds the spring forces at `x` to `f`, or with `assign` writes them over `f`.
     pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
-        let (coef, work) = self.buf.split_at_mut(self.work_at);
+        let base = aligned_base(&self.buf);
+        if base != self.base {
+            // a clone's buffer lands elsewhere: move the layout onto its boundary
+            self.buf.copy_within(self.base..self.base + self.len, base);
+            self.base = base;
+        }
+        let layout = &mut self.buf[base..base + self.len];
+        let (coef, work) = layout.split_at_mut(self.work_at);
         let [x0, x1, x2, f0, f1, f2, g0, g1, g2] =
             split_work(work, &self.work, self.work_at, self.beads);
         let mut xs = [x0, x1, x2];
@@ -178,7 +207,7 @@ impl Plan {
             ];
             let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let stretch = r - l0;
-            let m = k * stretch / r.max(f64::MIN_POSITIVE);
+            let m = k * stretch / r.max(MIN_SEPARATION);
             for c in 0..3 {
                 fa[c][i] += m * d[c];
                 fa[c][j] -= m * d[c];
@@ -235,7 +264,7 @@ fn band_kernel(
         let dz = xb2[t] - xa2[t];
         let r = (dx * dx + dy * dy + dz * dz).sqrt();
         let stretch = r - rest[t];
-        let m = k[t] * stretch / r.max(f64::MIN_POSITIVE);
+        let m = k[t] * stretch / r.max(MIN_SEPARATION);
         let (px, py, pz) = (m * dx, m * dy, m * dz);
         // hoisted out of the loop by the compiler: two loops, one branch per call
         if assign {
