@@ -58,7 +58,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
 /// What bounds each figure (from profiling with `perf record` and microbenchmarks, not
 /// measured by this run, except the Hydra profile and band fill written above it; the issue
 /// notes give the microbenchmarks' numbers and commands).
-const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element), at about 1 ns (3–4 cycles) per band element. Microbenchmarks of that kernel (not rerun by this command; their numbers are in the issue notes) show it co-limited by the divide/square-root unit and by its loads and stores: dropping the square root and the division, or the read-modify-write of the force accumulators, each saved at most about 20 %, so a multiply-only inverse square root (Newton steps from a single-precision guess: more multiplications) made it slower, and fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, the generic springs, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
+const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element). Microbenchmarks of that kernel (not rerun by this command; their numbers are in the issue notes) show it co-limited by the divide/square-root unit and by its loads and stores: dropping the square root and the division, or the read-modify-write of the force accumulators, each saved at most about 20 %, so a multiply-only inverse square root (Newton steps from a single-precision guess: more multiplications) made it slower, and fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, the generic springs, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
 
 /// `reps` timings (seconds) of `timed` in a pool of `threads` threads.
 fn on_threads(
@@ -193,13 +193,13 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
         );
         let _ = std::fs::remove_dir_all(&dir);
         if o.only.is_none() {
-            hydra_profile(&net, steps, md);
+            hydra_profile(&net, steps, med, md);
         }
         Ok(Some(rows[0] / med))
     } else {
         md.push('\n');
         if o.only.is_none() {
-            hydra_profile(&net, steps, md);
+            hydra_profile(&net, steps, med, md);
         }
         Ok(None)
     }
@@ -207,12 +207,15 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
 
 /// The Hydra run's flat profile (one more run under `perf record`) and how full the spring
 /// bands are, for "what bounds it".
-fn hydra_profile(net: &network::Network, steps: u64, md: &mut String) {
+fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut String) {
     use integrate::force::Force;
     let mut springs = runner::springs_of(net);
     let mut f = vec![[0.0; 3]; net.bead_count()];
     springs.accumulate(&net.positions, &mut f);
+    // band elements per step (springs in bands plus fillers), for the kernel's time per element
+    let mut elements = None;
     if let (Some(banded), Some(fill)) = (springs.banded_fraction(), springs.band_fill()) {
+        elements = Some(banded * springs.len() as f64 / fill.max(f64::MIN_POSITIVE));
         let _ = writeln!(
             md,
             "Spring plan: {:.1} % of the springs are in vectorised bands; {:.1} % of the band elements evaluated each step are springs, the rest k = 0 fillers that cost as much.\n",
@@ -220,7 +223,7 @@ fn hydra_profile(net: &network::Network, steps: u64, md: &mut String) {
             100.0 * fill
         );
     }
-    let steps = steps.to_string();
+    let steps_arg = steps.to_string();
     let args = [
         "bench",
         "--only",
@@ -229,15 +232,23 @@ fn hydra_profile(net: &network::Network, steps: u64, md: &mut String) {
         "--reps",
         "1",
         "--hydra-steps",
-        &steps,
+        &steps_arg,
     ];
     match crate::profile::perf_top(&args, 8) {
         Ok(rows) => {
             md.push_str("Profile of one more somersault run (`perf record`, share of samples by function):\n\n| function | share |\n|---|---|\n");
-            for (share, name) in rows {
+            for (share, name) in &rows {
                 let _ = writeln!(md, "| `{name}` | {share:.1} % |");
             }
             md.push('\n');
+            let kernel = rows.iter().find(|(_, n)| n.ends_with("band_kernel"));
+            if let (Some((share, _)), Some(elements)) = (kernel, elements) {
+                let ns = share / 100.0 * median / (steps as f64 * elements) * 1e9;
+                let _ = writeln!(
+                    md,
+                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements:.0} elements a step).\n"
+                );
+            }
         }
         Err(why) => {
             let _ = writeln!(md, "No profile in this run: {why}.\n");
