@@ -195,32 +195,20 @@ impl DampedVerlet {
             return;
         };
         self.remember_anchored(&state.x);
-        advance_positions_uniform(
-            state.x.as_flattened_mut(),
-            state.v.as_flattened(),
-            self.f_now.as_flattened(),
-            c[0],
-            c[1],
-        );
+        advance_positions_uniform(&mut state.x, &state.v, &self.f_now, c);
         for k in 0..n {
             self.restore_anchored(&mut state.x);
             forces.compute(&state.x, &mut self.f_new);
             if k + 1 < n {
                 advance_velocities_then_positions_uniform(
-                    state.x.as_flattened_mut(),
-                    state.v.as_flattened_mut(),
-                    self.f_now.as_flattened(),
-                    self.f_new.as_flattened(),
+                    &mut state.x,
+                    &mut state.v,
+                    &self.f_now,
+                    &self.f_new,
                     c,
                 );
             } else {
-                advance_velocities_uniform(
-                    state.v.as_flattened_mut(),
-                    self.f_now.as_flattened(),
-                    self.f_new.as_flattened(),
-                    c[2],
-                    c[3],
-                );
+                advance_velocities_uniform(&mut state.v, &self.f_now, &self.f_new, c);
             }
             self.stop_anchored(&mut state.v);
             self.end_step(state);
@@ -236,13 +224,7 @@ impl DampedVerlet {
         match self.uniform {
             Some(c) => {
                 self.remember_anchored(&state.x);
-                advance_positions_uniform(
-                    state.x.as_flattened_mut(),
-                    state.v.as_flattened(),
-                    self.f_now.as_flattened(),
-                    c[0],
-                    c[1],
-                );
+                advance_positions_uniform(&mut state.x, &state.v, &self.f_now, c);
                 self.restore_anchored(&mut state.x);
             }
             None => advance_positions(&mut state.x, &state.v, &self.f_now, &self.coef),
@@ -254,13 +236,7 @@ impl DampedVerlet {
         };
         match self.uniform {
             Some(c) => {
-                advance_velocities_uniform(
-                    state.v.as_flattened_mut(),
-                    fa.as_flattened(),
-                    fb.as_flattened(),
-                    c[2],
-                    c[3],
-                );
+                advance_velocities_uniform(&mut state.v, fa, fb, c);
                 self.stop_anchored(&mut state.v);
             }
             None => advance_velocities(&mut state.v, fa, fb, &self.coef),
@@ -317,17 +293,21 @@ fn advance_velocities(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], coef: &[[f64; 4]
     }
 }
 
-/// x += p_v·v + p_f·F over flat arrays (every bead the same coefficients).
+/// x += p_v·v + p_f·F over the flattened arrays (every bead the same coefficients `c`).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn advance_positions_uniform(x: &mut [f64], v: &[f64], f: &[f64], pv: f64, pf: f64) {
+fn advance_positions_uniform(x: &mut [Vec3], v: &[Vec3], f: &[Vec3], c: [f64; 4]) {
+    let [pv, pf, _, _] = c;
+    let (x, v, f) = (x.as_flattened_mut(), v.as_flattened(), f.as_flattened());
     for ((x, v), f) in x.iter_mut().zip(v).zip(f) {
         *x += pv * v + pf * f;
     }
 }
 
-/// v ← q_v·v + q_f·(F_a + F_b) over flat arrays (every bead the same coefficients).
+/// v ← q_v·v + q_f·(F_a + F_b) over the flattened arrays (every bead the same coefficients `c`).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn advance_velocities_uniform(v: &mut [f64], fa: &[f64], fb: &[f64], qv: f64, qf: f64) {
+fn advance_velocities_uniform(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], c: [f64; 4]) {
+    let [_, _, qv, qf] = c;
+    let (v, fa, fb) = (v.as_flattened_mut(), fa.as_flattened(), fb.as_flattened());
     for ((v, a), b) in v.iter_mut().zip(fa).zip(fb) {
         *v = qv * *v + qf * (a + b);
     }
@@ -337,13 +317,15 @@ fn advance_velocities_uniform(v: &mut [f64], fa: &[f64], fb: &[f64], qv: f64, qf
 /// of one step and the start of the next, with the same arithmetic as the two passes.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
 fn advance_velocities_then_positions_uniform(
-    x: &mut [f64],
-    v: &mut [f64],
-    fa: &[f64],
-    fb: &[f64],
+    x: &mut [Vec3],
+    v: &mut [Vec3],
+    fa: &[Vec3],
+    fb: &[Vec3],
     c: [f64; 4],
 ) {
     let [pv, pf, qv, qf] = c;
+    let (x, v) = (x.as_flattened_mut(), v.as_flattened_mut());
+    let (fa, fb) = (fa.as_flattened(), fb.as_flattened());
     for (((x, v), a), b) in x.iter_mut().zip(v.iter_mut()).zip(fa).zip(fb) {
         *v = qv * *v + qf * (a + b);
         *x += pv * *v + pf * b;
