@@ -166,7 +166,7 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
         net.plan.time_step,
         steps as f64 * net.bead_count() as f64 / med
     );
-    if o.lammps {
+    let ratio = if o.lammps {
         let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         lammps::write(&dir, "hydra.data", &lammps::hydra::data_file(&net))?;
@@ -192,17 +192,15 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
             rows[1] / med
         );
         let _ = std::fs::remove_dir_all(&dir);
-        if o.only.is_none() {
-            hydra_profile(&net, steps, med, md);
-        }
-        Ok(Some(rows[0] / med))
+        Some(rows[0] / med)
     } else {
         md.push('\n');
-        if o.only.is_none() {
-            hydra_profile(&net, steps, med, md);
-        }
-        Ok(None)
+        None
+    };
+    if o.only.is_none() {
+        hydra_profile(&net, steps, med, md);
     }
+    Ok(ratio)
 }
 
 /// The Hydra run's flat profile (one more run under `perf record`) and how full the spring
@@ -213,9 +211,8 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
     let mut f = vec![[0.0; 3]; net.bead_count()];
     springs.accumulate(&net.positions, &mut f);
     // band elements per step (springs in bands plus fillers), for the kernel's time per element
-    let mut elements = None;
+    let elements = springs.band_elements();
     if let (Some(banded), Some(fill)) = (springs.banded_fraction(), springs.band_fill()) {
-        elements = Some(banded * springs.len() as f64 / fill.max(f64::MIN_POSITIVE));
         let _ = writeln!(
             md,
             "Spring plan: {:.1} % of the springs are in vectorised bands; {:.1} % of the band elements evaluated each step are springs, the rest k = 0 fillers that cost as much.\n",
@@ -243,10 +240,10 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             md.push('\n');
             let kernel = rows.iter().find(|(_, n)| n.ends_with("band_kernel"));
             if let (Some((share, _)), Some(elements)) = (kernel, elements) {
-                let ns = share / 100.0 * median / (steps as f64 * elements) * 1e9;
+                let ns = share / 100.0 * median / (steps as f64 * elements as f64) * 1e9;
                 let _ = writeln!(
                     md,
-                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements:.0} elements a step).\n"
+                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements} elements a step).\n"
                 );
             }
         }

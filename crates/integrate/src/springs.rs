@@ -88,6 +88,12 @@ impl HarmonicSprings {
             .map(|p| p.banded_springs() as f64 / p.band_slots().max(1) as f64)
     }
 
+    /// Band elements evaluated each step: springs in bands plus k = 0 fillers (after the first
+    /// evaluation).
+    pub fn band_elements(&self) -> Option<usize> {
+        self.plan.as_ref().map(|p| p.band_slots())
+    }
+
     fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
         if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
             self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
