@@ -66,12 +66,12 @@ fn main() -> Result<(), String> {
     for _ in 0..steps {
         sim.step().map_err(|e| e.to_string())?;
         let k = sim.state.step;
-        if k % 200 == 0 || k == steps {
+        if k.is_multiple_of(200) || k == steps {
             recorder
                 .observables(&observer.sample(&sim, &net.units))
                 .map_err(|e| e.to_string())?;
         }
-        if k % 2000 == 0 || k == steps {
+        if k.is_multiple_of(2000) || k == steps {
             recorder
                 .state(&trajectory::StateFrame {
                     step: k,

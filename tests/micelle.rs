@@ -333,8 +333,8 @@ fn same_spec_and_seed_give_identical_trajectories_with_one_and_two_threads() {
     assert_eq!(one.observables, two.observables);
     // and the shear phase really ran with walls
     let last = one.states.last().expect("state");
-    assert!(last.zone.iter().any(|z| *z == zone::TOP));
-    assert!(last.zone.iter().any(|z| *z == zone::BOTTOM));
+    assert!(last.zone.contains(&zone::TOP));
+    assert!(last.zone.contains(&zone::BOTTOM));
 }
 
 #[test]

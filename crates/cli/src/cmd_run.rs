@@ -98,7 +98,7 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
     };
     let started = std::time::Instant::now();
     let mut progress = |k: u64, total: u64| {
-        if !quiet && k % (total / 10).max(1) == 0 {
+        if !quiet && k.is_multiple_of((total / 10).max(1)) {
             eprintln!("  step {k}/{total}");
         }
     };

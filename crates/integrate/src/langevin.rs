@@ -249,14 +249,12 @@ impl MicelleSim {
         let step = self.state.step;
         // solvent velocity per layer (zero unless the friction follows the layer flow)
         let use_flow = self.reference == FrictionReference::LayerFlow && self.layers.is_some();
-        if use_flow {
-            if let Some(layers) = self.layers {
-                self.moments
-                    .gather(&layers, &self.state.x, &self.state.v, &self.free);
-                self.layer_flow.clear();
-                for k in 0..layers.count {
-                    self.layer_flow.push(self.moments.mean_velocity(k));
-                }
+        if use_flow && let Some(layers) = self.layers {
+            self.moments
+                .gather(&layers, &self.state.x, &self.state.v, &self.free);
+            self.layer_flow.clear();
+            for k in 0..layers.count {
+                self.layer_flow.push(self.moments.mean_velocity(k));
             }
         }
         let layers = self.layers;
@@ -302,13 +300,13 @@ impl MicelleSim {
         // freeze particles that entered a wall (z is not periodic under walls)
         let lz = self.bx.lengths[2];
         for i in 0..self.state.x.len() {
-            if let (Some(w), zone::FREE) = (walls, self.state.zone[i]) {
-                if let Some(z) = wall_zone(self.state.x[i][2], lz, &w) {
-                    self.state.zone[i] = z;
-                    self.state.v[i] = wall_velocity(z, &w);
-                    self.frozen[i] = true;
-                    self.free[i] = false;
-                }
+            if let (Some(w), zone::FREE) = (walls, self.state.zone[i])
+                && let Some(z) = wall_zone(self.state.x[i][2], lz, &w)
+            {
+                self.state.zone[i] = z;
+                self.state.v[i] = wall_velocity(z, &w);
+                self.frozen[i] = true;
+                self.free[i] = false;
             }
         }
         self.compute_forces();
@@ -330,12 +328,12 @@ impl MicelleSim {
             });
         self.state.step += 1;
         self.state.time = self.state.step as f64 * dt;
-        if let Some(t) = self.thermostat.as_mut() {
-            if self.state.step % t.every == 0 {
-                t.apply(&self.state.x, &mut self.state.v, &self.free, mass, kt);
-            }
+        if let Some(t) = self.thermostat.as_mut()
+            && self.state.step.is_multiple_of(t.every)
+        {
+            t.apply(&self.state.x, &mut self.state.v, &self.free, mass, kt);
         }
-        if self.state.step % FINITE_CHECK_EVERY == 0 {
+        if self.state.step.is_multiple_of(FINITE_CHECK_EVERY) {
             self.check()?;
         }
         Ok(())
@@ -351,7 +349,7 @@ impl MicelleSim {
             .zip(self.state.v.par_iter())
             .position_first(|(x, v)| {
                 let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-                !x.iter().all(|c| c.is_finite()) || !(v2 <= b2)
+                !x.iter().all(|c| c.is_finite()) || v2.is_nan() || v2 > b2
             });
         match bad {
             None => Ok(()),

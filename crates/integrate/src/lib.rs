@@ -118,7 +118,7 @@ impl Simulation {
             let next_check = (self.state.step / FINITE_CHECK_EVERY + 1) * FINITE_CHECK_EVERY;
             let n = target.min(next_check) - self.state.step;
             self.integrator.steps(&mut self.state, &mut self.forces, n);
-            if self.state.step % FINITE_CHECK_EVERY == 0
+            if self.state.step.is_multiple_of(FINITE_CHECK_EVERY)
                 && !self.state.x.iter().flatten().all(|c| c.is_finite())
             {
                 return Err(self.diagnose("a position is not finite".into()));
@@ -139,7 +139,7 @@ impl Simulation {
             let done = self.state.step - start;
             let end = start + n.min((done / every + 1) * every);
             self.advance_to(end)?;
-            if check_every > 0 && (self.state.step - start) % check_every == 0 {
+            if check_every > 0 && (self.state.step - start).is_multiple_of(check_every) {
                 self.check_bounds()?;
             }
         }
@@ -151,7 +151,7 @@ impl Simulation {
         let b2 = self.bound * self.bound;
         for (i, (x, v)) in self.state.x.iter().zip(&self.state.v).enumerate() {
             let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-            if !(r2 <= b2) || !v.iter().all(|c| c.is_finite()) {
+            if r2.is_nan() || r2 > b2 || !v.iter().all(|c| c.is_finite()) {
                 return Err(self.blow_up_at(
                     i,
                     format!(

@@ -35,15 +35,15 @@ pub fn sane_prefix(bytes: &[u8]) -> (usize, Option<String>) {
                 )),
             );
         };
-        if op == CHUNK {
-            if let Err(why) = check_chunk(&bytes[body..next]) {
-                return (
-                    at,
-                    Some(format!(
-                        "the chunk at byte {at} is damaged ({why}); the rest is not read"
-                    )),
-                );
-            }
+        if op == CHUNK
+            && let Err(why) = check_chunk(&bytes[body..next])
+        {
+            return (
+                at,
+                Some(format!(
+                    "the chunk at byte {at} is damaged ({why}); the rest is not read"
+                )),
+            );
         }
         at = next;
     }

@@ -200,15 +200,15 @@ fn drive<S: Sink>(
     let emit = |sim: &Simulation, sink: &mut S, force_all: bool| -> Result<(), RunError> {
         let step = sim.state.step;
         let (state_every, observables_every, scene_every) = plan.cadence(step);
-        if force_all || step % observables_every == 0 {
+        if force_all || step.is_multiple_of(observables_every) {
             sink.observables(&observer.sample(sim, &net.units))
                 .map_err(sink_err(step))?;
         }
-        if force_all || step % scene_every == 0 {
+        if force_all || step.is_multiple_of(scene_every) {
             sink.scene(sim.state.time, &sim.state.x)
                 .map_err(sink_err(step))?;
         }
-        if force_all || step % state_every == 0 {
+        if force_all || step.is_multiple_of(state_every) {
             let frame = StateFrame {
                 step,
                 time: sim.state.time,
@@ -241,8 +241,8 @@ fn drive<S: Sink>(
             scene_every,
             checkpoint_every,
         ] {
-            if every > 0 {
-                next = next.min((at / every + 1) * every);
+            if let Some(whole) = at.checked_div(every) {
+                next = next.min((whole + 1) * every);
             }
         }
         if at < plan.early_until_step {
@@ -250,7 +250,7 @@ fn drive<S: Sink>(
         }
         sim.advance_to(next)?;
         let k = sim.state.step;
-        if k % check_every == 0 {
+        if k.is_multiple_of(check_every) {
             sim.check_bounds()?;
             if plan.settle_speed > 0.0 {
                 let fastest = sim
@@ -287,21 +287,23 @@ fn drive<S: Sink>(
             }
         }
         emit(&sim, sink, k == total)?;
-        if let Some((every, save)) = options.checkpoint.as_ref() {
-            if *every > 0 && k % every == 0 && k < total {
-                let cp = Checkpoint {
-                    network: net.clone(),
-                    step: k,
-                    time: sim.state.time,
-                    x: sim.state.x.clone(),
-                    v: sim.state.v.clone(),
-                    f_prev: sim.integrator.previous_forces().to_vec(),
-                    slow_since,
-                };
-                save(&cp).map_err(|source| RunError::Sink { step: k, source })?;
-            }
+        if let Some((every, save)) = options.checkpoint.as_ref()
+            && *every > 0
+            && k.is_multiple_of(*every)
+            && k < total
+        {
+            let cp = Checkpoint {
+                network: net.clone(),
+                step: k,
+                time: sim.state.time,
+                x: sim.state.x.clone(),
+                v: sim.state.v.clone(),
+                f_prev: sim.integrator.previous_forces().to_vec(),
+                slow_since,
+            };
+            save(&cp).map_err(|source| RunError::Sink { step: k, source })?;
         }
-        if k % report_every == 0 {
+        if k.is_multiple_of(report_every) {
             progress(k, total);
         }
     }

@@ -312,46 +312,47 @@ fn drive<S: MicelleSink>(
             return Err(e.into());
         }
         let step = sim.state.step;
-        if step > plan.equilibration_steps && step % c.profile == 0 {
+        if step > plan.equilibration_steps && step.is_multiple_of(c.profile) {
             sample_profile(&sim, sys, &l, &mut moments, &mut block);
         }
-        if step % c.observables == 0 {
+        if step.is_multiple_of(c.observables) {
             let o = observe(&mut sim, sys, &c, &l, &mut block);
             sink.observables(&o).map_err(sink_err(step))?;
         }
-        if c.scene > 0 && step % c.scene == 0 {
+        if c.scene > 0 && step.is_multiple_of(c.scene) {
             sink.scene(sim.state.time, &sim.state.x, &sim.state.zone)
                 .map_err(sink_err(step))?;
         }
         let last = step == total;
-        if last || (c.state > 0 && step % c.state == 0) {
+        if last || (c.state > 0 && step.is_multiple_of(c.state)) {
             sink.state(&frame(&sim)).map_err(sink_err(step))?;
         }
-        if let Some((every, write)) = &options.checkpoint {
-            if *every > 0 && step % every == 0 && !last {
-                let cp = MicelleCheckpoint {
-                    system: sys.clone(),
-                    frame: frame(&sim),
-                    block: block.clone(),
-                    list_reference: sim.forces.list.reference().to_vec(),
-                    list_builds: sim.forces.list.builds(),
-                };
-                write(&cp).map_err(|source| RunError::Sink { step, source })?;
-            }
+        if let Some((every, write)) = &options.checkpoint
+            && *every > 0
+            && step.is_multiple_of(*every)
+            && !last
+        {
+            let cp = MicelleCheckpoint {
+                system: sys.clone(),
+                frame: frame(&sim),
+                block: block.clone(),
+                list_reference: sim.forces.list.reference().to_vec(),
+                list_builds: sim.forces.list.builds(),
+            };
+            write(&cp).map_err(|source| RunError::Sink { step, source })?;
         }
-        if step % report_every == 0 || last {
+        if step.is_multiple_of(report_every) || last {
             progress(step, total);
         }
-        if step % 100 == 0 {
-            if let Some(stop) = &options.common.stop {
-                if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                    sink.state(&frame(&sim)).map_err(sink_err(step))?;
-                    return Err(RunError::Interrupted {
-                        step,
-                        time: sim.state.time,
-                    });
-                }
-            }
+        if step.is_multiple_of(100)
+            && let Some(stop) = &options.common.stop
+            && stop.load(std::sync::atomic::Ordering::Relaxed)
+        {
+            sink.state(&frame(&sim)).map_err(sink_err(step))?;
+            return Err(RunError::Interrupted {
+                step,
+                time: sim.state.time,
+            });
         }
     }
     Ok(MicelleOutcome {

@@ -244,7 +244,7 @@ impl HydraSpec {
             "an integer in [3, 10000]",
         )?;
         c.require(
-            (4..=64).contains(&t.beads_per_ring) && t.beads_per_ring % 2 == 0,
+            (4..=64).contains(&t.beads_per_ring) && t.beads_per_ring.is_multiple_of(2),
             "tube.beads_per_ring",
             t.beads_per_ring,
             "an even integer in [4, 64]",

@@ -163,10 +163,10 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
         .out
         .join("cache")
         .join(format!("micelle-{}.json", key(&spec.to_toml())));
-    if let Ok(text) = std::fs::read_to_string(&cache) {
-        if let Ok(o) = serde_json::from_str::<Outcome>(&text) {
-            return Ok(o);
-        }
+    if let Ok(text) = std::fs::read_to_string(&cache)
+        && let Ok(o) = serde_json::from_str::<Outcome>(&text)
+    {
+        return Ok(o);
     }
     let runs = ctx.out.join("runs");
     std::fs::create_dir_all(&runs).map_err(|e| format!("{}: {e}", runs.display()))?;

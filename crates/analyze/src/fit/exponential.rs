@@ -172,7 +172,7 @@ pub fn fit_rise(s: &[f64], z: &[f64], accept: Acceptance) -> Result<ExpFit, FitF
     }
     if !converged {
         // a drift towards k → 0 (a → ∞) is the signature of data without saturation
-        if !(p[2] > 0.0) || 1.0 / p[2] > accept.max_tau_over_span * span {
+        if p[2].is_nan() || p[2] <= 0.0 || 1.0 / p[2] > accept.max_tau_over_span * span {
             return Err(FitFailure::NotExponential(format!(
                 "the fit drifts towards tau = {:.3e} (no saturation within the data span {span:.4e})",
                 1.0 / p[2]
@@ -184,7 +184,7 @@ pub fn fit_rise(s: &[f64], z: &[f64], accept: Acceptance) -> Result<ExpFit, FitF
     let tss: f64 = z.iter().map(|zi| (zi - mean).powi(2)).sum();
     let r_squared = if tss > 0.0 { 1.0 - cost / tss } else { 0.0 };
     let k = p[2];
-    if !(k > 0.0) {
+    if k.is_nan() || k <= 0.0 {
         return Err(FitFailure::NotExponential(format!(
             "the fitted rate 1/tau = {k} is not positive"
         )));

@@ -307,8 +307,8 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     };
     let low = ctx.manifest.fig_a2.low_energy_young_body_pa;
     let cases = [
-        (format!("alpha 1"), vec![alpha(1.0)]),
-        (format!("alpha 3"), vec![alpha(3.0)]),
+        ("alpha 1".to_string(), vec![alpha(1.0)]),
+        ("alpha 3".to_string(), vec![alpha(3.0)]),
         (
             format!("alpha 1, Y body {low} Pa"),
             vec![alpha(1.0), young(low)],
