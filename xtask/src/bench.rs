@@ -58,7 +58,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
 /// What bounds each figure (from profiling with `perf record` and microbenchmarks, not
 /// measured by this run, except the Hydra profile and band fill written above it; the issue
 /// notes give the microbenchmarks' numbers and commands).
-const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element). Microbenchmarks of that kernel (not rerun by this command; their numbers are in the issue notes) find no single bound to remove: dropping the square root and the division, or the read-modify-write of the force accumulators, each saved at most about 20 %; a multiply-only inverse square root (Newton steps from a single-precision guess: more multiplications) made it slower, and fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster. Taking the divide unit out entirely, with the CPU's approximate inverse square root and two Newton steps (AVX-512 `vrsqrt14pd`: 0.29 ns per element alone against 0.86 ns for a square root and a division), left the spring evaluation unchanged within noise; so did cutting bands into bead blocks that stay in the L1 cache (slower: each block pays the loop's start-up and scalar tail); writing each band's forces to arrays of its own (stores only, then one summing pass) was slower, because the outputs no longer fit in the L1 cache. Per element the kernel loads eight inputs and read-modify-writes six accumulators, next to its square root and division; at 500 beads everything it touches fits in the L2 cache. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, the generic springs, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
+const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element, which share the CPU's divide unit). The divide unit's floor measured above is the part of the kernel's time that exact IEEE arithmetic cannot avoid; the rest is the kernel's loads and stores (per element eight inputs and six read-modify-written accumulators), which the CPU overlaps only partly with the divisions. Microbenchmarks of that kernel (not rerun by this command; issue 7's notes give their numbers and commands) found no single bound to remove: dropping the square root, the division, or the read-modify-write of the force accumulators each saved a small part; a multiply-only inverse square root (Newton steps from a bit-trick or single-precision guess: more multiplications) made it slower, and so did splitting each band into a divide pass and a force pass; fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster; taking the divide unit out entirely, with AVX-512's approximate inverse square root (`vrsqrt14pd`) and two Newton steps, left the spring evaluation unchanged within noise (and would make results depend on the instruction set); so did folding gravity into the springs' final pass. Cutting bands into bead blocks that stay in the L1 cache was slower (each block pays the loop's start-up and scalar tail), and so was writing each band's forces to arrays of its own (stores only, then one summing pass: the outputs no longer fit in the L1 cache). At 500 beads everything the kernel touches fits in the L2 cache. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, the generic springs, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved. This virtual machine's timings vary by about a tenth from run to run, so a ratio near a target can land on either side of it.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
 
 /// `reps` timings (seconds) of `timed` in a pool of `threads` threads.
 fn on_threads(
@@ -220,6 +220,14 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             100.0 * fill
         );
     }
+    let floor =
+        elements.and_then(|n| crate::divide_floor::ns_per_element(&squared_lengths(net), n));
+    if let Some(f) = floor {
+        let _ = writeln!(
+            md,
+            "Divide unit's floor: a square root and a division alone (the kernel's two divide-unit operations, r = √r² then c / r, nothing else), over as many values as there are band elements, take {f:.2} ns per element on this machine (minimum of several timings).\n"
+        );
+    }
     let steps_arg = steps.to_string();
     let args = [
         "bench",
@@ -243,7 +251,11 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
                 let ns = share / 100.0 * median / (steps as f64 * elements as f64) * 1e9;
                 let _ = writeln!(
                     md,
-                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements} elements a step).\n"
+                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements} elements a step).{}\n",
+                    floor.map_or(String::new(), |f| format!(
+                        " The divide unit's floor alone is {:.0} % of that.",
+                        100.0 * f / ns
+                    ))
                 );
             }
         }
@@ -251,6 +263,17 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             let _ = writeln!(md, "No profile in this run: {why}.\n");
         }
     }
+}
+
+/// The squared rest-pose length of every spring of `net`.
+fn squared_lengths(net: &network::Network) -> Vec<f64> {
+    net.springs
+        .iter()
+        .map(|s| {
+            let (a, b) = (net.positions[s.i as usize], net.positions[s.j as usize]);
+            (0..3).map(|c| (b[c] - a[c]).powi(2)).sum()
+        })
+        .collect()
 }
 
 /// (ranks, min, median) of LAMMPS's loop time for `script`, serial and on 2 MPI ranks.
