@@ -301,3 +301,51 @@ fn banded_springs_equal_the_direct_sum_of_spring_forces() {
         assert_eq!(*a, 1.0 + b);
     }
 }
+
+#[test]
+fn gravity_folded_into_the_springs_pass_gives_the_bits_of_separate_passes() {
+    // a set of springs, gravity, floor computes f = springs, then f += g in the springs' final
+    // pass (Force::assign_plus); the sums are the same in the same order, so the bits must be
+    // those of assigning the springs and then adding gravity and the floor one by one
+    let n = 40u32;
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let t = f64::from(i);
+            [(0.9 * t).sin(), (0.4 * t).cos() + 0.02 * t, 0.3 + 0.04 * t]
+        })
+        .collect();
+    let mut springs = HarmonicSprings::new();
+    for d in [1, 3] {
+        for i in 0..n - d {
+            springs.add(i, i + d, 2.0 + f64::from(i % 5), 0.3, 0);
+        }
+    }
+    springs.add(0, 37, 1.5, 0.8, 0); // generic
+    let g: Vec<[f64; 3]> = (0..n)
+        .map(|i| [1e-3 * f64::from(i), 0.0, -0.1 - 1e-2 * f64::from(i % 3)])
+        .collect();
+    let floor = WcaFloor {
+        height: 0.0,
+        sigma: 0.5,
+        epsilon: 1.0,
+    };
+    let mut set = ForceSet::new(vec![
+        Box::new(springs.clone()),
+        Box::new(ConstantForce::new(g.clone())),
+        Box::new(floor),
+    ]);
+    let mut folded = vec![[7.0; 3]; n as usize];
+    set.compute(&x, &mut folded);
+    let mut separate = vec![[7.0; 3]; n as usize];
+    springs.assign(&x, &mut separate);
+    ConstantForce::new(g).accumulate(&x, &mut separate);
+    let mut floor = floor;
+    floor.accumulate(&x, &mut separate);
+    assert!(
+        separate.iter().any(|f| f[2] > 1.0),
+        "no bead touches the floor"
+    );
+    for (a, b) in folded.iter().flatten().zip(separate.iter().flatten()) {
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+}

@@ -19,8 +19,31 @@ pub trait Force: Send + Sync {
         f.fill([0.0; 3]);
         self.accumulate(x, f);
     }
+    /// Writes this force at `x` plus `plus` (one vector per bead) over `f`: bit for bit what
+    /// [`Force::assign`] followed by adding `plus` gives. A set calls it when the next force is
+    /// [`Force::constant`], so that a force with a final pass over the beads can fold the
+    /// constant into it; the default assigns, then adds.
+    fn assign_plus(&mut self, x: &[Vec3], f: &mut [Vec3], plus: &[Vec3]) {
+        self.assign(x, f);
+        add_per_bead(plus, f);
+    }
+    /// The per-bead values of a force that does not depend on the positions (gravity), so that
+    /// a set can fold it into the previous force's pass; `None` (the default) for any other.
+    fn constant(&self) -> Option<&[Vec3]> {
+        None
+    }
     /// Potential energy at positions `x`.
     fn energy(&self, x: &[Vec3]) -> f64;
+}
+
+/// f += g bead by bead (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn add_per_bead(g: &[Vec3], f: &mut [Vec3]) {
+    for (g, fi) in g.iter().zip(f.iter_mut()) {
+        fi[0] += g[0];
+        fi[1] += g[1];
+        fi[2] += g[2];
+    }
 }
 
 /// Forces evaluated together.
@@ -39,14 +62,25 @@ impl ForceSet {
         self.forces.push(force);
     }
 
-    /// Overwrites `f` with the sum of every force at `x` (the first assigns, the rest add).
+    /// Overwrites `f` with the sum of every force at `x`, in the set's order: the first
+    /// assigns, the rest add. A constant second force (gravity after the springs) is folded
+    /// into the first one's pass ([`Force::assign_plus`]): the same sums, one pass fewer.
     pub fn compute(&mut self, x: &[Vec3], f: &mut [Vec3]) {
         let Some((first, rest)) = self.forces.split_first_mut() else {
             f.fill([0.0; 3]);
             return;
         };
-        first.assign(x, f);
-        for force in rest {
+        let folded = match rest.first().and_then(|second| second.constant()) {
+            Some(plus) if plus.len() == f.len() => {
+                first.assign_plus(x, f, plus);
+                1
+            }
+            _ => {
+                first.assign(x, f);
+                0
+            }
+        };
+        for force in &mut rest[folded..] {
             force.accumulate(x, f);
         }
     }

@@ -1,7 +1,7 @@
 //! A constant force on each bead (effective gravity with buoyancy): F_i = g_i, U = −Σ g_i · x_i.
 
 use crate::Vec3;
-use crate::force::Force;
+use crate::force::{Force, add_per_bead};
 
 /// Constant per-bead forces.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +22,11 @@ impl Force for ConstantForce {
     }
 
     fn accumulate(&mut self, _x: &[Vec3], f: &mut [Vec3]) {
-        add_constant(&self.per_bead, f);
+        add_per_bead(&self.per_bead, f);
+    }
+
+    fn constant(&self) -> Option<&[Vec3]> {
+        Some(&self.per_bead)
     }
 
     fn energy(&self, x: &[Vec3]) -> f64 {
@@ -32,15 +36,5 @@ impl Force for ConstantForce {
             .zip(x)
             .map(|(g, xi)| g[0] * xi[0] + g[1] * xi[1] + g[2] * xi[2])
             .sum::<f64>()
-    }
-}
-
-/// f += g (compiled for several instruction sets).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn add_constant(per_bead: &[Vec3], f: &mut [Vec3]) {
-    for (g, fi) in per_bead.iter().zip(f.iter_mut()) {
-        fi[0] += g[0];
-        fi[1] += g[1];
-        fi[2] += g[2];
     }
 }

@@ -4,8 +4,9 @@
 //! compiled into a `plan` on first use: springs whose bead indices differ by the same offset d
 //! over a dense range of i become a *band* (`i → i + d` for i in a contiguous range, with k = 0
 //! fillers for missing pairs), which is evaluated on contiguous structure-of-arrays slices and
-//! vectorises; the rest stay in a generic list. A tube's springs are almost all bands (offsets
-//! 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both paths and
+//! vectorises; the rest stay in a generic list (separations gathered into contiguous arrays, so
+//! that its square roots and divisions vectorise too). A tube's springs are almost all bands
+//! (offsets 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both paths and
 //! on every instruction set (no fused multiply-add), and sums run in a fixed order, so results
 //! do not depend on the CPU's vector width.
 //!
@@ -21,7 +22,7 @@ pub const MIN_SEPARATION: f64 = 1e-150;
 
 use crate::Vec3;
 use crate::force::Force;
-use plan::Plan;
+use plan::{Output, Plan};
 
 /// A list of harmonic springs, each tagged with an energy group (e.g. shoulder / body).
 #[derive(Debug, Clone, Default)]
@@ -94,12 +95,12 @@ impl HarmonicSprings {
         self.plan.as_ref().map(|p| p.band_slots())
     }
 
-    fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
+    fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<'_>) {
         if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
             self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
         }
         if let Some(plan) = self.plan.as_mut() {
-            plan.evaluate(x, f, assign);
+            plan.evaluate(x, f, out);
         }
     }
 
@@ -117,11 +118,20 @@ impl Force for HarmonicSprings {
     }
 
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        self.evaluate(x, f, false);
+        self.evaluate(x, f, Output::Add);
     }
 
     fn assign(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        self.evaluate(x, f, true);
+        self.evaluate(x, f, Output::Assign);
+    }
+
+    fn assign_plus(&mut self, x: &[Vec3], f: &mut [Vec3], plus: &[Vec3]) {
+        if plus.len() == f.len() && f.len() == x.len() {
+            self.evaluate(x, f, Output::AssignPlus(plus));
+        } else {
+            self.assign(x, f);
+            crate::force::add_per_bead(plus, f);
+        }
     }
 
     fn energy(&self, x: &[Vec3]) -> f64 {

@@ -28,7 +28,7 @@ struct Band {
 pub(super) struct Plan {
     beads: usize,
     bands: Vec<Band>,
-    generic: Vec<([usize; 2], f64, f64)>,
+    generic: Generic,
     /// The layout below, starting at `base`: up to [`SLACK`] doubles in, so that it starts
     /// on a 64-byte boundary (vector stores that straddle cache lines cost the kernel about 8 % in
     /// a microbenchmark).
@@ -135,7 +135,7 @@ impl Plan {
         Self {
             beads,
             bands,
-            generic,
+            generic: Generic::new(generic),
             buf,
             base,
             len: end,
@@ -157,8 +157,8 @@ impl Plan {
         self.bands.iter().map(|b| b.len).sum()
     }
 
-    /// Adds the spring forces at `x` to `f`, or with `assign` writes them over `f`.
-    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], assign: bool) {
+    /// Adds the spring forces at `x` to `f`, or writes them (plus a constant) over `f`.
+    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<'_>) {
         let base = aligned_base(&self.buf);
         if base != self.base {
             // a clone's buffer lands elsewhere: move the layout onto its boundary
@@ -199,21 +199,83 @@ impl Plan {
                 q == 0,
             );
         }
-        for &([i, j], k, l0) in &self.generic {
-            let d = [
-                xs[0][j] - xs[0][i],
-                xs[1][j] - xs[1][i],
-                xs[2][j] - xs[2][i],
-            ];
-            let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let stretch = r - l0;
-            let m = k * stretch / r.max(MIN_SEPARATION);
-            for c in 0..3 {
-                fa[c][i] += m * d[c];
-                fa[c][j] -= m * d[c];
+        self.generic.add_to(xs, &mut fa);
+        match out {
+            Output::Add => gather_forces(&fa, &fb, f, None, false),
+            Output::Assign => gather_forces(&fa, &fb, f, None, true),
+            Output::AssignPlus(plus) => gather_forces(&fa, &fb, f, Some(plus), true),
+        }
+    }
+}
+
+/// What the plan does with the forces it computes.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Output<'a> {
+    /// f += spring forces.
+    Add,
+    /// f = spring forces.
+    Assign,
+    /// f = spring forces + a constant per bead (the next force of a set, folded into this
+    /// pass; the same sums in the same order as assigning and then adding it). As long as `f`.
+    AssignPlus(&'a [Vec3]),
+}
+
+/// The springs outside the bands, evaluated in three passes so that the square roots and
+/// divisions vectorise: separations gathered into contiguous arrays, the pair factors
+/// m = k (r − l₀)/r computed over them (the same arithmetic as the band kernel), then the forces
+/// added bead by bead in list order.
+#[derive(Debug, Clone)]
+struct Generic {
+    ij: Vec<[usize; 2]>,
+    k: Vec<f64>,
+    rest: Vec<f64>,
+    /// Work arrays, one entry per spring: separations (x, y, z) and pair factors.
+    d: [Vec<f64>; 3],
+    m: Vec<f64>,
+}
+
+impl Generic {
+    fn new(springs: Vec<([usize; 2], f64, f64)>) -> Self {
+        let n = springs.len();
+        Self {
+            ij: springs.iter().map(|s| s.0).collect(),
+            k: springs.iter().map(|s| s.1).collect(),
+            rest: springs.iter().map(|s| s.2).collect(),
+            d: std::array::from_fn(|_| vec![0.0; n]),
+            m: vec![0.0; n],
+        }
+    }
+
+    /// fa += the forces of these springs at `xs` (first beads +, second beads −).
+    fn add_to(&mut self, xs: [&[f64]; 3], fa: &mut [&mut [f64]; 3]) {
+        let [dx, dy, dz] = &mut self.d;
+        for (s, &[i, j]) in self.ij.iter().enumerate() {
+            dx[s] = xs[0][j] - xs[0][i];
+            dy[s] = xs[1][j] - xs[1][i];
+            dz[s] = xs[2][j] - xs[2][i];
+        }
+        pair_factors([dx, dy, dz], &self.k, &self.rest, &mut self.m);
+        for (s, &[i, j]) in self.ij.iter().enumerate() {
+            let m = self.m[s];
+            for (c, d) in self.d.iter().enumerate() {
+                fa[c][i] += m * d[s];
+                fa[c][j] -= m * d[s];
             }
         }
-        gather_forces(&fa, &fb, f, assign);
+    }
+}
+
+/// m = k (r − l₀)/max(r, r_min) with r = |d|, element by element: the band kernel's arithmetic
+/// (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn pair_factors(d: [&[f64]; 3], k: &[f64], rest: &[f64], m: &mut [f64]) {
+    let n = m.len();
+    let (dx, dy, dz) = (&d[0][..n], &d[1][..n], &d[2][..n]);
+    let (k, rest) = (&k[..n], &rest[..n]);
+    for t in 0..n {
+        let r = (dx[t] * dx[t] + dy[t] * dy[t] + dz[t] * dz[t]).sqrt();
+        let stretch = r - rest[t];
+        m[t] = k[t] * stretch / r.max(MIN_SEPARATION);
     }
 }
 
@@ -301,23 +363,46 @@ fn scatter_positions(x: &[Vec3], soa: &mut [&mut [f64]; 3]) {
     }
 }
 
-/// f += fa + fb (or f = fa + fb with `assign`), coordinate arrays back into array-of-structs
-/// forces.
+/// f += fa + fb (or f = fa + fb with `assign`, or f = (fa + fb) + plus), coordinate arrays
+/// back into array-of-structs forces.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], assign: bool) {
+fn gather_forces(
+    fa: &[&mut [f64]; 3],
+    fb: &[&mut [f64]; 3],
+    f: &mut [Vec3],
+    plus: Option<&[Vec3]>,
+    assign: bool,
+) {
     let n = f.len().min(fa[0].len());
     let [ax, ay, az] = fa;
     let [bx, by, bz] = fb;
     let (ax, ay, az) = (&ax[..n], &ay[..n], &az[..n]);
     let (bx, by, bz) = (&bx[..n], &by[..n], &bz[..n]);
-    for (i, fi) in f[..n].iter_mut().enumerate() {
-        let sum = [ax[i] + bx[i], ay[i] + by[i], az[i] + bz[i]];
-        if assign {
-            *fi = sum;
-        } else {
-            fi[0] += sum[0];
-            fi[1] += sum[1];
-            fi[2] += sum[2];
+    // one loop per case, no branch inside
+    match (plus, assign) {
+        (Some(plus), _) => {
+            let n = n.min(plus.len());
+            let plus = &plus[..n];
+            for (i, fi) in f[..n].iter_mut().enumerate() {
+                let g = plus[i];
+                *fi = [
+                    (ax[i] + bx[i]) + g[0],
+                    (ay[i] + by[i]) + g[1],
+                    (az[i] + bz[i]) + g[2],
+                ];
+            }
+        }
+        (None, true) => {
+            for (i, fi) in f[..n].iter_mut().enumerate() {
+                *fi = [ax[i] + bx[i], ay[i] + by[i], az[i] + bz[i]];
+            }
+        }
+        (None, false) => {
+            for (i, fi) in f[..n].iter_mut().enumerate() {
+                fi[0] += ax[i] + bx[i];
+                fi[1] += ay[i] + by[i];
+                fi[2] += az[i] + bz[i];
+            }
         }
     }
 }
