@@ -1,5 +1,5 @@
-//! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--no-lammps]
-//! [--only hydra|sweep|micelle]`: speed, measured side by side in one run on this machine, min
+//! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--hydra-reps N]
+//! [--no-lammps] [--only hydra|sweep|micelle]`: speed, measured side by side in one run on this machine, min
 //! and median of several repetitions, written to `docs/performance.md` (not with `--only`,
 //! which times one part while working on it and only prints).
 //!
@@ -19,6 +19,8 @@ struct Options {
     hydra_steps: u64,
     micelle_steps: u64,
     reps: usize,
+    /// Repetitions of the Hydra runs (short, and the closest to a target: more of them).
+    hydra_reps: usize,
     lammps: bool,
     only: Option<String>,
 }
@@ -29,6 +31,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         hydra_steps: 100_000,
         micelle_steps: 10_000,
         reps: 3,
+        hydra_reps: 7,
         lammps: true,
         only: None,
     };
@@ -43,6 +46,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--hydra-steps" => o.hydra_steps = num(a)?,
             "--micelle-steps" => o.micelle_steps = num(a)?,
             "--reps" => o.reps = num(a)?.max(1) as usize,
+            "--hydra-reps" => o.hydra_reps = num(a)?.max(1) as usize,
             "--no-lammps" => o.lammps = false,
             "--sweep-duration" => o.sweep_duration = num(a)? as f64,
             "--only" => match it.next().map(String::as_str) {
@@ -144,7 +148,7 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let net = model_build::build(&spec).map_err(|e| e.to_string())?;
     let steps = o.hydra_steps;
     let mut times = Vec::new();
-    for _ in 0..o.reps.max(3) {
+    for _ in 0..o.hydra_reps {
         let mut sim = runner::assemble(&net, Vec::new());
         let t0 = Instant::now();
         sim.advance(steps, 100).map_err(|e| e.to_string())?;
@@ -160,10 +164,11 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     println!("{line}");
     let _ = writeln!(
         md,
-        "## Hydra\n\nThe default network ({} beads, {} springs), {steps} steps at Δt = {:.5} su, bare loop.\n\n| engine | min [s] | median [s] | bead-steps/s (median) |\n|---|---|---|---|\n| somersault, 1 thread | {min:.3} | {med:.3} | {:.3e} |",
+        "## Hydra\n\nThe default network ({} beads, {} springs), {steps} steps at Δt = {:.5} su, bare loop; {} repetitions per engine.\n\n| engine | min [s] | median [s] | bead-steps/s (median) |\n|---|---|---|---|\n| somersault, 1 thread | {min:.3} | {med:.3} | {:.3e} |",
         net.bead_count(),
         net.springs.len(),
         net.plan.time_step,
+        o.hydra_reps,
         steps as f64 * net.bead_count() as f64 / med
     );
     let ratio = if o.lammps {
@@ -176,7 +181,7 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
             &lammps::hydra::input_script(&net, steps, steps),
         )?;
         let mut rows = Vec::new();
-        for (ranks, lmin, lmed) in lammps_runs(&dir, "in.hydra", o.reps.max(3))? {
+        for (ranks, lmin, lmed) in lammps_runs(&dir, "in.hydra", o.hydra_reps)? {
             println!("default Hydra, LAMMPS, {ranks} rank(s): min {lmin:.3} s, median {lmed:.3} s");
             let _ = writeln!(
                 md,
@@ -234,8 +239,8 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
         "--only",
         "hydra",
         "--no-lammps",
-        "--reps",
-        "1",
+        "--hydra-reps",
+        "3",
         "--hydra-steps",
         &steps_arg,
     ];
