@@ -59,22 +59,33 @@ fn parse(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
-/// What bounds each figure (from profiling with `perf record` and microbenchmarks, not
-/// measured by this run, except the Hydra profile and band fill written above it; the issue
-/// notes give the microbenchmarks' numbers and commands).
-const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element, which share the CPU's divide unit). The divide unit's floor measured above is the part of the kernel's time that exact IEEE arithmetic cannot avoid; the rest is the kernel's loads and stores (per element eight inputs and six read-modify-written accumulators), which the CPU overlaps only partly with the divisions. Microbenchmarks of that kernel (not rerun by this command; issue 7's notes give their numbers and commands) found no single bound to remove: dropping the square root, the division, or the read-modify-write of the force accumulators each saved a small part; a multiply-only inverse square root (Newton steps from a bit-trick or single-precision guess: more multiplications) made it slower, and so did splitting each band into a divide pass and a force pass; fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster; taking the divide unit out entirely, with AVX-512's approximate inverse square root (`vrsqrt14pd`) and two Newton steps, left the spring evaluation unchanged within noise (and would make results depend on the instruction set); so did folding gravity into the springs' final pass. Cutting bands into bead blocks that stay in the L1 cache was slower (each block pays the loop's start-up and scalar tail), and so was writing each band's forces to arrays of its own (stores only, then one summing pass: the outputs no longer fit in the L1 cache). At 500 beads everything the kernel touches fits in the L2 cache. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays, the generic springs, gravity and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved. This virtual machine's timings vary by about a tenth from run to run, so a ratio near a target can land on either side of it.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
+/// What bounds each figure (from profiling with `perf record` and microbenchmarks). It holds
+/// no measured numbers: those of this run are written above it (profile, band fill, divide
+/// unit's floor); the issue notes give the microbenchmarks' numbers and commands.
+const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element, which share the CPU's divide unit). The divide unit's floor measured above is the part of the kernel's time that exact IEEE arithmetic cannot avoid; the rest is the kernel's loads and stores (per element eight inputs and six read-modify-written accumulators), which the CPU overlaps only partly with the divisions. Microbenchmarks of that kernel (not rerun by this command; issue 7's notes give their numbers and commands) found no single bound to remove: dropping the square root, the division, or the read-modify-write of the force accumulators each saved a small part; a multiply-only inverse square root (Newton steps from a bit-trick or single-precision guess: more multiplications) made it slower, and so did splitting each band into a divide pass and a force pass; fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster; taking the divide unit out entirely, with AVX-512's approximate inverse square root (`vrsqrt14pd`) and two Newton steps, left the spring evaluation unchanged within noise (and would make results depend on the instruction set). Cutting bands into bead blocks that stay in the L1 cache was slower (each block pays the loop's start-up and scalar tail), and so was writing each band's forces to arrays of its own (stores only, then one summing pass: the outputs no longer fit in the L1 cache). At 500 beads everything the kernel touches fits in the L2 cache. Laying every array the kernel touches out in one 64-byte aligned buffer, staggered modulo 4 KiB, avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. The rest of a step is short passes over the beads: the fused velocity/position update, the copies between the state's array-of-structs layout and the kernel's structure-of-arrays (gravity is added in the copy back), the generic springs (separations gathered so that their square roots vectorise) and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved. Timings on this virtual machine drift between runs (compare the min and median columns); the engines are timed in turn so that a slow spell hits each of them, but a ratio near a target can still land on either side of it from one run to the next.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
 
-/// `reps` timings (seconds) of `timed` in a pool of `threads` threads.
-fn on_threads(
-    threads: usize,
-    reps: usize,
-    timed: impl Fn() -> Result<f64, String> + Sync,
-) -> Result<Vec<f64>, String> {
-    let pool = rayon::ThreadPoolBuilder::new()
+/// A pool of `threads` threads to time a parallel run in.
+fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| e.to_string())?;
-    (0..reps).map(|_| pool.install(&timed)).collect()
+        .map_err(|e| e.to_string())
+}
+
+/// A timed run: seconds, or why it failed.
+type Timed<'a> = &'a mut dyn FnMut() -> Result<f64, String>;
+
+/// `reps` timings of each contender, taken in turn (A B C, A B C, …) rather than all of one
+/// first: a slow spell of the machine then falls on every contender alike instead of on
+/// whichever happened to run during it, so the ratios are fairer than the times.
+fn rounds(reps: usize, contenders: &mut [Timed<'_>]) -> Result<Vec<Vec<f64>>, String> {
+    let mut times = vec![Vec::with_capacity(reps); contenders.len()];
+    for _ in 0..reps {
+        for (timed, t) in contenders.iter_mut().zip(&mut times) {
+            t.push(timed()?);
+        }
+    }
+    Ok(times)
 }
 
 /// (min, median) of `times`.
@@ -147,14 +158,35 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let net = model_build::build(&spec).map_err(|e| e.to_string())?;
     let steps = o.hydra_steps;
-    let mut times = Vec::new();
-    for _ in 0..o.hydra_reps {
+    let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
+    if o.lammps {
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        lammps::write(&dir, "hydra.data", &lammps::hydra::data_file(&net))?;
+        lammps::write(
+            &dir,
+            "in.hydra",
+            &lammps::hydra::input_script(&net, steps, steps),
+        )?;
+    }
+    let mut ours = || {
         let mut sim = runner::assemble(&net, Vec::new());
         let t0 = Instant::now();
         sim.advance(steps, 100).map_err(|e| e.to_string())?;
-        times.push(t0.elapsed().as_secs_f64());
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let mut serial = || lammps_loop(&dir, "in.hydra", 1);
+    let mut two = || lammps_loop(&dir, "in.hydra", 2);
+    let mut contenders: Vec<Timed<'_>> = vec![&mut ours];
+    if o.lammps {
+        contenders.push(&mut serial);
+        contenders.push(&mut two);
     }
-    let (min, med) = stats(&mut times);
+    let times = rounds(o.hydra_reps, &mut contenders);
+    if o.lammps {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let mut stats_of: Vec<(f64, f64)> = times?.iter_mut().map(|t| stats(t)).collect();
+    let (min, med) = stats_of.remove(0);
     let line = format!(
         "default Hydra: {} beads, {} springs, {steps} steps, 1 thread: min {min:.3} s, median {med:.3} s, {:.3e} bead-steps/s",
         net.bead_count(),
@@ -164,40 +196,29 @@ fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     println!("{line}");
     let _ = writeln!(
         md,
-        "## Hydra\n\nThe default network ({} beads, {} springs), {steps} steps at Δt = {:.5} su, bare loop; {} repetitions per engine.\n\n| engine | min [s] | median [s] | bead-steps/s (median) |\n|---|---|---|---|\n| somersault, 1 thread | {min:.3} | {med:.3} | {:.3e} |",
+        "## Hydra\n\nThe default network ({} beads, {} springs), {steps} steps at Δt = {:.5} su, bare loop; {} repetitions per engine, taken in turn.\n\n| engine | min [s] | median [s] | bead-steps/s (median) |\n|---|---|---|---|\n| somersault, 1 thread | {min:.3} | {med:.3} | {:.3e} |",
         net.bead_count(),
         net.springs.len(),
         net.plan.time_step,
         o.hydra_reps,
         steps as f64 * net.bead_count() as f64 / med
     );
-    let ratio = if o.lammps {
-        let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-        lammps::write(&dir, "hydra.data", &lammps::hydra::data_file(&net))?;
-        lammps::write(
-            &dir,
-            "in.hydra",
-            &lammps::hydra::input_script(&net, steps, steps),
-        )?;
-        let mut rows = Vec::new();
-        for (ranks, lmin, lmed) in lammps_runs(&dir, "in.hydra", o.hydra_reps)? {
+    let ratio = if let [(_, serial), (_, two)] = stats_of[..] {
+        for (ranks, (lmin, lmed)) in [1, 2].iter().zip(&stats_of) {
             println!("default Hydra, LAMMPS, {ranks} rank(s): min {lmin:.3} s, median {lmed:.3} s");
             let _ = writeln!(
                 md,
                 "| LAMMPS, {ranks} MPI rank(s) | {lmin:.3} | {lmed:.3} | {:.3e} |",
                 steps as f64 * net.bead_count() as f64 / lmed
             );
-            rows.push(lmed);
         }
         let _ = writeln!(
             md,
             "\nsomersault (1 thread) is {:.2}× as fast as LAMMPS serial and {:.2}× as fast as LAMMPS on 2 ranks.\n",
-            rows[0] / med,
-            rows[1] / med
+            serial / med,
+            two / med
         );
-        let _ = std::fs::remove_dir_all(&dir);
-        Some(rows[0] / med)
+        Some(serial / med)
     } else {
         md.push('\n');
         None
@@ -281,24 +302,6 @@ fn squared_lengths(net: &network::Network) -> Vec<f64> {
         .collect()
 }
 
-/// (ranks, min, median) of LAMMPS's loop time for `script`, serial and on 2 MPI ranks.
-fn lammps_runs(
-    dir: &std::path::Path,
-    script: &str,
-    reps: usize,
-) -> Result<Vec<(usize, f64, f64)>, String> {
-    let mut out = Vec::new();
-    for ranks in [1usize, 2] {
-        let mut times = Vec::new();
-        for _ in 0..reps {
-            times.push(lammps_loop(dir, script, ranks)?);
-        }
-        let (min, med) = stats(&mut times);
-        out.push((ranks, min, med));
-    }
-    Ok(out)
-}
-
 /// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks.
 fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64, String> {
     let mut cmd = if ranks == 1 {
@@ -342,19 +345,24 @@ fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
             nets.push(model_build::build(&spec).map_err(|e| e.to_string())?);
         }
     }
-    let mut med = Vec::new();
-    for threads in [1usize, 2] {
-        let mut times = on_threads(threads, o.reps, || {
-            let t0 = Instant::now();
-            nets.par_iter().try_for_each(|net| {
-                let mut sink = trajectory::MemorySink::default();
-                runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
-                    .map(|_| ())
-                    .map_err(|e| e.to_string())
-            })?;
-            Ok(t0.elapsed().as_secs_f64())
+    let sweep = || {
+        let t0 = Instant::now();
+        nets.par_iter().try_for_each(|net| {
+            let mut sink = trajectory::MemorySink::default();
+            runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
+                .map(|_| ())
+                .map_err(|e| e.to_string())
         })?;
-        let (min, m) = stats(&mut times);
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let (one, two) = (pool(1)?, pool(2)?);
+    let times = rounds(
+        o.reps,
+        &mut [&mut || one.install(sweep), &mut || two.install(sweep)],
+    )?;
+    let mut med = Vec::new();
+    for (threads, mut t) in [1usize, 2].into_iter().zip(times) {
+        let (min, m) = stats(&mut t);
         println!(
             "sweep of {} runs, {threads} thread(s): min {min:.2} s, median {m:.2} s",
             nets.len()
@@ -363,9 +371,10 @@ fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     }
     let _ = writeln!(
         md,
-        "## Sweeps\n\nA phase-diagram sweep of {} runs (α ∈ {{1, 3, 10, 30}} × Δρ ∈ {{2, …, 16}} %, {} su each, observables recorded in memory), one run per thread.\n\n| threads | min [s] | median [s] |\n|---|---|---|",
+        "## Sweeps\n\nA phase-diagram sweep of {} runs (α ∈ {{1, 3, 10, 30}} × Δρ ∈ {{2, …, 16}} %, {} su each, observables recorded in memory), one run per thread; {} repetitions each, taken in turn.\n\n| threads | min [s] | median [s] |\n|---|---|---|",
         nets.len(),
-        o.sweep_duration
+        o.sweep_duration,
+        o.reps
     );
     for (t, min, m) in &med {
         let _ = writeln!(md, "| {t} | {min:.2} | {m:.2} |");
@@ -414,28 +423,9 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     }
     let start = sim.state.clone();
     let steps = o.micelle_steps;
-    let mut rows: Vec<(String, f64, f64)> = Vec::new();
-    for threads in [1usize, 2] {
-        let mut times = on_threads(threads, o.reps, || {
-            let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
-            let t0 = Instant::now();
-            let builds = s.forces.list.builds();
-            for _ in 0..steps {
-                s.step().map_err(|e| e.to_string())?;
-            }
-            let t = t0.elapsed().as_secs_f64();
-            let builds = s.forces.list.builds() - builds;
-            BUILDS.store(builds, std::sync::atomic::Ordering::Relaxed);
-            println!("  {builds} list builds in {steps} steps");
-            Ok(t)
-        })?;
-        let (min, med) = stats(&mut times);
-        println!("micelle, somersault, {threads} thread(s): min {min:.2} s, median {med:.2} s");
-        rows.push((format!("somersault, {threads} thread(s)"), min, med));
-    }
+    let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));
     let mut lammps_note = String::new();
     if o.lammps {
-        let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         lammps::write(
             &dir,
@@ -448,18 +438,52 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
             "in.micelle",
             &lammps::micelle::input_script(&sys, steps, steps, sys.seed),
         )?;
-        for (ranks, min, med) in lammps_runs(&dir, "in.micelle", o.reps)? {
-            println!("micelle, LAMMPS, {ranks} rank(s): min {min:.2} s, median {med:.2} s");
-            rows.push((format!("LAMMPS, {ranks} MPI rank(s)"), min, med));
-        }
-        let _ = std::fs::remove_dir_all(&dir);
     } else {
         lammps_note = " (LAMMPS not run: --no-lammps)".into();
     }
+    let ours = || {
+        let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        let t0 = Instant::now();
+        let builds = s.forces.list.builds();
+        for _ in 0..steps {
+            s.step().map_err(|e| e.to_string())?;
+        }
+        let t = t0.elapsed().as_secs_f64();
+        let builds = s.forces.list.builds() - builds;
+        BUILDS.store(builds, std::sync::atomic::Ordering::Relaxed);
+        println!("  {builds} list builds in {steps} steps");
+        Ok(t)
+    };
+    let (one, two) = (pool(1)?, pool(2)?);
+    let mut ours_one = || one.install(ours);
+    let mut ours_two = || two.install(ours);
+    let mut serial = || lammps_loop(&dir, "in.micelle", 1);
+    let mut ranks_two = || lammps_loop(&dir, "in.micelle", 2);
+    let mut contenders: Vec<Timed<'_>> = vec![&mut ours_one, &mut ours_two];
+    let mut names = vec![
+        "somersault, 1 thread(s)".to_string(),
+        "somersault, 2 thread(s)".to_string(),
+    ];
+    if o.lammps {
+        contenders.push(&mut serial);
+        contenders.push(&mut ranks_two);
+        names.push("LAMMPS, 1 MPI rank(s)".into());
+        names.push("LAMMPS, 2 MPI rank(s)".into());
+    }
+    let times = rounds(o.reps, &mut contenders);
+    if o.lammps {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let mut rows: Vec<(String, f64, f64)> = Vec::new();
+    for (name, mut t) in names.into_iter().zip(times?) {
+        let (min, med) = stats(&mut t);
+        println!("micelle, {name}: min {min:.2} s, median {med:.2} s");
+        rows.push((name, min, med));
+    }
     let _ = writeln!(
         md,
-        "## Micelles\n\nThe default system ({n} monomers, 90 × 30 × 30 σ³, ρ = 0.160, shifted-force cut-offs 3.0 / 4.75 σ, skin {}, Δt = {}), {steps} steps from an equilibrated state, periodic box, Langevin{lammps_note}.\n\n| engine | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|",
-        sys.plan.skin, sys.plan.dt
+        "## Micelles\n\nThe default system ({n} monomers, 90 × 30 × 30 σ³, ρ = 0.160, shifted-force cut-offs 3.0 / 4.75 σ, skin {}, Δt = {}), {steps} steps from an equilibrated state, periodic box, Langevin{lammps_note}; {} repetitions per engine, taken in turn.\n\n| engine | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|",
+        sys.plan.skin, sys.plan.dt, o.reps
     );
     for (name, min, med) in &rows {
         let _ = writeln!(
