@@ -200,11 +200,7 @@ impl Plan {
             );
         }
         self.generic.add_to(xs, &mut fa);
-        match out {
-            Output::Add => gather_forces(&fa, &fb, f, None, false),
-            Output::Assign => gather_forces(&fa, &fb, f, None, true),
-            Output::AssignPlus(plus) => gather_forces(&fa, &fb, f, Some(plus), true),
-        }
+        gather_forces(&fa, &fb, f, out);
     }
 }
 
@@ -363,24 +359,18 @@ fn scatter_positions(x: &[Vec3], soa: &mut [&mut [f64]; 3]) {
     }
 }
 
-/// f += fa + fb (or f = fa + fb with `assign`, or f = (fa + fb) + plus), coordinate arrays
-/// back into array-of-structs forces.
+/// fa + fb, coordinate arrays back into array-of-structs forces: added to `f`, written over it,
+/// or written over it plus a constant, as `out` says.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn gather_forces(
-    fa: &[&mut [f64]; 3],
-    fb: &[&mut [f64]; 3],
-    f: &mut [Vec3],
-    plus: Option<&[Vec3]>,
-    assign: bool,
-) {
+fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out: Output<'_>) {
     let n = f.len().min(fa[0].len());
     let [ax, ay, az] = fa;
     let [bx, by, bz] = fb;
     let (ax, ay, az) = (&ax[..n], &ay[..n], &az[..n]);
     let (bx, by, bz) = (&bx[..n], &by[..n], &bz[..n]);
     // one loop per case, no branch inside
-    match (plus, assign) {
-        (Some(plus), _) => {
+    match out {
+        Output::AssignPlus(plus) => {
             let n = n.min(plus.len());
             let plus = &plus[..n];
             for (i, fi) in f[..n].iter_mut().enumerate() {
@@ -392,12 +382,12 @@ fn gather_forces(
                 ];
             }
         }
-        (None, true) => {
+        Output::Assign => {
             for (i, fi) in f[..n].iter_mut().enumerate() {
                 *fi = [ax[i] + bx[i], ay[i] + by[i], az[i] + bz[i]];
             }
         }
-        (None, false) => {
+        Output::Add => {
             for (i, fi) in f[..n].iter_mut().enumerate() {
                 fi[0] += ax[i] + bx[i];
                 fi[1] += ay[i] + by[i];
