@@ -4,9 +4,11 @@ use crate::Vec3;
 
 /// A conservative force field over all beads.
 ///
-/// Life cycle: built once from data, then [`Force::accumulate`] is called once per step and
-/// [`Force::energy`] only when an observer asks (energies are not needed to integrate).
-/// Implementations must not allocate in `accumulate`.
+/// Life cycle: built once from data, then once per step one of [`Force::accumulate`],
+/// [`Force::assign`] (the first force of a set) or [`Force::assign_plus`] (the first force of a
+/// set whose second is [`Force::constant`]), and [`Force::energy`] only when an observer asks
+/// (energies are not needed to integrate). Implementations must not allocate in the per-step
+/// calls.
 pub trait Force: Send + Sync {
     /// A short name used in energy breakdowns ("springs", "gravity", "floor").
     fn name(&self) -> &'static str;
