@@ -1,7 +1,8 @@
 //! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--hydra-reps N]
-//! [--no-lammps] [--only hydra|sweep|micelle]`: speed, measured side by side in one run on this machine, min
-//! and median of several repetitions, written to `docs/performance.md` (not with `--only`,
-//! which times one part while working on it and only prints).
+//! [--no-lammps] [--only hydra|sweep|micelle]`: speed, measured side by side in one run on
+//! this machine, min and median of several repetitions taken in turn, written to
+//! `docs/performance.md` (not with `--only`, which times one part while working on it and only
+//! prints).
 //!
 //! - Hydra: the default network, bare loop (no output), one thread.
 //! - Micelles: the default 90 × 30 × 30 σ³ system at ρ = 0.160 from an equilibrated state (our

@@ -73,7 +73,7 @@ impl ForceSet {
             return;
         };
         let folded = match rest.first().and_then(|second| second.constant()) {
-            Some(plus) if plus.len() == f.len() => {
+            Some(plus) => {
                 first.assign_plus(x, f, plus);
                 1
             }
