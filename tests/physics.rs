@@ -210,23 +210,156 @@ fn energy_is_conserved_without_drag_to_second_order() {
     );
 }
 
+/// Every value of `a` has the bits of the same value in `b`.
+fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    a.len() == b.len()
+        && a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .all(|(p, q)| p.to_bits() == q.to_bits())
+}
+
 #[test]
 fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
-    // the default network: drag, gravity, floor and anchored beads all in play
+    // the default network: drag, gravity, floor and anchored beads all in play; single steps
+    // run per bead, a long stretch on coordinate arrays (every force has a column form), and a
+    // stretch with columns switched off fuses the per-bead passes
     let net = workspace_tests::default_network(&[]);
     let mut single = runner::assemble(&net, Vec::new());
     let mut fused = runner::assemble(&net, Vec::new());
+    let mut columns = runner::assemble(&net, Vec::new());
     for _ in 0..257 {
         single.step().expect("single steps");
     }
+    fused.integrator.use_columns = false;
     fused.advance_to(257).expect("fused stretch");
-    assert_eq!(fused.state.step, 257);
-    assert!(single.state.x == fused.state.x, "positions differ");
-    assert!(single.state.v == fused.state.v, "velocities differ");
-    assert!(
-        single.integrator.previous_forces() == fused.integrator.previous_forces(),
-        "the remembered forces differ"
+    let run = columns.integrator.run_columns(
+        &mut columns.state,
+        &mut columns.forces,
+        257,
+        integrate::FINITE_CHECK_EVERY,
     );
+    assert_eq!(run, integrate::verlet::ColumnRun::Done);
+    for (name, sim) in [("fused", &fused), ("columns", &columns)] {
+        assert_eq!(sim.state.step, 257, "{name}");
+        assert_eq!(sim.state.time.to_bits(), single.state.time.to_bits(), "{name}");
+        assert!(same_bits(&single.state.x, &sim.state.x), "{name}: positions differ");
+        assert!(same_bits(&single.state.v, &sim.state.v), "{name}: velocities differ");
+        assert!(
+            same_bits(single.integrator.forces(), sim.integrator.forces()),
+            "{name}: the forces differ"
+        );
+        assert!(
+            same_bits(
+                single.integrator.previous_forces(),
+                sim.integrator.previous_forces()
+            ),
+            "{name}: the remembered forces differ"
+        );
+    }
+    // and a later stretch through `advance_to` (columns again) continues with the same bits
+    single.advance_to(600).expect("per-bead continuation");
+    columns.advance_to(600).expect("columns continuation");
+    assert!(same_bits(&single.state.x, &columns.state.x));
+}
+
+#[test]
+fn a_force_without_a_column_form_keeps_the_run_per_bead() {
+    struct Nudge;
+    impl Force for Nudge {
+        fn name(&self) -> &'static str {
+            "nudge"
+        }
+        fn accumulate(&mut self, _x: &[[f64; 3]], f: &mut [[f64; 3]]) {
+            f[3][0] += 1e-3;
+        }
+        fn energy(&self, x: &[[f64; 3]]) -> f64 {
+            -1e-3 * x[3][0]
+        }
+    }
+    let net = workspace_tests::default_network(&[]);
+    let mut sim = runner::assemble(&net, vec![Box::new(Nudge)]);
+    let before = sim.state.clone();
+    let run = sim
+        .integrator
+        .run_columns(&mut sim.state, &mut sim.forces, 100, integrate::FINITE_CHECK_EVERY);
+    assert_eq!(run, integrate::verlet::ColumnRun::Unavailable);
+    assert_eq!(sim.state, before, "an unavailable column run changed the state");
+    sim.advance_to(100).expect("per-bead run");
+    assert_eq!(sim.state.step, 100);
+}
+
+#[test]
+fn a_blow_up_on_columns_is_caught_at_the_step_and_bead_of_the_per_bead_path() {
+    // a time step far beyond the stiffest spring's stability limit
+    let net = workspace_tests::default_network(&[]);
+    let blow = |columns: bool| {
+        let mut sim = runner::assemble(&net, Vec::new());
+        sim.integrator.dt *= 40.0;
+        sim.integrator.use_columns = columns;
+        let err = sim.advance_to(100_000).expect_err("blows up");
+        (err, sim.state)
+    };
+    let (on_columns, state_c) = blow(true);
+    let (per_bead, state_b) = blow(false);
+    assert_eq!(on_columns, per_bead);
+    assert_eq!(on_columns.step % integrate::FINITE_CHECK_EVERY, 0);
+    assert!(same_bits(&state_c.x, &state_b.x), "the states at the blow-up differ");
+    assert!(same_bits(&state_c.v, &state_b.v), "the velocities at the blow-up differ");
+}
+
+#[test]
+fn column_forces_give_the_bits_of_per_bead_forces() {
+    let n = 40u32;
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let t = f64::from(i);
+            [(0.7 * t).sin(), (0.3 * t).cos() + 0.02 * t, 0.2 + 0.05 * t]
+        })
+        .collect();
+    let mut springs = HarmonicSprings::new();
+    for d in [1, 4] {
+        for i in 0..n - d {
+            springs.add(i, i + d, 1.0 + f64::from(i % 3), 0.4, 0);
+        }
+    }
+    springs.add(2, 33, 1.5, 0.8, 0); // generic
+    let g: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 1e-3 * f64::from(i), -0.2]).collect();
+    let floor = WcaFloor {
+        height: 0.0,
+        sigma: 0.5,
+        epsilon: 1.0,
+    };
+    let sets: [Vec<Box<dyn Force>>; 3] = [
+        // gravity folded into the springs' pass
+        vec![
+            Box::new(springs.clone()),
+            Box::new(ConstantForce::new(g.clone())),
+            Box::new(floor),
+        ],
+        // springs assign, the floor adds
+        vec![Box::new(springs.clone()), Box::new(floor)],
+        // the floor assigns (the default: zero, then add), gravity and springs add
+        vec![
+            Box::new(floor),
+            Box::new(ConstantForce::new(g.clone())),
+            Box::new(springs.clone()),
+        ],
+    ];
+    for (q, set) in sets.into_iter().enumerate() {
+        let mut set = ForceSet::new(set);
+        assert!(set.has_columns());
+        let mut per_bead = vec![[7.0; 3]; n as usize];
+        set.compute(&x, &mut per_bead);
+        let cols: [Vec<f64>; 3] = std::array::from_fn(|c| x.iter().map(|p| p[c]).collect());
+        let mut f: [Vec<f64>; 3] = std::array::from_fn(|_| vec![7.0; n as usize]);
+        let [fx, fy, fz] = &mut f;
+        assert!(set.compute_columns([&cols[0], &cols[1], &cols[2]], [fx, fy, fz]));
+        let joined: Vec<[f64; 3]> = (0..n as usize).map(|i| [f[0][i], f[1][i], f[2][i]]).collect();
+        assert!(per_bead.iter().any(|f| f[2] > 1.0), "no bead touches the floor");
+        assert!(same_bits(&per_bead, &joined), "set {q}: column forces differ");
+    }
 }
 
 /// The springs' banded evaluation against the direct sum of each spring's force: a 60-bead

@@ -7,6 +7,7 @@
 //! blow-up checks see it rather than a division by zero.
 
 use crate::Vec3;
+use crate::columns::{ColumnForce, Columns, ColumnsMut};
 use crate::force::Force;
 
 /// Beads tested together for contact with the floor.
@@ -68,6 +69,10 @@ impl Force for WcaFloor {
         }
     }
 
+    fn columns(&mut self) -> Option<&mut dyn ColumnForce> {
+        Some(self)
+    }
+
     fn energy(&self, x: &[Vec3]) -> f64 {
         let cutoff = self.cutoff();
         x.iter()
@@ -75,5 +80,27 @@ impl Force for WcaFloor {
             .filter(|h| *h < cutoff)
             .map(|h| self.at(h).0)
             .sum()
+    }
+}
+
+impl ColumnForce for WcaFloor {
+    /// Only the heights are read and only the z forces written.
+    fn accumulate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>) {
+        let cutoff = self.cutoff();
+        let [_, _, fz] = f;
+        for (zc, fc) in x[2].chunks(CHUNK).zip(fz.chunks_mut(CHUNK)) {
+            let touching = zc
+                .iter()
+                .fold(false, |any, z| any | (z - self.height < cutoff));
+            if !touching {
+                continue;
+            }
+            for (z, fi) in zc.iter().zip(fc.iter_mut()) {
+                let h = z - self.height;
+                if h < cutoff {
+                    *fi += self.at(h).1;
+                }
+            }
+        }
     }
 }

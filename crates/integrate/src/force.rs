@@ -1,6 +1,7 @@
 //! The force trait and a set of forces evaluated together.
 
 use crate::Vec3;
+use crate::columns::{ColumnForce, Columns, ColumnsMut};
 
 /// A conservative force field over all beads.
 ///
@@ -32,6 +33,12 @@ pub trait Force: Send + Sync {
     /// The per-bead values of a force that does not depend on the positions (gravity), so that
     /// a set can fold it into the previous force's pass; `None` (the default) for any other.
     fn constant(&self) -> Option<&[Vec3]> {
+        None
+    }
+    /// This force's column form ([`crate::columns`]), when it has one: the same forces on
+    /// coordinate arrays. `None` (the default) keeps a set that holds this force on the
+    /// per-bead path.
+    fn columns(&mut self) -> Option<&mut dyn ColumnForce> {
         None
     }
     /// Potential energy at positions `x`.
@@ -85,6 +92,46 @@ impl ForceSet {
         for force in &mut rest[folded..] {
             force.accumulate(x, f);
         }
+    }
+
+    /// True when every force of the set has a column form ([`Force::columns`]).
+    pub fn has_columns(&mut self) -> bool {
+        self.forces.iter_mut().all(|f| f.columns().is_some())
+    }
+
+    /// [`ForceSet::compute`] on coordinate arrays: the same sums in the same order, so the
+    /// same bits. Returns false, with `f` unspecified, when a force has no column form.
+    pub fn compute_columns(&mut self, x: Columns<'_>, mut f: ColumnsMut<'_>) -> bool {
+        let Some((first, rest)) = self.forces.split_first_mut() else {
+            for c in &mut f {
+                c.fill(0.0);
+            }
+            return true;
+        };
+        let Some(first) = first.columns() else {
+            return false;
+        };
+        let plus = rest
+            .first_mut()
+            .and_then(|second| second.columns())
+            .and_then(|second| second.constant_columns());
+        let folded = match plus {
+            Some(plus) => {
+                first.assign_plus_columns(x, crate::columns::reborrow(&mut f), plus);
+                1
+            }
+            None => {
+                first.assign_columns(x, crate::columns::reborrow(&mut f));
+                0
+            }
+        };
+        for force in &mut rest[folded..] {
+            let Some(force) = force.columns() else {
+                return false;
+            };
+            force.accumulate_columns(x, crate::columns::reborrow(&mut f));
+        }
+        true
     }
 
     /// Total potential energy at `x`.

@@ -16,10 +16,12 @@
 //! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
 //! formats. Hot loops do not allocate.
 
+pub mod columns;
 pub mod floor;
 pub mod force;
 pub mod gravity;
 pub mod langevin;
+mod layout;
 pub mod layers;
 pub mod noise;
 pub mod pair;
@@ -114,6 +116,18 @@ impl Simulation {
     /// checked for finiteness at the same steps (every [`FINITE_CHECK_EVERY`]), in runs of
     /// steps that the integrator can fuse ([`DampedVerlet::steps`]).
     pub fn advance_to(&mut self, target: u64) -> Result<(), BlowUp> {
+        match self.integrator.run_columns(
+            &mut self.state,
+            &mut self.forces,
+            target,
+            FINITE_CHECK_EVERY,
+        ) {
+            verlet::ColumnRun::Done => return Ok(()),
+            verlet::ColumnRun::NotFinite => {
+                return Err(self.diagnose("a position is not finite".into()));
+            }
+            verlet::ColumnRun::Unavailable => {}
+        }
         while self.state.step < target {
             let next_check = (self.state.step / FINITE_CHECK_EVERY + 1) * FINITE_CHECK_EVERY;
             let n = target.min(next_check) - self.state.step;

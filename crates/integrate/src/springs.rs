@@ -21,6 +21,7 @@ mod plan;
 pub const MIN_SEPARATION: f64 = 1e-150;
 
 use crate::Vec3;
+use crate::columns::{ColumnForce, Columns, ColumnsMut};
 use crate::force::Force;
 use plan::{Output, Plan};
 
@@ -95,13 +96,22 @@ impl HarmonicSprings {
         self.plan.as_ref().map(|p| p.band_slots())
     }
 
-    fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<'_>) {
-        if self.plan.as_ref().is_none_or(|p| p.beads() != x.len()) {
-            self.plan = Some(Plan::new(&self.ij, &self.k, &self.rest, x.len()));
+    /// The plan for `beads` beads, compiled on first use (or when the bead count changed).
+    fn plan(&mut self, beads: usize) -> &mut Plan {
+        if self.plan.as_ref().is_none_or(|p| p.beads() != beads) {
+            self.plan = None;
         }
-        if let Some(plan) = self.plan.as_mut() {
-            plan.evaluate(x, f, out);
-        }
+        self.plan
+            .get_or_insert_with(|| Plan::new(&self.ij, &self.k, &self.rest, beads))
+    }
+
+    fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<&[Vec3]>) {
+        self.plan(x.len()).evaluate(x, f, out);
+    }
+
+    fn evaluate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>, out: Output<Columns<'_>>) {
+        let beads = x.iter().map(|c| c.len()).chain(f.iter().map(|c| c.len())).min();
+        self.plan(beads.unwrap_or(0)).evaluate_columns(x, f, out);
     }
 
     fn delta(&self, x: &[Vec3], s: usize) -> (Vec3, f64) {
@@ -134,6 +144,10 @@ impl Force for HarmonicSprings {
         }
     }
 
+    fn columns(&mut self) -> Option<&mut dyn ColumnForce> {
+        Some(self)
+    }
+
     fn energy(&self, x: &[Vec3]) -> f64 {
         (0..self.len())
             .map(|s| {
@@ -141,5 +155,26 @@ impl Force for HarmonicSprings {
                 0.5 * self.k[s] * (r - self.rest[s]).powi(2)
             })
             .sum()
+    }
+}
+
+impl ColumnForce for HarmonicSprings {
+    fn accumulate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>) {
+        self.evaluate_columns(x, f, Output::Add);
+    }
+
+    fn assign_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>) {
+        self.evaluate_columns(x, f, Output::Assign);
+    }
+
+    fn assign_plus_columns(&mut self, x: Columns<'_>, mut f: ColumnsMut<'_>, plus: Columns<'_>) {
+        let n = f[0].len();
+        let lengths = x.iter().chain(&plus).map(|c| c.len());
+        if lengths.chain(f.iter().map(|c| c.len())).all(|len| len == n) {
+            self.evaluate_columns(x, f, Output::AssignPlus(plus));
+        } else {
+            self.assign_columns(x, crate::columns::reborrow(&mut f));
+            crate::columns::add_columns(plus, f);
+        }
     }
 }

@@ -10,8 +10,26 @@
 //! keeps the printed form for comparison: it lags the force by a step and is first order.
 //! With γ = 0 the corrected scheme is the ordinary (symplectic, second-order) velocity Verlet.
 
+use crate::columns::{ColumnsMut, join_beads, reborrow, split_beads, view};
 use crate::force::ForceSet;
+use crate::layout::Staggered;
 use crate::{State, Vec3};
+
+/// The fewest steps a run takes on coordinate arrays ([`DampedVerlet::run_columns`]): shorter
+/// runs stay per bead, where they do not pay for copying the state into columns and back.
+pub const MIN_COLUMN_STEPS: u64 = 16;
+
+/// How [`DampedVerlet::run_columns`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnRun {
+    /// The target step was reached.
+    Done,
+    /// At a check step a position was not finite; the state is that step's.
+    NotFinite,
+    /// Nothing was done: the run is too short, the scheme or coefficients are not the fast
+    /// path's, columns are switched off, or a force has no column form.
+    Unavailable,
+}
 
 /// Which forces enter the velocity update.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,6 +65,11 @@ pub struct DampedVerlet {
     f_prev: Vec<Vec3>,
     f_now: Vec<Vec3>,
     f_new: Vec<Vec3>,
+    /// Use coordinate arrays for long runs when every force can ([`DampedVerlet::run_columns`]);
+    /// the results are the same bits either way. On by default.
+    pub use_columns: bool,
+    /// Positions, velocities and two force buffers as coordinate arrays (12 arrays).
+    columns: Option<Staggered<12>>,
 }
 
 impl DampedVerlet {
@@ -74,6 +97,8 @@ impl DampedVerlet {
             f_prev: vec![[0.0; 3]; n],
             f_now: vec![[0.0; 3]; n],
             f_new: vec![[0.0; 3]; n],
+            use_columns: true,
+            columns: None,
         };
         out.update_coefficients();
         out
@@ -215,6 +240,104 @@ impl DampedVerlet {
         }
     }
 
+    /// Steps to `target` as [`DampedVerlet::steps`] does, in batches that end at the multiples
+    /// of `check_every`, after each of which the positions are checked for finiteness (the
+    /// batches of [`crate::Simulation::advance_to`]), but on coordinate arrays: the state and
+    /// forces are copied into columns once, every force works on them
+    /// ([`crate::force::Force::columns`]) and they are copied back at the end. The same sums
+    /// in the same order, so the same bits as the per-bead path, with no copying per step.
+    ///
+    /// Only the fast path's case runs here (corrected scheme, uniform coefficients, at least
+    /// [`MIN_COLUMN_STEPS`] steps, every force with a column form, [`DampedVerlet::use_columns`]);
+    /// otherwise it returns [`ColumnRun::Unavailable`] having done nothing.
+    pub fn run_columns(
+        &mut self,
+        state: &mut State,
+        forces: &mut ForceSet,
+        target: u64,
+        check_every: u64,
+    ) -> ColumnRun {
+        if self.coef_dt != self.dt {
+            self.update_coefficients();
+        }
+        let long = target.saturating_sub(state.step) >= MIN_COLUMN_STEPS;
+        let (Some(c), Variant::Corrected, true, true) =
+            (self.uniform, self.variant, self.use_columns, long)
+        else {
+            return ColumnRun::Unavailable;
+        };
+        let beads = state.x.len();
+        if !forces.has_columns() || self.f_now.len() != beads || state.v.len() != beads {
+            return ColumnRun::Unavailable;
+        }
+        let mut store = match self.columns.take() {
+            Some(store) if store.array_len() == beads => store,
+            _ => Staggered::new(beads),
+        };
+        let [x0, x1, x2, v0, v1, v2, a0, a1, a2, b0, b1, b2] = store.arrays();
+        let (mut x, mut v) = ([x0, x1, x2], [v0, v1, v2]);
+        let (mut f_now, mut f_new) = ([a0, a1, a2], [b0, b1, b2]);
+        split_beads(&state.x, &mut x);
+        split_beads(&state.v, &mut v);
+        split_beads(&self.f_now, &mut f_now);
+        let check_every = check_every.max(1);
+        let mut outcome = ColumnRun::Done;
+        while state.step < target {
+            let next_check = (state.step / check_every + 1) * check_every;
+            let n = target.min(next_check) - state.step;
+            self.remember_anchored_columns(&x);
+            for (x, (v, f)) in x.iter_mut().zip(v.iter().zip(&f_now)) {
+                positions_uniform(x, v, f, c);
+            }
+            for k in 0..n {
+                self.restore_anchored_columns(&mut x);
+                // every force has a column form (checked above; the set cannot change here)
+                forces.compute_columns(view(&x), reborrow(&mut f_new));
+                for q in 0..3 {
+                    if k + 1 < n {
+                        velocities_then_positions_uniform(
+                            x[q], v[q], f_now[q], f_new[q], c,
+                        );
+                    } else {
+                        velocities_uniform(v[q], f_now[q], f_new[q], c);
+                    }
+                    for &i in &self.anchored {
+                        v[q][i] = 0.0;
+                    }
+                }
+                std::mem::swap(&mut f_now, &mut f_new);
+                state.step += 1;
+                state.time = state.step as f64 * self.dt;
+            }
+            if state.step.is_multiple_of(check_every)
+                && !x.iter().all(|c| c.iter().all(|x| x.is_finite()))
+            {
+                outcome = ColumnRun::NotFinite;
+                break;
+            }
+        }
+        join_beads(view(&x), &mut state.x);
+        join_beads(view(&v), &mut state.v);
+        join_beads(view(&f_now), &mut self.f_now);
+        join_beads(view(&f_new), &mut self.f_prev);
+        self.columns = Some(store);
+        outcome
+    }
+
+    fn remember_anchored_columns(&mut self, x: &ColumnsMut<'_>) {
+        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
+            *slot = [x[0][i], x[1][i], x[2][i]];
+        }
+    }
+
+    fn restore_anchored_columns(&self, x: &mut ColumnsMut<'_>) {
+        for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
+            for q in 0..3 {
+                x[q][i] = slot[q];
+            }
+        }
+    }
+
     /// One step of the scheme; see the module docs for the order.
     pub fn step(&mut self, state: &mut State, forces: &mut ForceSet) {
         if self.coef_dt != self.dt {
@@ -294,28 +417,16 @@ fn advance_velocities(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], coef: &[[f64; 4]
 }
 
 /// x += p_v·v + p_f·F over the flattened arrays (every bead the same coefficients `c`).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
 fn advance_positions_uniform(x: &mut [Vec3], v: &[Vec3], f: &[Vec3], c: [f64; 4]) {
-    let [pv, pf, _, _] = c;
-    let (x, v, f) = (x.as_flattened_mut(), v.as_flattened(), f.as_flattened());
-    for ((x, v), f) in x.iter_mut().zip(v).zip(f) {
-        *x += pv * v + pf * f;
-    }
+    positions_uniform(x.as_flattened_mut(), v.as_flattened(), f.as_flattened(), c);
 }
 
 /// v ← q_v·v + q_f·(F_a + F_b) over the flattened arrays (every bead the same coefficients `c`).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
 fn advance_velocities_uniform(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], c: [f64; 4]) {
-    let [_, _, qv, qf] = c;
-    let (v, fa, fb) = (v.as_flattened_mut(), fa.as_flattened(), fb.as_flattened());
-    for ((v, a), b) in v.iter_mut().zip(fa).zip(fb) {
-        *v = qv * *v + qf * (a + b);
-    }
+    velocities_uniform(v.as_flattened_mut(), fa.as_flattened(), fb.as_flattened(), c);
 }
 
-/// v ← q_v·v + q_f·(F_a + F_b), then x += p_v·v + p_f·F_b, bead by bead in one pass: the end
-/// of one step and the start of the next, with the same arithmetic as the two passes.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+/// The fused pass of [`velocities_then_positions_uniform`] over the flattened arrays.
 fn advance_velocities_then_positions_uniform(
     x: &mut [Vec3],
     v: &mut [Vec3],
@@ -323,9 +434,46 @@ fn advance_velocities_then_positions_uniform(
     fb: &[Vec3],
     c: [f64; 4],
 ) {
+    velocities_then_positions_uniform(
+        x.as_flattened_mut(),
+        v.as_flattened_mut(),
+        fa.as_flattened(),
+        fb.as_flattened(),
+        c,
+    );
+}
+
+/// x += p_v·v + p_f·F element by element: one coordinate array, or flattened vectors
+/// (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn positions_uniform(x: &mut [f64], v: &[f64], f: &[f64], c: [f64; 4]) {
+    let [pv, pf, _, _] = c;
+    for ((x, v), f) in x.iter_mut().zip(v).zip(f) {
+        *x += pv * v + pf * f;
+    }
+}
+
+/// v ← q_v·v + q_f·(F_a + F_b) element by element (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn velocities_uniform(v: &mut [f64], fa: &[f64], fb: &[f64], c: [f64; 4]) {
+    let [_, _, qv, qf] = c;
+    for ((v, a), b) in v.iter_mut().zip(fa).zip(fb) {
+        *v = qv * *v + qf * (a + b);
+    }
+}
+
+/// v ← q_v·v + q_f·(F_a + F_b), then x += p_v·v + p_f·F_b, element by element in one pass:
+/// the end of one step and the start of the next, with the same arithmetic as the two passes
+/// (compiled for several instruction sets).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn velocities_then_positions_uniform(
+    x: &mut [f64],
+    v: &mut [f64],
+    fa: &[f64],
+    fb: &[f64],
+    c: [f64; 4],
+) {
     let [pv, pf, qv, qf] = c;
-    let (x, v) = (x.as_flattened_mut(), v.as_flattened_mut());
-    let (fa, fb) = (fa.as_flattened(), fb.as_flattened());
     for (((x, v), a), b) in x.iter_mut().zip(v.iter_mut()).zip(fa).zip(fb) {
         *v = qv * *v + qf * (a + b);
         *x += pv * *v + pf * b;

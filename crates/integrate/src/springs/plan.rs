@@ -2,9 +2,11 @@
 
 use super::MIN_SEPARATION;
 use crate::Vec3;
+use crate::columns::{Columns, ColumnsMut, split_beads};
+use crate::layout::{SLACK, aligned_base, place, realign, split};
 
 /// Springs i → i + `offset` for i in `start .. start + len`; k = 0 where there is none. The
-/// stiffnesses and rest lengths live in the plan's buffer at `k_at` and `rest_at`.
+/// stiffnesses and rest lengths live in the plan's coefficients at `k_at` and `rest_at`.
 #[derive(Debug, Clone)]
 struct Band {
     offset: usize,
@@ -17,27 +19,23 @@ struct Band {
 
 /// Bands, the generic remainder, and one buffer for every array the kernel touches.
 ///
-/// The buffer holds the bands' coefficients, then nine work arrays of length `beads`
-/// (positions x, y, z; the first beads' force shares; the second beads' shares), reused every
-/// step (no allocation in the hot loop). Each array starts 320 bytes further along modulo
-/// 4096 than the one before: arrays that start at the same address modulo 4 KiB make the
-/// CPU's store-to-load check see false dependencies between the kernel's stores and its next
-/// loads ("4K aliasing"), which slowed the kernel 2–4× in a microbenchmark on this machine —
-/// separately allocated 500-bead arrays land 16 bytes apart modulo 4 KiB, the worst case.
+/// The buffer holds nine work arrays of length `beads` (positions x, y, z; the first beads'
+/// force shares; the second beads' shares), reused every step (no allocation in the hot loop),
+/// then the bands' coefficients, laid out by [`crate::layout`] (aligned, staggered modulo
+/// 4 KiB).
 #[derive(Debug, Clone)]
 pub(super) struct Plan {
     beads: usize,
     bands: Vec<Band>,
     generic: Generic,
     /// The layout below, starting at `base`: up to [`SLACK`] doubles in, so that it starts
-    /// on a 64-byte boundary (vector stores that straddle cache lines cost the kernel about 8 % in
-    /// a microbenchmark).
+    /// on a 4 KiB boundary.
     buf: Vec<f64>,
     base: usize,
     /// Length of the layout.
     len: usize,
-    /// Where the work arrays begin (everything before is coefficients).
-    work_at: usize,
+    /// Where the coefficients begin (everything before is work arrays).
+    coef_at: usize,
     work: [usize; 9],
 }
 
@@ -45,26 +43,6 @@ pub(super) struct Plan {
 const MIN_FILL: f64 = 0.5;
 /// ... and has at least this many springs.
 const MIN_SPRINGS: usize = 16;
-/// Stagger between consecutive arrays, in doubles (320 bytes; 192 and 448 measured the same within noise), and the 4 KiB period.
-const STAGGER: usize = 40;
-const PERIOD: usize = 512;
-/// Doubles of room in front of the layout for aligning it (64 bytes).
-const SLACK: usize = 8;
-
-/// Where a 64-byte aligned layout starts in `buf` (a `Vec<f64>` is only 8- or 16-byte aligned).
-fn aligned_base(buf: &[f64]) -> usize {
-    buf.as_ptr().align_offset(64).min(SLACK - 1)
-}
-
-/// Reserves `len` doubles for the next array of a staggered layout: the first offset from
-/// `*end` on that is `STAGGER · slot` modulo `PERIOD`.
-fn place(end: &mut usize, slot: &mut usize, len: usize) -> usize {
-    let want = (STAGGER * *slot) % PERIOD;
-    let at = *end + (want + PERIOD - *end % PERIOD) % PERIOD;
-    *end = at + len;
-    *slot += 1;
-    at
-}
 
 impl Plan {
     pub(super) fn new(ij: &[[u32; 2]], k: &[f64], rest: &[f64], beads: usize) -> Self {
@@ -81,7 +59,11 @@ impl Plan {
                 slot.insert(lo, s);
             }
         }
+        // the work arrays first, so that the positions sit where an integrator's position
+        // columns do modulo 4 KiB (slots 0–2 of a 4 KiB-aligned layout, see `crate::layout`)
         let (mut end, mut slot) = (0, 0);
+        let work: [usize; 9] = std::array::from_fn(|_| place(&mut end, &mut slot, beads));
+        let coef_at = end;
         let mut bands = Vec::new();
         let mut coefficients: Vec<(usize, f64, f64)> = Vec::new();
         for (offset, members) in by_offset {
@@ -104,8 +86,8 @@ impl Plan {
                 offset,
                 start: first,
                 len: span,
-                k_at: place(&mut end, &mut slot, span),
-                rest_at: place(&mut end, &mut slot, span),
+                k_at: place(&mut end, &mut slot, span) - coef_at,
+                rest_at: place(&mut end, &mut slot, span) - coef_at,
                 springs: members.len(),
             };
             for (&lo, &s) in &members {
@@ -119,8 +101,6 @@ impl Plan {
         {
             bands.swap(0, longest);
         }
-        let work_at = end;
-        let work: [usize; 9] = std::array::from_fn(|_| place(&mut end, &mut slot, beads));
         let mut buf = vec![0.0; end + SLACK];
         let base = aligned_base(&buf);
         for b in &bands {
@@ -128,8 +108,8 @@ impl Plan {
                 .iter()
                 .filter(|c| (b.k_at..b.k_at + b.len).contains(&c.0))
             {
-                buf[base + at] = *k;
-                buf[base + at - b.k_at + b.rest_at] = *l0;
+                buf[base + coef_at + at] = *k;
+                buf[base + coef_at + at - b.k_at + b.rest_at] = *l0;
             }
         }
         Self {
@@ -139,7 +119,7 @@ impl Plan {
             buf,
             base,
             len: end,
-            work_at,
+            coef_at,
             work,
         }
     }
@@ -158,25 +138,66 @@ impl Plan {
     }
 
     /// Adds the spring forces at `x` to `f`, or writes them (plus a constant) over `f`.
-    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<'_>) {
-        let base = aligned_base(&self.buf);
-        if base != self.base {
-            // a clone's buffer lands elsewhere: move the layout onto its boundary
-            self.buf.copy_within(self.base..self.base + self.len, base);
-            self.base = base;
-        }
-        let layout = &mut self.buf[base..base + self.len];
-        let (coef, work) = layout.split_at_mut(self.work_at);
-        let [x0, x1, x2, f0, f1, f2, g0, g1, g2] =
-            split_work(work, &self.work, self.work_at, self.beads);
-        let mut xs = [x0, x1, x2];
-        scatter_positions(x, &mut xs);
-        let xs = [&*xs[0], &*xs[1], &*xs[2]];
-        let mut fa = [f0, f1, f2];
-        let mut fb = [g0, g1, g2];
+    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<&[Vec3]>) {
+        let (mut xs, w) = self.work();
+        split_beads(x, &mut xs);
+        let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]]);
+        gather_forces(&fa, &fb, f, out);
+    }
+
+    /// [`Plan::evaluate`] with positions and forces as coordinate arrays: the same bits.
+    pub(super) fn evaluate_columns(
+        &mut self,
+        x: Columns<'_>,
+        f: ColumnsMut<'_>,
+        out: Output<Columns<'_>>,
+    ) {
+        let n = self.beads;
+        let (_, w) = self.work();
+        let (fa, fb) = w.run([&x[0][..n], &x[1][..n], &x[2][..n]]);
+        gather_columns(&fa, &fb, f, out);
+    }
+
+    /// The buffer split into the plan's own position arrays (for positions given per bead)
+    /// and the rest of one evaluation's view.
+    fn work(&mut self) -> ([&mut [f64]; 3], Work<'_>) {
+        let layout = realign(&mut self.buf, &mut self.base, self.len);
+        let (work, coef) = layout.split_at_mut(self.coef_at);
+        let [x0, x1, x2, f0, f1, f2, g0, g1, g2] = split(work, &self.work, 0, self.beads);
+        let work = Work {
+            bands: &self.bands,
+            generic: &mut self.generic,
+            coef,
+            fa: [f0, f1, f2],
+            fb: [g0, g1, g2],
+        };
+        ([x0, x1, x2], work)
+    }
+}
+
+/// One evaluation's view of a plan: coefficients and force shares.
+struct Work<'a> {
+    bands: &'a [Band],
+    generic: &'a mut Generic,
+    coef: &'a [f64],
+    fa: [&'a mut [f64]; 3],
+    fb: [&'a mut [f64]; 3],
+}
+
+impl<'a> Work<'a> {
+    /// Every band and the generic springs at positions `xs` (as long as the plan's beads):
+    /// the first beads' shares and the second beads' shares of the forces, whose sum is the
+    /// spring force on each bead.
+    fn run(self, xs: Columns<'_>) -> ([&'a mut [f64]; 3], [&'a mut [f64]; 3]) {
+        let Work {
+            bands,
+            generic,
+            coef,
+            mut fa,
+            mut fb,
+        } = self;
         // the first (longest) band writes its range instead of adding to it: zero the rest
-        let (a0, b0, n0) = self
-            .bands
+        let (a0, b0, n0) = bands
             .first()
             .map_or((0, 0, 0), |b| (b.start, b.start + b.offset, b.len));
         for c in 0..3 {
@@ -185,7 +206,7 @@ impl Plan {
             fb[c][..b0].fill(0.0);
             fb[c][b0 + n0..].fill(0.0);
         }
-        for (q, band) in self.bands.iter().enumerate() {
+        for (q, band) in bands.iter().enumerate() {
             let (n, a, b) = (band.len, band.start, band.start + band.offset);
             let [fax, fay, faz] = &mut fa;
             let [fbx, fby, fbz] = &mut fb;
@@ -199,21 +220,22 @@ impl Plan {
                 q == 0,
             );
         }
-        self.generic.add_to(xs, &mut fa);
-        gather_forces(&fa, &fb, f, out);
+        generic.add_to(xs, &mut fa);
+        (fa, fb)
     }
 }
 
-/// What the plan does with the forces it computes.
+/// What the plan does with the forces it computes; `P` is the form of the constant (per-bead
+/// vectors, or coordinate arrays).
 #[derive(Debug, Clone, Copy)]
-pub(super) enum Output<'a> {
+pub(super) enum Output<P> {
     /// f += spring forces.
     Add,
     /// f = spring forces.
     Assign,
     /// f = spring forces + a constant per bead (the next force of a set, folded into this
     /// pass; the same sums in the same order as assigning and then adding it). As long as `f`.
-    AssignPlus(&'a [Vec3]),
+    AssignPlus(P),
 }
 
 /// The springs outside the bands, evaluated in three passes so that the square roots and
@@ -275,26 +297,6 @@ fn pair_factors(d: [&[f64]; 3], k: &[f64], rest: &[f64], m: &mut [f64]) {
     }
 }
 
-/// The nine work arrays (each `len` long, starting at `starts`, offsets into the buffer that
-/// `work` begins at `base` of) as separate slices.
-fn split_work<'a>(
-    mut work: &'a mut [f64],
-    starts: &[usize; 9],
-    base: usize,
-    len: usize,
-) -> [&'a mut [f64]; 9] {
-    let mut out: [&mut [f64]; 9] = Default::default();
-    let mut at = base;
-    for (o, &start) in out.iter_mut().zip(starts) {
-        let (_, tail) = std::mem::take(&mut work).split_at_mut(start - at);
-        let (array, tail) = tail.split_at_mut(len);
-        *o = array;
-        work = tail;
-        at = start + len;
-    }
-    out
-}
-
 /// The vectorised inner loop, compiled for several instruction sets and chosen at run time.
 /// The pair force is added to the first beads in `fa` and subtracted from the second beads in
 /// `fb`, a separate accumulator, so the two never alias and no iteration depends on another.
@@ -343,26 +345,10 @@ fn band_kernel(
     }
 }
 
-/// Array-of-structs positions into three coordinate arrays.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn scatter_positions(x: &[Vec3], soa: &mut [&mut [f64]; 3]) {
-    let [sx, sy, sz] = soa;
-    for (((p, a), b), c) in x
-        .iter()
-        .zip(sx.iter_mut())
-        .zip(sy.iter_mut())
-        .zip(sz.iter_mut())
-    {
-        *a = p[0];
-        *b = p[1];
-        *c = p[2];
-    }
-}
-
 /// fa + fb, coordinate arrays back into array-of-structs forces: added to `f`, written over it,
 /// or written over it plus a constant, as `out` says.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
-fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out: Output<'_>) {
+fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out: Output<&[Vec3]>) {
     let n = f.len().min(fa[0].len());
     let [ax, ay, az] = fa;
     let [bx, by, bz] = fb;
@@ -392,6 +378,41 @@ fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out
                 fi[0] += ax[i] + bx[i];
                 fi[1] += ay[i] + by[i];
                 fi[2] += az[i] + bz[i];
+            }
+        }
+    }
+}
+
+/// fa + fb into coordinate arrays: added to `f`, written over it, or written over it plus a
+/// constant, as `out` says (the arithmetic of [`gather_forces`]).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn gather_columns(
+    fa: &[&mut [f64]; 3],
+    fb: &[&mut [f64]; 3],
+    f: ColumnsMut<'_>,
+    out: Output<Columns<'_>>,
+) {
+    for (c, f) in f.into_iter().enumerate() {
+        let n = f.len().min(fa[c].len());
+        let (a, b, f) = (&fa[c][..n], &fb[c][..n], &mut f[..n]);
+        // one loop per case, no branch inside
+        match out {
+            Output::AssignPlus(plus) => {
+                let n = n.min(plus[c].len());
+                let plus = &plus[c][..n];
+                for i in 0..n {
+                    f[i] = (a[i] + b[i]) + plus[i];
+                }
+            }
+            Output::Assign => {
+                for i in 0..n {
+                    f[i] = a[i] + b[i];
+                }
+            }
+            Output::Add => {
+                for i in 0..n {
+                    f[i] += a[i] + b[i];
+                }
             }
         }
     }

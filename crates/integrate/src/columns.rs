@@ -1,0 +1,86 @@
+//! Coordinates as three arrays (x, y and z of every bead: structure of arrays), the form the
+//! integrator's fast path keeps positions, velocities and forces in, and [`ColumnForce`], the
+//! form of a force that can work on them.
+//!
+//! A force that has a column form gives the same bits in both forms; the integrator uses the
+//! columns only when every force of its set has one (see [`crate::verlet::DampedVerlet`]),
+//! and otherwise the per-bead form.
+
+use crate::Vec3;
+
+/// Read-only coordinate arrays (x, y, z), one entry per bead.
+pub type Columns<'a> = [&'a [f64]; 3];
+/// Writable coordinate arrays (x, y, z), one entry per bead.
+pub type ColumnsMut<'a> = [&'a mut [f64]; 3];
+
+/// A force's column form. Life cycle as [`crate::force::Force`]: once per step one of
+/// [`ColumnForce::accumulate_columns`], [`ColumnForce::assign_columns`] or
+/// [`ColumnForce::assign_plus_columns`]; none may allocate.
+pub trait ColumnForce {
+    /// Adds this force at positions `x` to `f`.
+    fn accumulate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>);
+    /// Writes this force at `x` over `f` (the default zeroes `f` and accumulates).
+    fn assign_columns(&mut self, x: Columns<'_>, mut f: ColumnsMut<'_>) {
+        for c in &mut f {
+            c.fill(0.0);
+        }
+        self.accumulate_columns(x, f);
+    }
+    /// Writes this force at `x` plus `plus` over `f`: bit for bit what assigning and then
+    /// adding `plus` gives (the default does that).
+    fn assign_plus_columns(&mut self, x: Columns<'_>, mut f: ColumnsMut<'_>, plus: Columns<'_>) {
+        self.assign_columns(x, reborrow(&mut f));
+        add_columns(plus, f);
+    }
+    /// The per-bead values of a force that does not depend on the positions, as columns
+    /// (see [`crate::force::Force::constant`]).
+    fn constant_columns(&self) -> Option<Columns<'_>> {
+        None
+    }
+}
+
+/// A shorter-lived copy of writable columns.
+pub fn reborrow<'a>(f: &'a mut ColumnsMut<'_>) -> ColumnsMut<'a> {
+    let [x, y, z] = f;
+    [&mut **x, &mut **y, &mut **z]
+}
+
+/// Read-only view of writable columns.
+pub fn view<'a>(f: &'a ColumnsMut<'_>) -> Columns<'a> {
+    [&*f[0], &*f[1], &*f[2]]
+}
+
+/// f += g, array by array.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn add_columns(g: Columns<'_>, f: ColumnsMut<'_>) {
+    for (g, f) in g.into_iter().zip(f) {
+        for (g, f) in g.iter().zip(f.iter_mut()) {
+            *f += g;
+        }
+    }
+}
+
+/// Per-bead vectors into three coordinate arrays.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn split_beads(x: &[Vec3], soa: &mut ColumnsMut<'_>) {
+    let [sx, sy, sz] = soa;
+    for (((p, a), b), c) in x
+        .iter()
+        .zip(sx.iter_mut())
+        .zip(sy.iter_mut())
+        .zip(sz.iter_mut())
+    {
+        *a = p[0];
+        *b = p[1];
+        *c = p[2];
+    }
+}
+
+/// Three coordinate arrays back into per-bead vectors.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn join_beads(soa: Columns<'_>, x: &mut [Vec3]) {
+    let [sx, sy, sz] = soa;
+    for (((p, a), b), c) in x.iter_mut().zip(sx).zip(sy).zip(sz) {
+        *p = [*a, *b, *c];
+    }
+}
