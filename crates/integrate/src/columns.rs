@@ -84,3 +84,34 @@ pub fn join_beads(soa: Columns<'_>, x: &mut [Vec3]) {
         *p = [*a, *b, *c];
     }
 }
+
+/// True when no value is NaN or infinite. Branch-free over the magnitudes' bit patterns (an
+/// integer maximum, which vectorises; the non-finite doubles are exactly those whose
+/// magnitude bits are at least infinity's), so a run's periodic check costs little.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn all_finite(values: &[f64]) -> bool {
+    const MAGNITUDE: u64 = !(1 << 63);
+    let largest = values
+        .iter()
+        .fold(0u64, |m, v| m.max(v.to_bits() & MAGNITUDE));
+    largest < f64::INFINITY.to_bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_finite_finds_every_kind_of_non_finite_value_anywhere() {
+        let finite = [0.0, -0.0, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 5e-324, -1.5];
+        assert!(all_finite(&finite));
+        assert!(all_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for at in [0, 3, 36] {
+                let mut v: Vec<f64> = (0..37).map(|i| finite[i % finite.len()]).collect();
+                v[at] = bad;
+                assert!(!all_finite(&v), "{bad} at {at} not found");
+            }
+        }
+    }
+}

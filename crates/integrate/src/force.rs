@@ -9,7 +9,8 @@ use crate::columns::{ColumnForce, Columns, ColumnsMut};
 /// [`Force::assign`] (the first force of a set) or [`Force::assign_plus`] (the first force of a
 /// set whose second is [`Force::constant`]), and [`Force::energy`] only when an observer asks
 /// (energies are not needed to integrate). Implementations must not allocate in the per-step
-/// calls.
+/// calls. A force with a column form ([`Force::columns`]) is called through that instead when
+/// the integrator runs on coordinate arrays.
 pub trait Force: Send + Sync {
     /// A short name used in energy breakdowns ("springs", "gravity", "floor").
     fn name(&self) -> &'static str;

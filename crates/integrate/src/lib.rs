@@ -13,6 +13,12 @@
 //!    checked for NaN or infinity, which stops the run with [`BlowUp`]. Energies are computed
 //!    only when asked for (observers), not to integrate.
 //!
+//! A stretch of at least [`verlet::MIN_COLUMN_STEPS`] steps whose forces all have a column form
+//! ([`columns::ColumnForce`]) takes the same steps on coordinate arrays
+//! ([`verlet::DampedVerlet::run_columns`]): the state is copied into x, y and z arrays once,
+//! and back at the end of the stretch. The arithmetic and its order are the same, so are the
+//! bits.
+//!
 //! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
 //! formats. Hot loops do not allocate.
 
@@ -133,7 +139,7 @@ impl Simulation {
             let n = target.min(next_check) - self.state.step;
             self.integrator.steps(&mut self.state, &mut self.forces, n);
             if self.state.step.is_multiple_of(FINITE_CHECK_EVERY)
-                && !self.state.x.iter().flatten().all(|c| c.is_finite())
+                && !columns::all_finite(self.state.x.as_flattened())
             {
                 return Err(self.diagnose("a position is not finite".into()));
             }

@@ -8,7 +8,10 @@
 //! that its square roots and divisions vectorise too). A tube's springs are almost all bands
 //! (offsets 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both
 //! paths and on every instruction set (no fused multiply-add), and sums run in a fixed order,
-//! so results do not depend on the CPU's vector width.
+//! so results do not depend on the CPU's vector width. The column form
+//! ([`crate::columns::ColumnForce`]) reads the positions where the integrator keeps them and
+//! writes the first beads' shares straight into the output, so it skips the copies of the
+//! per-bead form; the bits are the same.
 //!
 //! Separations are floored at [`MIN_SEPARATION`] before dividing, so two beads at the same point
 //! (or a k = 0 filler) give zero force instead of NaN: m = k (r − l₀)/r stays finite for any

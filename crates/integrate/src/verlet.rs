@@ -10,7 +10,7 @@
 //! keeps the printed form for comparison: it lags the force by a step and is first order.
 //! With γ = 0 the corrected scheme is the ordinary (symplectic, second-order) velocity Verlet.
 
-use crate::columns::{ColumnsMut, join_beads, reborrow, split_beads, view};
+use crate::columns::{ColumnsMut, all_finite, join_beads, reborrow, split_beads, view};
 use crate::force::ForceSet;
 use crate::layout::Staggered;
 use crate::{State, Vec3};
@@ -310,7 +310,7 @@ impl DampedVerlet {
                 state.time = state.step as f64 * self.dt;
             }
             if state.step.is_multiple_of(check_every)
-                && !x.iter().all(|c| c.iter().all(|x| x.is_finite()))
+                && !x.iter().all(|c| all_finite(c))
             {
                 outcome = ColumnRun::NotFinite;
                 break;

@@ -139,9 +139,9 @@ impl Plan {
 
     /// Adds the spring forces at `x` to `f`, or writes them (plus a constant) over `f`.
     pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<&[Vec3]>) {
-        let (mut xs, w) = self.work();
+        let (mut xs, fa, w) = self.work();
         split_beads(x, &mut xs);
-        let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]]);
+        let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]], fa);
         gather_forces(&fa, &fb, f, out);
     }
 
@@ -153,14 +153,25 @@ impl Plan {
         out: Output<Columns<'_>>,
     ) {
         let n = self.beads;
-        let (_, w) = self.work();
-        let (fa, fb) = w.run([&x[0][..n], &x[1][..n], &x[2][..n]]);
-        gather_columns(&fa, &fb, f, out);
+        let (_, fa, w) = self.work();
+        let x = [&x[0][..n], &x[1][..n], &x[2][..n]];
+        match out {
+            // the first beads' shares go straight into `f`, which then takes the second
+            // beads' shares (and the constant): the same sums, three arrays fewer to stream
+            Output::Assign | Output::AssignPlus(_) if f.iter().all(|c| c.len() == n) => {
+                let (f, fb) = w.run(x, f);
+                finish_columns(f, &fb, out);
+            }
+            _ => {
+                let (fa, fb) = w.run(x, fa);
+                gather_columns(&fa, &fb, f, out);
+            }
+        }
     }
 
     /// The buffer split into the plan's own position arrays (for positions given per bead)
     /// and the rest of one evaluation's view.
-    fn work(&mut self) -> ([&mut [f64]; 3], Work<'_>) {
+    fn work(&mut self) -> ([&mut [f64]; 3], [&mut [f64]; 3], Work<'_>) {
         let layout = realign(&mut self.buf, &mut self.base, self.len);
         let (work, coef) = layout.split_at_mut(self.coef_at);
         let [x0, x1, x2, f0, f1, f2, g0, g1, g2] = split(work, &self.work, 0, self.beads);
@@ -168,10 +179,9 @@ impl Plan {
             bands: &self.bands,
             generic: &mut self.generic,
             coef,
-            fa: [f0, f1, f2],
             fb: [g0, g1, g2],
         };
-        ([x0, x1, x2], work)
+        ([x0, x1, x2], [f0, f1, f2], work)
     }
 }
 
@@ -180,7 +190,6 @@ struct Work<'a> {
     bands: &'a [Band],
     generic: &'a mut Generic,
     coef: &'a [f64],
-    fa: [&'a mut [f64]; 3],
     fb: [&'a mut [f64]; 3],
 }
 
@@ -188,12 +197,15 @@ impl<'a> Work<'a> {
     /// Every band and the generic springs at positions `xs` (as long as the plan's beads):
     /// the first beads' shares and the second beads' shares of the forces, whose sum is the
     /// spring force on each bead.
-    fn run(self, xs: Columns<'_>) -> ([&'a mut [f64]; 3], [&'a mut [f64]; 3]) {
+    fn run<'f>(
+        self,
+        xs: Columns<'_>,
+        mut fa: [&'f mut [f64]; 3],
+    ) -> ([&'f mut [f64]; 3], [&'a mut [f64]; 3]) {
         let Work {
             bands,
             generic,
             coef,
-            mut fa,
             mut fb,
         } = self;
         // the first (longest) band writes its range instead of adding to it: zero the rest
@@ -412,6 +424,30 @@ fn gather_columns(
             Output::Add => {
                 for i in 0..n {
                     f[i] += a[i] + b[i];
+                }
+            }
+        }
+    }
+}
+
+/// f (holding the first beads' shares) + fb, plus the constant if `out` has one, in place:
+/// the arithmetic of [`gather_columns`] with `fa` = `f`.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn finish_columns(f: ColumnsMut<'_>, fb: &[&mut [f64]; 3], out: Output<Columns<'_>>) {
+    for (c, f) in f.into_iter().enumerate() {
+        let n = f.len().min(fb[c].len());
+        let (f, b) = (&mut f[..n], &fb[c][..n]);
+        match out {
+            Output::AssignPlus(plus) => {
+                let n = n.min(plus[c].len());
+                let plus = &plus[c][..n];
+                for i in 0..n {
+                    f[i] = (f[i] + b[i]) + plus[i];
+                }
+            }
+            Output::Assign | Output::Add => {
+                for i in 0..n {
+                    f[i] += b[i];
                 }
             }
         }
