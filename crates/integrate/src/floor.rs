@@ -43,6 +43,33 @@ impl WcaFloor {
             24.0 * self.epsilon / h * (2.0 * s12 - s6),
         )
     }
+
+    /// Adds the wall's force to the z component of each bead within reach: `height` reads a
+    /// bead's z from `x`, `up` its z force in `f` (per-bead vectors or a coordinate array).
+    fn push_up<X, F>(
+        &self,
+        x: &[X],
+        f: &mut [F],
+        height: impl Fn(&X) -> f64,
+        up: impl Fn(&mut F) -> &mut f64,
+    ) {
+        let cutoff = self.cutoff();
+        // most beads are far above the floor: a branch-free test per chunk of beads skips them
+        for (xc, fc) in x.chunks(CHUNK).zip(f.chunks_mut(CHUNK)) {
+            let touching = xc
+                .iter()
+                .fold(false, |any, xi| any | (height(xi) - self.height < cutoff));
+            if !touching {
+                continue;
+            }
+            for (xi, fi) in xc.iter().zip(fc.iter_mut()) {
+                let h = height(xi) - self.height;
+                if h < cutoff {
+                    *up(fi) += self.at(h).1;
+                }
+            }
+        }
+    }
 }
 
 impl Force for WcaFloor {
@@ -51,22 +78,7 @@ impl Force for WcaFloor {
     }
 
     fn accumulate(&mut self, x: &[Vec3], f: &mut [Vec3]) {
-        let cutoff = self.cutoff();
-        // most beads are far above the floor: a branch-free test per chunk of beads skips them
-        for (xc, fc) in x.chunks(CHUNK).zip(f.chunks_mut(CHUNK)) {
-            let touching = xc
-                .iter()
-                .fold(false, |any, xi| any | (xi[2] - self.height < cutoff));
-            if !touching {
-                continue;
-            }
-            for (xi, fi) in xc.iter().zip(fc.iter_mut()) {
-                let h = xi[2] - self.height;
-                if h < cutoff {
-                    fi[2] += self.at(h).1;
-                }
-            }
-        }
+        self.push_up(x, f, |p| p[2], |f| &mut f[2]);
     }
 
     fn columns(&mut self) -> Option<&mut dyn ColumnForce> {
@@ -86,21 +98,7 @@ impl Force for WcaFloor {
 impl ColumnForce for WcaFloor {
     /// Only the heights are read and only the z forces written.
     fn accumulate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>) {
-        let cutoff = self.cutoff();
         let [_, _, fz] = f;
-        for (zc, fc) in x[2].chunks(CHUNK).zip(fz.chunks_mut(CHUNK)) {
-            let touching = zc
-                .iter()
-                .fold(false, |any, z| any | (z - self.height < cutoff));
-            if !touching {
-                continue;
-            }
-            for (z, fi) in zc.iter().zip(fc.iter_mut()) {
-                let h = z - self.height;
-                if h < cutoff {
-                    *fi += self.at(h).1;
-                }
-            }
-        }
+        self.push_up(x[2], fz, |z| *z, |f| f);
     }
 }
