@@ -7,21 +7,60 @@
 //! vectorises; the rest stay in a generic list (separations gathered into contiguous arrays, so
 //! that its square roots and divisions vectorise too). A tube's springs are almost all bands
 //! (offsets 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both
-//! paths and on every instruction set (no fused multiply-add), and sums run in a fixed order,
-//! so results do not depend on the CPU's vector width. The column form
+//! paths and on every instruction set (fused multiply-adds only where written, as
+//! `f64::mul_add`), and sums run in a fixed order, so results do not depend on the CPU's vector
+//! width. The column form
 //! ([`crate::columns::ColumnForce`]) reads the positions where the integrator keeps them and
 //! writes the first beads' shares straight into the output, so it skips the copies of the
 //! per-bead form; the bits are the same.
 //!
-//! Separations are floored at [`MIN_SEPARATION`] before dividing, so two beads at the same point
-//! (or a k = 0 filler) give zero force instead of NaN: m = k (r − l₀)/r stays finite for any
-//! k l₀ below 10¹⁵⁸, and m · 0 = 0. (The smallest positive double would overflow m to infinity
-//! for k l₀ > 4, and ∞ · 0 is NaN.)
+//! Each element's pair factor m = k (r − l₀)/r comes from [`pair_factor`]: 1/r is an inverse
+//! square root by Newton's method ([`inverse_sqrt`]), multiplications and fused multiply-adds
+//! only, so the CPU's divide unit (which a square root and a division per spring would queue on)
+//! stays out of the hot loop. It is within a few units in the last place of 1/√r², far below the
+//! integration error, and the same bits on every instruction set: each `f64::mul_add` rounds
+//! once wherever it runs (in software on a CPU without FMA, which is slow but exact).
+//!
+//! Squared separations are raised to [`MIN_SEPARATION`]² before the inverse square root, so two
+//! beads at the same point (or a k = 0 filler) give zero force instead of NaN: m stays finite for
+//! any k l₀ below 10¹⁵⁸, and m · 0 = 0. A NaN separation still gives a NaN force.
 
 mod plan;
 
-/// The separation below which a spring divides by this instead of r \[su\].
+/// The separation below which a spring takes 1/r as 1/`MIN_SEPARATION` \[su\].
 pub const MIN_SEPARATION: f64 = 1e-150;
+
+/// The bit pattern whose shift-and-subtract gives 1/√x to about 3.4 % for any positive normal
+/// x (the double-precision counterpart of the well-known single-precision constant).
+const INVERSE_SQRT_MAGIC: u64 = 0x5FE6_EB50_C7B5_37A9;
+
+/// 1/√x for x ≥ [`MIN_SEPARATION`]² (smaller or NaN x is raised to it), within 4 units in the
+/// last place: a bit-pattern guess, then four Newton steps y ← y (3/2 − x y²/2), each of which
+/// squares the relative error (3.4·10⁻² → 1.7·10⁻³ → 4.6·10⁻⁶ → 3·10⁻¹¹ → rounding).
+#[inline(always)]
+pub fn inverse_sqrt(x: f64) -> f64 {
+    let x = x.max(MIN_SEPARATION * MIN_SEPARATION);
+    let mut y = f64::from_bits(INVERSE_SQRT_MAGIC.wrapping_sub(x.to_bits() >> 1));
+    let half = 0.5 * x;
+    for _ in 0..4 {
+        y *= (-half).mul_add(y * y, 1.5);
+    }
+    y
+}
+
+/// |d|² for a separation d, as every spring path computes it (two fused multiply-adds).
+#[inline(always)]
+pub fn squared_length(dx: f64, dy: f64, dz: f64) -> f64 {
+    dz.mul_add(dz, dy.mul_add(dy, dx * dx))
+}
+
+/// m = k (r − l₀)/r from r² = |d|², so that the force on the first bead is m d: the arithmetic
+/// of every spring path (bands, generic springs, [`HarmonicSprings::force_on_first`]).
+#[inline(always)]
+pub fn pair_factor(r2: f64, k: f64, rest: f64) -> f64 {
+    let y = inverse_sqrt(r2);
+    k * r2.mul_add(y, -rest) * y
+}
 
 use crate::Vec3;
 use crate::columns::{ColumnForce, Columns, ColumnsMut};
@@ -73,8 +112,10 @@ impl HarmonicSprings {
 
     /// Force that spring `s` exerts on its first bead i (towards j when stretched).
     pub fn force_on_first(&self, x: &[Vec3], s: usize) -> Vec3 {
-        let (d, r) = self.delta(x, s);
-        let m = self.k[s] * (r - self.rest[s]) / r.max(MIN_SEPARATION);
+        let [i, j] = self.ij[s];
+        let (a, b) = (x[i as usize], x[j as usize]);
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let m = pair_factor(squared_length(d[0], d[1], d[2]), self.k[s], self.rest[s]);
         [m * d[0], m * d[1], m * d[2]]
     }
 
@@ -179,5 +220,41 @@ impl ColumnForce for HarmonicSprings {
             self.assign_columns(x, crate::columns::reborrow(&mut f));
             crate::columns::add_columns(plus, f);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Newton iteration ends at rounding: within 4 units in the last place of 1/√x
+    /// (√ and ÷ correctly rounded, at most about one unit off themselves) over the whole range
+    /// of squared separations, odd and even exponents alike.
+    #[test]
+    fn inverse_sqrt_is_within_a_few_ulp_of_one_over_the_square_root() {
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut worst: f64 = 0.0;
+        for _ in 0..200_000 {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let x = 10f64.powf(-300.0 + 600.0 * u);
+            let reference = 1.0 / x.sqrt();
+            worst = worst.max(((inverse_sqrt(x) - reference) / reference).abs());
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn pair_factor_is_hookes_law_and_finite_at_zero_separation() {
+        // k = 3, l0 = 1, r = 2: m = 3 (2 - 1)/2
+        let m = pair_factor(4.0, 3.0, 1.0);
+        assert!((m - 1.5).abs() <= 4.0 * f64::EPSILON * 1.5, "{m}");
+        assert!(pair_factor(1.0, 3.0, 1.0).abs() <= 4.0 * f64::EPSILON * 3.0);
+        let at_zero = pair_factor(0.0, 1e3, 1.0);
+        assert!(at_zero.is_finite() && at_zero * 0.0 == 0.0, "{at_zero}");
+        assert!(pair_factor(f64::NAN, 1.0, 1.0).is_nan());
+        assert!(!pair_factor(f64::INFINITY, 1.0, 1.0).is_finite());
     }
 }

@@ -1,6 +1,6 @@
 //! The evaluation plan of a spring list: dense offset bands plus a generic remainder.
 
-use super::MIN_SEPARATION;
+use super::{pair_factor, squared_length};
 use crate::Vec3;
 use crate::columns::{Columns, ColumnsMut, split_beads};
 use crate::layout::{SLACK, aligned_base, place, realign, split};
@@ -285,34 +285,39 @@ impl Generic {
             dz[s] = xs[2][j] - xs[2][i];
         }
         pair_factors([dx, dy, dz], &self.k, &self.rest, &mut self.m);
-        for (s, &[i, j]) in self.ij.iter().enumerate() {
-            let m = self.m[s];
-            for (c, d) in self.d.iter().enumerate() {
-                fa[c][i] += m * d[s];
-                fa[c][j] -= m * d[s];
-            }
+        scatter_pairs(&self.ij, &self.m, &self.d, fa);
+    }
+}
+
+/// fa += m d on each pair's first bead and −m d on its second, in list order (compiled for
+/// several instruction sets so that the fused multiply-adds are instructions, not calls).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+fn scatter_pairs(ij: &[[usize; 2]], m: &[f64], d: &[Vec<f64>; 3], fa: &mut [&mut [f64]; 3]) {
+    for (s, &[i, j]) in ij.iter().enumerate() {
+        let m = m[s];
+        for (c, d) in d.iter().enumerate() {
+            fa[c][i] = m.mul_add(d[s], fa[c][i]);
+            fa[c][j] = (-m).mul_add(d[s], fa[c][j]);
         }
     }
 }
 
-/// m = k (r − l₀)/max(r, r_min) with r = |d|, element by element: the band kernel's arithmetic
+/// m = k (r − l₀)/r with r = |d| ([`pair_factor`]), element by element: the band kernel's arithmetic
 /// (compiled for several instruction sets).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
 fn pair_factors(d: [&[f64]; 3], k: &[f64], rest: &[f64], m: &mut [f64]) {
     let n = m.len();
     let (dx, dy, dz) = (&d[0][..n], &d[1][..n], &d[2][..n]);
     let (k, rest) = (&k[..n], &rest[..n]);
     for t in 0..n {
-        let r = (dx[t] * dx[t] + dy[t] * dy[t] + dz[t] * dz[t]).sqrt();
-        let stretch = r - rest[t];
-        m[t] = k[t] * stretch / r.max(MIN_SEPARATION);
+        m[t] = pair_factor(squared_length(dx[t], dy[t], dz[t]), k[t], rest[t]);
     }
 }
 
 /// The vectorised inner loop, compiled for several instruction sets and chosen at run time.
 /// The pair force is added to the first beads in `fa` and subtracted from the second beads in
 /// `fb`, a separate accumulator, so the two never alias and no iteration depends on another.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
 fn band_kernel(
     xa: [&[f64]; 3],
     xb: [&[f64]; 3],
@@ -334,12 +339,10 @@ fn band_kernel(
         let dx = xb0[t] - xa0[t];
         let dy = xb1[t] - xa1[t];
         let dz = xb2[t] - xa2[t];
-        let r = (dx * dx + dy * dy + dz * dz).sqrt();
-        let stretch = r - rest[t];
-        let m = k[t] * stretch / r.max(MIN_SEPARATION);
-        let (px, py, pz) = (m * dx, m * dy, m * dz);
+        let m = pair_factor(squared_length(dx, dy, dz), k[t], rest[t]);
         // hoisted out of the loop by the compiler: two loops, one branch per call
         if assign {
+            let (px, py, pz) = (m * dx, m * dy, m * dz);
             fax[t] = px;
             fay[t] = py;
             faz[t] = pz;
@@ -347,19 +350,20 @@ fn band_kernel(
             fby[t] = -py;
             fbz[t] = -pz;
         } else {
-            fax[t] += px;
-            fay[t] += py;
-            faz[t] += pz;
-            fbx[t] -= px;
-            fby[t] -= py;
-            fbz[t] -= pz;
+            // f ± m d, rounded once
+            fax[t] = m.mul_add(dx, fax[t]);
+            fay[t] = m.mul_add(dy, fay[t]);
+            faz[t] = m.mul_add(dz, faz[t]);
+            fbx[t] = (-m).mul_add(dx, fbx[t]);
+            fby[t] = (-m).mul_add(dy, fby[t]);
+            fbz[t] = (-m).mul_add(dz, fbz[t]);
         }
     }
 }
 
 /// fa + fb, coordinate arrays back into array-of-structs forces: added to `f`, written over it,
 /// or written over it plus a constant, as `out` says.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
 fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out: Output<&[Vec3]>) {
     let n = f.len().min(fa[0].len());
     let [ax, ay, az] = fa;
@@ -397,7 +401,7 @@ fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out
 
 /// fa + fb into coordinate arrays: added to `f`, written over it, or written over it plus a
 /// constant, as `out` says (the arithmetic of [`gather_forces`]).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
 fn gather_columns(
     fa: &[&mut [f64]; 3],
     fb: &[&mut [f64]; 3],
@@ -432,7 +436,7 @@ fn gather_columns(
 
 /// f (holding the first beads' shares) + fb, plus the constant if `out` has one, in place:
 /// the arithmetic of [`gather_columns`] with `fa` = `f`.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
 fn finish_columns(f: ColumnsMut<'_>, fb: &[&mut [f64]; 3], out: Output<Columns<'_>>) {
     for (c, f) in f.into_iter().enumerate() {
         let n = f.len().min(fb[c].len());
