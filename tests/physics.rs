@@ -212,12 +212,15 @@ fn energy_is_conserved_without_drag_to_second_order() {
 
 /// Every value of `a` has the bits of the same value in `b`.
 fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    // a NaN's sign and payload are not part of the arithmetic's contract (the compiler may swap
+    // the operands of a sum of two NaNs), so any NaN matches any NaN; every other value must
+    // match bit for bit
     a.len() == b.len()
         && a
             .iter()
             .flatten()
             .zip(b.iter().flatten())
-            .all(|(p, q)| p.to_bits() == q.to_bits())
+            .all(|(p, q)| p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()))
 }
 
 #[test]
@@ -311,20 +314,16 @@ fn a_blow_up_on_columns_is_caught_at_the_step_and_bead_of_the_per_bead_path() {
 
 #[test]
 fn column_forces_give_the_bits_of_per_bead_forces() {
-    let n = 40u32;
+    let n = 80u32;
     let x: Vec<[f64; 3]> = (0..n)
         .map(|i| {
             let t = f64::from(i);
             [(0.7 * t).sin(), (0.3 * t).cos() + 0.02 * t, 0.2 + 0.05 * t]
         })
         .collect();
-    let mut springs = HarmonicSprings::new();
-    for d in [1, 4] {
-        for i in 0..n - d {
-            springs.add(i, i + d, 1.0 + f64::from(i % 3), 0.4, 0);
-        }
-    }
+    let mut springs = small_tube(n / 4, 4);
     springs.add(2, 33, 1.5, 0.8, 0); // generic
+    assert!(springs.bead_order(n as usize).is_some(), "the tube keeps the natural order");
     let g: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 1e-3 * f64::from(i), -0.2]).collect();
     let floor = WcaFloor {
         height: 0.0,
@@ -359,7 +358,104 @@ fn column_forces_give_the_bits_of_per_bead_forces() {
         let joined: Vec<[f64; 3]> = (0..n as usize).map(|i| [f[0][i], f[1][i], f[2][i]]).collect();
         assert!(per_bead.iter().any(|f| f[2] > 1.0), "no bead touches the floor");
         assert!(same_bits(&per_bead, &joined), "set {q}: column forces differ");
+        // columns in the springs' own order, as an integrator keeps them for a run
+        let (mut order, mut slot_of) = (Vec::new(), Vec::new());
+        assert!(set.agree_order(n as usize, &mut order, &mut slot_of), "set {q}: no order");
+        let cols: [Vec<f64>; 3] =
+            std::array::from_fn(|c| order.iter().map(|&b| x[b as usize][c]).collect());
+        let mut f: [Vec<f64>; 3] = std::array::from_fn(|_| vec![7.0; n as usize]);
+        let [fx, fy, fz] = &mut f;
+        assert!(set.compute_columns([&cols[0], &cols[1], &cols[2]], [fx, fy, fz]));
+        let mut joined = vec![[0.0; 3]; n as usize];
+        for (s, &b) in order.iter().enumerate() {
+            joined[b as usize] = [f[0][s], f[1][s], f[2][s]];
+        }
+        assert!(same_bits(&per_bead, &joined), "set {q}: ordered column forces differ");
+        set.natural_order();
     }
+}
+
+/// Springs of a tube of `rings` rings of `per_ring` beads numbered ring by ring: ring edges
+/// (closing each ring), axial and one diagonal family, with two stiffness regions.
+fn small_tube(rings: u32, per_ring: u32) -> HarmonicSprings {
+    let mut springs = HarmonicSprings::new();
+    let bead = |r: u32, p: u32| r * per_ring + p % per_ring;
+    for r in 0..rings {
+        let k = if r < rings / 4 { 3.0 } else { 1.0 };
+        for p in 0..per_ring {
+            springs.add(bead(r, p), bead(r, p + 1), k, 0.4, 0);
+            if r + 1 < rings {
+                springs.add(bead(r, p), bead(r + 1, p), k, 0.5, 0);
+                springs.add(bead(r, p), bead(r + 1, p + 1), k, 0.64, 0);
+            }
+        }
+    }
+    springs
+}
+
+#[test]
+fn a_tube_numbered_ring_by_ring_is_evaluated_position_by_position_in_dense_bands() {
+    // rings enough that each family, the ring-closing ones too, fills a band
+    let (rings, per_ring) = (20u32, 5u32);
+    let n = (rings * per_ring) as usize;
+    let mut springs = small_tube(rings, per_ring);
+    let order = springs.bead_order(n).expect("a permuted order").to_vec();
+    let expected: Vec<u32> = (0..per_ring)
+        .flat_map(|p| (0..rings).map(move |r| r * per_ring + p))
+        .collect();
+    assert_eq!(order, expected);
+    let x: Vec<[f64; 3]> = (0..n).map(|i| [i as f64 * 0.1, (i as f64).sin(), 0.0]).collect();
+    let mut f = vec![[0.0; 3]; n];
+    springs.assign(&x, &mut f);
+    assert_eq!(springs.banded_fraction(), Some(1.0), "a spring left the bands");
+    // the natural order needs generic springs where rings close; the plan has none
+    let default = workspace_tests::default_network(&[]);
+    let mut tube = runner::springs_of(&default);
+    let order = tube.bead_order(default.bead_count()).expect("the default tube is permuted");
+    assert_eq!(order[1], 10, "slot 1 is the next ring's bead at the same position");
+    let mut f = vec![[0.0; 3]; default.bead_count()];
+    tube.assign(&default.positions, &mut f);
+    assert_eq!(tube.banded_fraction(), Some(1.0));
+}
+
+/// A force with a column form that takes only the natural order keeps a run's columns in it:
+/// the run still gives the bits of the per-bead path.
+#[test]
+fn a_force_that_takes_only_the_natural_order_keeps_the_columns_natural() {
+    struct Pull;
+    impl Force for Pull {
+        fn name(&self) -> &'static str {
+            "pull"
+        }
+        fn accumulate(&mut self, _x: &[[f64; 3]], f: &mut [[f64; 3]]) {
+            f[7][0] += 1e-3;
+        }
+        fn columns(&mut self) -> Option<&mut dyn integrate::columns::ColumnForce> {
+            Some(self)
+        }
+        fn energy(&self, x: &[[f64; 3]]) -> f64 {
+            -1e-3 * x[7][0]
+        }
+    }
+    impl integrate::columns::ColumnForce for Pull {
+        fn accumulate_columns(
+            &mut self,
+            _x: integrate::columns::Columns<'_>,
+            f: integrate::columns::ColumnsMut<'_>,
+        ) {
+            f[0][7] += 1e-3;
+        }
+    }
+    let net = workspace_tests::default_network(&[]);
+    let mut sim = runner::assemble(&net, vec![Box::new(Pull)]);
+    let (mut order, mut slot_of) = (Vec::new(), Vec::new());
+    assert!(!sim.forces.agree_order(net.bead_count(), &mut order, &mut slot_of));
+    let mut single = runner::assemble(&net, vec![Box::new(Pull)]);
+    single.integrator.use_columns = false;
+    sim.advance_to(300).expect("columns");
+    single.advance_to(300).expect("per bead");
+    assert!(same_bits(&sim.state.x, &single.state.x));
+    assert!(same_bits(&sim.state.v, &single.state.v));
 }
 
 /// The springs' banded evaluation against the direct sum of each spring's force: a 60-bead

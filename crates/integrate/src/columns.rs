@@ -37,6 +37,19 @@ pub trait ColumnForce {
     fn constant_columns(&self) -> Option<Columns<'_>> {
         None
     }
+    /// The bead order this force runs fastest in, for `beads` beads, as `order[slot] = bead`
+    /// (a permutation), when it has one; an integrator may keep its columns in that order for
+    /// a run ([`ColumnForce::set_order`]). `None` (the default): the natural order.
+    fn preferred_order(&mut self, _beads: usize) -> Option<&[u32]> {
+        None
+    }
+    /// From now on columns come in `order` (`order[slot] = bead`; `None`: the natural order).
+    /// Returns false when this force cannot work on them in that order; the default takes the
+    /// natural order only. A force whose result for a bead depends on that bead alone takes
+    /// any order; one with per-bead data permutes it here (not per step).
+    fn set_order(&mut self, order: Option<&[u32]>) -> bool {
+        order.is_none()
+    }
 }
 
 /// A shorter-lived copy of writable columns.
@@ -74,6 +87,44 @@ pub fn split_beads(x: &[Vec3], soa: &mut ColumnsMut<'_>) {
         *b = p[1];
         *c = p[2];
     }
+}
+
+/// Per-bead vectors into three coordinate arrays in `order`: slot s takes bead `order[s]`.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn split_beads_in(x: &[Vec3], order: &[u32], soa: &mut ColumnsMut<'_>) {
+    let [sx, sy, sz] = soa;
+    for (s, &b) in order.iter().enumerate() {
+        let p = x[b as usize];
+        sx[s] = p[0];
+        sy[s] = p[1];
+        sz[s] = p[2];
+    }
+}
+
+/// Three coordinate arrays in `order` back into per-bead vectors: bead `order[s]` takes slot s.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+pub fn join_beads_in(soa: Columns<'_>, order: &[u32], x: &mut [Vec3]) {
+    let [sx, sy, sz] = soa;
+    for (s, &b) in order.iter().enumerate() {
+        x[b as usize] = [sx[s], sy[s], sz[s]];
+    }
+}
+
+/// The inverse of a bead order: `slot_of[order[s]] = s`, written into `slot_of`.
+pub fn invert_order(order: &[u32], slot_of: &mut Vec<u32>) {
+    slot_of.clear();
+    slot_of.resize(order.len(), 0);
+    for (s, &b) in order.iter().enumerate() {
+        slot_of[b as usize] = s as u32;
+    }
+}
+
+/// True when `order` holds each of 0 .. `order.len()` once.
+pub fn is_permutation(order: &[u32]) -> bool {
+    let mut seen = vec![false; order.len()];
+    order
+        .iter()
+        .all(|&b| seen.get_mut(b as usize).is_some_and(|s| !std::mem::replace(s, true)))
 }
 
 /// Three coordinate arrays back into per-bead vectors.

@@ -101,4 +101,9 @@ impl ColumnForce for WcaFloor {
         let [_, _, fz] = f;
         self.push_up(x[2], fz, |z| *z, |f| f);
     }
+
+    /// A bead's force depends on its own height only: any order.
+    fn set_order(&mut self, _order: Option<&[u32]>) -> bool {
+        true
+    }
 }

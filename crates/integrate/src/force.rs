@@ -100,8 +100,59 @@ impl ForceSet {
         self.forces.iter_mut().all(|f| f.columns().is_some())
     }
 
+    /// Agrees a bead order for a run on coordinate arrays: the first order a force prefers
+    /// ([`ColumnForce::preferred_order`]) that every force takes ([`ColumnForce::set_order`])
+    /// is written into `order` (`order[slot] = bead`) and its inverse into `slot_of`, and true
+    /// returned. Otherwise every force is set back to the natural order and false returned.
+    /// The order holds for [`ForceSet::compute_columns`] until [`ForceSet::natural_order`].
+    /// Allocates nothing once the two vectors have grown to `beads`.
+    pub fn agree_order(
+        &mut self,
+        beads: usize,
+        order: &mut Vec<u32>,
+        slot_of: &mut Vec<u32>,
+    ) -> bool {
+        order.clear();
+        for force in &mut self.forces {
+            if let Some(preferred) = force.columns().and_then(|c| c.preferred_order(beads)) {
+                order.extend_from_slice(preferred);
+                break;
+            }
+        }
+        // a permutation of the beads, or no order at all
+        slot_of.clear();
+        slot_of.resize(beads, u32::MAX);
+        let permutation = order.len() == beads
+            && order.iter().enumerate().all(|(s, &b)| {
+                slot_of
+                    .get_mut(b as usize)
+                    .is_some_and(|slot| std::mem::replace(slot, s as u32) == u32::MAX)
+            });
+        if beads > 0 && permutation {
+            let taken = self
+                .forces
+                .iter_mut()
+                .all(|f| f.columns().is_some_and(|c| c.set_order(Some(order))));
+            if taken {
+                return true;
+            }
+        }
+        self.natural_order();
+        false
+    }
+
+    /// Sets every force back to columns in the natural bead order.
+    pub fn natural_order(&mut self) {
+        for force in &mut self.forces {
+            if let Some(columns) = force.columns() {
+                columns.set_order(None);
+            }
+        }
+    }
+
     /// [`ForceSet::compute`] on coordinate arrays: the same sums in the same order, so the
-    /// same bits. Returns false, with `f` unspecified, when a force has no column form.
+    /// same bits. Returns false, with `f` unspecified, when a force has no column form. The
+    /// columns are in the order last agreed ([`ForceSet::agree_order`]), natural until then.
     pub fn compute_columns(&mut self, x: Columns<'_>, mut f: ColumnsMut<'_>) -> bool {
         let Some((first, rest)) = self.forces.split_first_mut() else {
             for c in &mut f {

@@ -60,4 +60,28 @@ impl ColumnForce for ConstantForce {
     fn constant_columns(&self) -> Option<Columns<'_>> {
         Some(self.column_view())
     }
+
+    /// The columns are permuted to `order` (once, here).
+    fn set_order(&mut self, order: Option<&[u32]>) -> bool {
+        let n = self.per_bead.len();
+        match order {
+            Some(order) if order.len() != n || order.iter().any(|&b| b as usize >= n) => false,
+            Some(order) => {
+                for (c, column) in self.columns.iter_mut().enumerate() {
+                    for (slot, &b) in column.iter_mut().zip(order) {
+                        *slot = self.per_bead[b as usize][c];
+                    }
+                }
+                true
+            }
+            None => {
+                for (c, column) in self.columns.iter_mut().enumerate() {
+                    for (slot, g) in column.iter_mut().zip(&self.per_bead) {
+                        *slot = g[c];
+                    }
+                }
+                true
+            }
+        }
+    }
 }

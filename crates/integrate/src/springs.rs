@@ -75,6 +75,8 @@ pub struct HarmonicSprings {
     rest: Vec<f64>,
     group: Vec<u8>,
     plan: Option<Plan>,
+    /// Columns come in the plan's order ([`ColumnForce::set_order`]), not the natural one.
+    columns_in_order: bool,
 }
 
 impl HarmonicSprings {
@@ -90,6 +92,7 @@ impl HarmonicSprings {
         self.rest.push(rest);
         self.group.push(group);
         self.plan = None;
+        self.columns_in_order = false;
     }
 
     /// Number of springs.
@@ -140,10 +143,22 @@ impl HarmonicSprings {
         self.plan.as_ref().map(|p| p.band_slots())
     }
 
+    /// The order the springs are evaluated in for `beads` beads, `order[slot] = bead` (`None`:
+    /// the natural order), compiling the plan if needed. The plan tries the natural order and,
+    /// for each divisor p of the bead count, the transpose that reads the beads as rows of p
+    /// column by column, and keeps the one with the fewest band elements and generic springs:
+    /// a tube of rings numbered ring by ring is evaluated position by position, where every
+    /// spring family is one dense band. Every path (per bead, columns in either order)
+    /// evaluates in this order, so they give the same bits.
+    pub fn bead_order(&mut self, beads: usize) -> Option<&[u32]> {
+        self.plan(beads).order()
+    }
+
     /// The plan for `beads` beads, compiled on first use (or when the bead count changed).
     fn plan(&mut self, beads: usize) -> &mut Plan {
         if self.plan.as_ref().is_none_or(|p| p.beads() != beads) {
             self.plan = None;
+            self.columns_in_order = false;
         }
         self.plan
             .get_or_insert_with(|| Plan::new(&self.ij, &self.k, &self.rest, beads))
@@ -155,7 +170,9 @@ impl HarmonicSprings {
 
     fn evaluate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>, out: Output<Columns<'_>>) {
         let beads = x.iter().map(|c| c.len()).chain(f.iter().map(|c| c.len())).min();
-        self.plan(beads.unwrap_or(0)).evaluate_columns(x, f, out);
+        let in_order = self.columns_in_order;
+        self.plan(beads.unwrap_or(0))
+            .evaluate_columns(x, f, out, in_order);
     }
 
     fn delta(&self, x: &[Vec3], s: usize) -> (Vec3, f64) {
@@ -220,6 +237,20 @@ impl ColumnForce for HarmonicSprings {
             self.assign_columns(x, crate::columns::reborrow(&mut f));
             crate::columns::add_columns(plus, f);
         }
+    }
+
+    /// The plan's order ([`HarmonicSprings::bead_order`]).
+    fn preferred_order(&mut self, beads: usize) -> Option<&[u32]> {
+        self.plan(beads).order()
+    }
+
+    /// The natural order, or the plan's own.
+    fn set_order(&mut self, order: Option<&[u32]>) -> bool {
+        self.columns_in_order = match order {
+            None => false,
+            Some(order) => self.plan(order.len()).order() == Some(order),
+        };
+        order.is_none() || self.columns_in_order
     }
 }
 

@@ -10,7 +10,9 @@
 //! keeps the printed form for comparison: it lags the force by a step and is first order.
 //! With γ = 0 the corrected scheme is the ordinary (symplectic, second-order) velocity Verlet.
 
-use crate::columns::{ColumnsMut, all_finite, join_beads, reborrow, split_beads, view};
+use crate::columns::{
+    ColumnsMut, all_finite, join_beads, join_beads_in, reborrow, split_beads, split_beads_in, view,
+};
 use crate::force::ForceSet;
 use crate::layout::Staggered;
 use crate::{State, Vec3};
@@ -70,6 +72,11 @@ pub struct DampedVerlet {
     pub use_columns: bool,
     /// Positions, velocities and two force buffers as coordinate arrays (12 arrays).
     columns: Option<Staggered<12>>,
+    /// The bead order of the columns during a run (`order[slot] = bead`, agreed with the
+    /// forces), its inverse, and the anchored beads' slots.
+    order: Vec<u32>,
+    slot_of: Vec<u32>,
+    anchored_slots: Vec<usize>,
 }
 
 impl DampedVerlet {
@@ -99,6 +106,9 @@ impl DampedVerlet {
             f_new: vec![[0.0; 3]; n],
             use_columns: true,
             columns: None,
+            order: Vec::new(),
+            slot_of: Vec::new(),
+            anchored_slots: Vec::new(),
         };
         out.update_coefficients();
         out
@@ -277,9 +287,19 @@ impl DampedVerlet {
         let [x0, x1, x2, v0, v1, v2, a0, a1, a2, b0, b1, b2] = store.arrays();
         let (mut x, mut v) = ([x0, x1, x2], [v0, v1, v2]);
         let (mut f_now, mut f_new) = ([a0, a1, a2], [b0, b1, b2]);
-        split_beads(&state.x, &mut x);
-        split_beads(&state.v, &mut v);
-        split_beads(&self.f_now, &mut f_now);
+        // the forces' preferred bead order, when they all take it: every pass below is per
+        // slot, so only the copies in and out and the anchored beads need to know it
+        let ordered = forces.agree_order(beads, &mut self.order, &mut self.slot_of);
+        let order = ordered.then_some(&self.order[..]);
+        self.anchored_slots.clear();
+        let slot = |i: usize| if ordered { self.slot_of[i] as usize } else { i };
+        self.anchored_slots.extend(self.anchored.iter().map(|&i| slot(i)));
+        for (from, to) in [(&state.x, &mut x), (&state.v, &mut v), (&self.f_now, &mut f_now)] {
+            match order {
+                Some(order) => split_beads_in(from, order, to),
+                None => split_beads(from, to),
+            }
+        }
         let check_every = check_every.max(1);
         let mut outcome = ColumnRun::Done;
         while state.step < target {
@@ -301,7 +321,7 @@ impl DampedVerlet {
                     } else {
                         velocities_uniform(v[q], f_now[q], f_new[q], c);
                     }
-                    for &i in &self.anchored {
+                    for &i in &self.anchored_slots {
                         v[q][i] = 0.0;
                     }
                 }
@@ -316,22 +336,31 @@ impl DampedVerlet {
                 break;
             }
         }
-        join_beads(view(&x), &mut state.x);
-        join_beads(view(&v), &mut state.v);
-        join_beads(view(&f_now), &mut self.f_now);
-        join_beads(view(&f_new), &mut self.f_prev);
+        let order = ordered.then_some(&self.order[..]);
+        for (from, to) in [
+            (&x, &mut state.x),
+            (&v, &mut state.v),
+            (&f_now, &mut self.f_now),
+            (&f_new, &mut self.f_prev),
+        ] {
+            match order {
+                Some(order) => join_beads_in(view(from), order, to),
+                None => join_beads(view(from), to),
+            }
+        }
+        forces.natural_order();
         self.columns = Some(store);
         outcome
     }
 
     fn remember_anchored_columns(&mut self, x: &ColumnsMut<'_>) {
-        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored) {
+        for (slot, &i) in self.anchored_x.iter_mut().zip(&self.anchored_slots) {
             *slot = [x[0][i], x[1][i], x[2][i]];
         }
     }
 
     fn restore_anchored_columns(&self, x: &mut ColumnsMut<'_>) {
-        for (slot, &i) in self.anchored_x.iter().zip(&self.anchored) {
+        for (slot, &i) in self.anchored_x.iter().zip(&self.anchored_slots) {
             for q in 0..3 {
                 x[q][i] = slot[q];
             }

@@ -2,7 +2,8 @@
 
 use super::{pair_factor, squared_length};
 use crate::Vec3;
-use crate::columns::{Columns, ColumnsMut, split_beads};
+use crate::columns::{Columns, ColumnsMut, invert_order, split_beads, split_beads_in};
+use std::collections::BTreeMap;
 use crate::layout::{SLACK, aligned_base, place, realign, split};
 
 /// Springs i → i + `offset` for i in `start .. start + len`; k = 0 where there is none. The
@@ -28,6 +29,9 @@ pub(super) struct Plan {
     beads: usize,
     bands: Vec<Band>,
     generic: Generic,
+    /// The order the plan evaluates the beads in (`order[slot] = bead`; `None`: natural), see
+    /// [`best_order`]. Bands, generic springs and work arrays are in slots.
+    order: Option<Vec<u32>>,
     /// The layout below, starting at `base`: up to [`SLACK`] doubles in, so that it starts
     /// on a 4 KiB boundary.
     buf: Vec<f64>,
@@ -43,10 +47,21 @@ pub(super) struct Plan {
 const MIN_FILL: f64 = 0.5;
 /// ... and has at least this many springs.
 const MIN_SPRINGS: usize = 16;
+/// The cost model that picks the bead order, in band elements: a generic spring costs about
+/// this many (it takes a gather, a pair-factor pass and a scatter) ...
+const GENERIC_COST: usize = 5;
+/// ... and each band this many more (the loop's start-up and scalar tail).
+const BAND_COST: usize = 16;
 
-impl Plan {
-    pub(super) fn new(ij: &[[u32; 2]], k: &[f64], rest: &[f64], beads: usize) -> Self {
-        use std::collections::BTreeMap;
+/// Springs grouped by offset in some bead numbering: the bands (offset, lower index → spring)
+/// and the springs left to the generic list (with their spring index).
+struct Grouping {
+    bands: Vec<(usize, BTreeMap<usize, usize>)>,
+    generic: Vec<([usize; 2], usize)>,
+}
+
+impl Grouping {
+    fn new(ij: &[[u32; 2]]) -> Self {
         // group by offset d = |j - i|, keyed by the lower index
         let mut by_offset: BTreeMap<usize, BTreeMap<usize, usize>> = BTreeMap::new();
         let mut generic = Vec::new();
@@ -54,11 +69,93 @@ impl Plan {
             let (lo, hi) = (i.min(j) as usize, i.max(j) as usize);
             let slot = by_offset.entry(hi - lo).or_default();
             if hi == lo || slot.contains_key(&lo) {
-                generic.push(([i as usize, j as usize], k[s], rest[s]));
+                generic.push(([i as usize, j as usize], s));
             } else {
                 slot.insert(lo, s);
             }
         }
+        let mut bands = Vec::new();
+        for (offset, members) in by_offset {
+            let span = span(&members);
+            if offset == 0
+                || members.len() < MIN_SPRINGS
+                || (members.len() as f64) < MIN_FILL * span as f64
+            {
+                for (&lo, &s) in &members {
+                    generic.push(([lo, lo + offset], s));
+                }
+            } else {
+                bands.push((offset, members));
+            }
+        }
+        Self { bands, generic }
+    }
+
+    /// Band elements (springs and fillers) plus the cost model's extras.
+    fn cost(&self) -> usize {
+        let bands: usize = self.bands.iter().map(|(_, m)| span(m) + BAND_COST).sum();
+        bands + GENERIC_COST * self.generic.len()
+    }
+}
+
+/// Lower indices first .. last of a band: its length with fillers.
+fn span(members: &BTreeMap<usize, usize>) -> usize {
+    match (members.first_key_value(), members.last_key_value()) {
+        (Some((&first, _)), Some((&last, _))) => last - first + 1,
+        _ => 0,
+    }
+}
+
+/// The bead order a plan evaluates in (`order[slot] = bead`), `None` for the natural one: the
+/// cheapest ([`Grouping::cost`]) of the natural order and, for each divisor p of the bead
+/// count N, the transpose that reads the beads as rows of p and numbers them column by column
+/// (slot = (b mod p) · N/p + b div p). A tube of rings of p beads numbered ring by ring becomes
+/// numbered position by position, which makes every spring family one dense band (no k = 0
+/// fillers between families, no generic springs where a ring closes). Ties keep the natural
+/// order; springs that name a bead beyond `beads` keep it too.
+fn best_order(ij: &[[u32; 2]], beads: usize) -> Option<Vec<u32>> {
+    if ij.iter().flatten().any(|&b| b as usize >= beads) {
+        return None;
+    }
+    let transpose = |p: usize, b: u32| ((b as usize % p) * (beads / p) + b as usize / p) as u32;
+    let mut best = (Grouping::new(ij).cost(), None);
+    for p in (2..beads).filter(|p| beads.is_multiple_of(*p)) {
+        let mapped: Vec<[u32; 2]> = ij
+            .iter()
+            .map(|&[i, j]| [transpose(p, i), transpose(p, j)])
+            .collect();
+        let cost = Grouping::new(&mapped).cost();
+        if cost < best.0 {
+            best = (cost, Some(p));
+        }
+    }
+    best.1.map(|p| {
+        let mut order = vec![0; beads];
+        for b in 0..beads as u32 {
+            order[transpose(p, b) as usize] = b;
+        }
+        order
+    })
+}
+
+impl Plan {
+    pub(super) fn new(ij: &[[u32; 2]], k: &[f64], rest: &[f64], beads: usize) -> Self {
+        let order = best_order(ij, beads);
+        let slots: Vec<[u32; 2]> = match &order {
+            Some(order) => {
+                let mut slot_of = Vec::new();
+                invert_order(order, &mut slot_of);
+                ij.iter()
+                    .map(|&[i, j]| [slot_of[i as usize], slot_of[j as usize]])
+                    .collect()
+            }
+            None => ij.to_vec(),
+        };
+        let Grouping {
+            bands: grouped,
+            generic: left,
+        } = Grouping::new(&slots);
+        let generic = left.iter().map(|&(ij, s)| (ij, k[s], rest[s])).collect();
         // the work arrays first, so that the positions sit where an integrator's position
         // columns do modulo 4 KiB (slots 0–2 of a 4 KiB-aligned layout, see `crate::layout`)
         let (mut end, mut slot) = (0, 0);
@@ -66,22 +163,10 @@ impl Plan {
         let coef_at = end;
         let mut bands = Vec::new();
         let mut coefficients: Vec<(usize, f64, f64)> = Vec::new();
-        for (offset, members) in by_offset {
-            let (Some((&first, _)), Some((&last, _))) =
-                (members.first_key_value(), members.last_key_value())
-            else {
+        for (offset, members) in grouped {
+            let (Some(&first), span) = (members.keys().next(), span(&members)) else {
                 continue;
             };
-            let span = last - first + 1;
-            if offset == 0
-                || members.len() < MIN_SPRINGS
-                || (members.len() as f64) < MIN_FILL * span as f64
-            {
-                for (&lo, &s) in &members {
-                    generic.push(([lo, lo + offset], k[s], rest[s]));
-                }
-                continue;
-            }
             let band = Band {
                 offset,
                 start: first,
@@ -116,6 +201,7 @@ impl Plan {
             beads,
             bands,
             generic: Generic::new(generic),
+            order,
             buf,
             base,
             len: end,
@@ -137,41 +223,74 @@ impl Plan {
         self.bands.iter().map(|b| b.len).sum()
     }
 
-    /// Adds the spring forces at `x` to `f`, or writes them (plus a constant) over `f`.
-    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<&[Vec3]>) {
-        let (mut xs, fa, w) = self.work();
-        split_beads(x, &mut xs);
-        let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]], fa);
-        gather_forces(&fa, &fb, f, out);
+    /// The order the plan evaluates the beads in (`order[slot] = bead`), `None` when natural.
+    pub(super) fn order(&self) -> Option<&[u32]> {
+        self.order.as_deref()
     }
 
-    /// [`Plan::evaluate`] with positions and forces as coordinate arrays: the same bits.
+    /// Adds the spring forces at `x` to `f`, or writes them (plus a constant) over `f`.
+    pub(super) fn evaluate(&mut self, x: &[Vec3], f: &mut [Vec3], out: Output<&[Vec3]>) {
+        let (mut xs, fa, w, order) = self.work();
+        match order {
+            Some(order) => split_beads_in(x, order, &mut xs),
+            None => split_beads(x, &mut xs),
+        }
+        let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]], fa);
+        match order {
+            Some(order) => gather_forces_in(&fa, &fb, f, out, order),
+            None => gather_forces(&fa, &fb, f, out),
+        }
+    }
+
+    /// [`Plan::evaluate`] with positions and forces as coordinate arrays, in the plan's order
+    /// when `in_order` (the integrator keeps its columns so, [`Plan::order`]), else in the
+    /// natural order: the same bits.
     pub(super) fn evaluate_columns(
         &mut self,
         x: Columns<'_>,
         f: ColumnsMut<'_>,
         out: Output<Columns<'_>>,
+        in_order: bool,
     ) {
         let n = self.beads;
-        let (_, fa, w) = self.work();
-        let x = [&x[0][..n], &x[1][..n], &x[2][..n]];
-        match out {
-            // the first beads' shares go straight into `f`, which then takes the second
-            // beads' shares (and the constant): the same sums, three arrays fewer to stream
-            Output::Assign | Output::AssignPlus(_) if f.iter().all(|c| c.len() == n) => {
-                let (f, fb) = w.run(x, f);
-                finish_columns(f, &fb, out);
+        let (mut xs, fa, w, order) = self.work();
+        match order.filter(|_| !in_order) {
+            // natural-order columns, a permuted plan: through the plan's own arrays
+            Some(order) => {
+                split_columns_in(x, order, &mut xs);
+                let (fa, fb) = w.run([&*xs[0], &*xs[1], &*xs[2]], fa);
+                gather_columns_in(&fa, &fb, f, out, order);
             }
-            _ => {
-                let (fa, fb) = w.run(x, fa);
-                gather_columns(&fa, &fb, f, out);
+            None => {
+                let x = [&x[0][..n], &x[1][..n], &x[2][..n]];
+                match out {
+                    // the first beads' shares go straight into `f`, which then takes the
+                    // second beads' shares (and the constant): the same sums, three arrays
+                    // fewer to stream
+                    Output::Assign | Output::AssignPlus(_) if f.iter().all(|c| c.len() == n) => {
+                        let (f, fb) = w.run(x, f);
+                        finish_columns(f, &fb, out);
+                    }
+                    _ => {
+                        let (fa, fb) = w.run(x, fa);
+                        gather_columns(&fa, &fb, f, out);
+                    }
+                }
             }
         }
     }
 
-    /// The buffer split into the plan's own position arrays (for positions given per bead)
-    /// and the rest of one evaluation's view.
-    fn work(&mut self) -> ([&mut [f64]; 3], [&mut [f64]; 3], Work<'_>) {
+    /// The buffer split into the plan's own position arrays (for positions given per bead or
+    /// in another order), the rest of one evaluation's view, and the plan's order.
+    #[allow(clippy::type_complexity)]
+    fn work(
+        &mut self,
+    ) -> (
+        [&mut [f64]; 3],
+        [&mut [f64]; 3],
+        Work<'_>,
+        Option<&[u32]>,
+    ) {
         let layout = realign(&mut self.buf, &mut self.base, self.len);
         let (work, coef) = layout.split_at_mut(self.coef_at);
         let [x0, x1, x2, f0, f1, f2, g0, g1, g2] = split(work, &self.work, 0, self.beads);
@@ -181,7 +300,7 @@ impl Plan {
             coef,
             fb: [g0, g1, g2],
         };
-        ([x0, x1, x2], [f0, f1, f2], work)
+        ([x0, x1, x2], [f0, f1, f2], work, self.order.as_deref())
     }
 }
 
@@ -452,6 +571,84 @@ fn finish_columns(f: ColumnsMut<'_>, fb: &[&mut [f64]; 3], out: Output<Columns<'
             Output::Assign | Output::Add => {
                 for i in 0..n {
                     f[i] += b[i];
+                }
+            }
+        }
+    }
+}
+
+/// Coordinate arrays in the natural order into the plan's own, in `order` (slot s takes bead
+/// `order[s]`; a bead beyond the input reads as 0).
+fn split_columns_in(x: Columns<'_>, order: &[u32], xs: &mut ColumnsMut<'_>) {
+    for (x, xs) in x.iter().zip(xs.iter_mut()) {
+        for (slot, &b) in xs.iter_mut().zip(order) {
+            *slot = x.get(b as usize).copied().unwrap_or(0.0);
+        }
+    }
+}
+
+/// [`gather_forces`] from slots in `order` to per-bead forces: bead `order[s]` takes slot s
+/// (beads beyond `f` or the constant are left alone).
+fn gather_forces_in(
+    fa: &[&mut [f64]; 3],
+    fb: &[&mut [f64]; 3],
+    f: &mut [Vec3],
+    out: Output<&[Vec3]>,
+    order: &[u32],
+) {
+    for (s, &b) in order.iter().enumerate() {
+        let b = b as usize;
+        let sum: Vec3 = std::array::from_fn(|c| fa[c][s] + fb[c][s]);
+        match out {
+            Output::AssignPlus(plus) => {
+                if let (Some(fi), Some(g)) = (f.get_mut(b), plus.get(b)) {
+                    *fi = [sum[0] + g[0], sum[1] + g[1], sum[2] + g[2]];
+                }
+            }
+            Output::Assign => {
+                if let Some(fi) = f.get_mut(b) {
+                    *fi = sum;
+                }
+            }
+            Output::Add => {
+                if let Some(fi) = f.get_mut(b) {
+                    for c in 0..3 {
+                        fi[c] += sum[c];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// [`gather_columns`] from slots in `order` to natural-order columns: bead `order[s]` takes
+/// slot s (beads beyond `f` or the constant are left alone).
+fn gather_columns_in(
+    fa: &[&mut [f64]; 3],
+    fb: &[&mut [f64]; 3],
+    f: ColumnsMut<'_>,
+    out: Output<Columns<'_>>,
+    order: &[u32],
+) {
+    for (c, f) in f.into_iter().enumerate() {
+        for (s, &b) in order.iter().enumerate() {
+            let sum = fa[c][s] + fb[c][s];
+            let b = b as usize;
+            match out {
+                Output::AssignPlus(plus) => {
+                    if let (Some(fi), Some(g)) = (f.get_mut(b), plus[c].get(b)) {
+                        *fi = sum + g;
+                    }
+                }
+                Output::Assign => {
+                    if let Some(fi) = f.get_mut(b) {
+                        *fi = sum;
+                    }
+                }
+                Output::Add => {
+                    if let Some(fi) = f.get_mut(b) {
+                        *fi += sum;
+                    }
                 }
             }
         }
