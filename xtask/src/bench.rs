@@ -61,9 +61,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
 }
 
 /// What bounds each figure (from profiling with `perf record` and microbenchmarks). It holds
-/// no measured numbers: those of this run are written above it (profile, band fill, divide
-/// unit's floor); the issue notes give the microbenchmarks' numbers and commands.
-const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above), one vectorised pass per spring offset (bands i → i + d over structure-of-arrays positions; a square root and a division per element, which share the CPU's divide unit). The divide unit's floor measured above is the part of the kernel's time that exact IEEE arithmetic cannot avoid; the rest is the kernel's loads and stores (per element eight inputs and six read-modify-written accumulators), which the CPU overlaps only partly with the divisions. Microbenchmarks of that kernel (not rerun by this command; issue 7's notes give their numbers and commands) found no single bound to remove: dropping the square root, the division, or the read-modify-write of the force accumulators each saved a small part; a multiply-only inverse square root (Newton steps from a bit-trick or single-precision guess: more multiplications) made it slower, and so did splitting each band into a divide pass and a force pass; fusing all bands into one pass (half the memory operations, but a gather pass and more bookkeeping) did not make the step faster; taking the divide unit out entirely, with AVX-512's approximate inverse square root (`vrsqrt14pd`) and two Newton steps, left the spring evaluation unchanged within noise (and would make results depend on the instruction set). Cutting bands into bead blocks that stay in the L1 cache was slower (each block pays the loop's start-up and scalar tail), and so was writing each band's forces to arrays of its own (stores only, then one summing pass: the outputs no longer fit in the L1 cache). At 500 beads everything the kernel touches fits in the L2 cache. Laying the arrays out in 4 KiB-aligned buffers, staggered modulo 4 KiB (the integrator's position arrays where the spring plan's own would be), avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays. The k = 0 fillers (the band fill above; the offset-5 band of diameter springs is half empty) cost as much as springs. A run keeps positions, velocities and forces as coordinate arrays between observer steps, so there is no copy between layouts per step; the rest of a step is short passes over the beads: the fused velocity/position update, the sum of the two force shares (gravity added in it), the generic springs (separations gathered so that their square roots vectorise) and the floor. Renumbering the beads ring-major, which makes every spring family a dense band, cost more in the permuted copies than it saved. Timings on this virtual machine drift between runs (compare the min and median columns); the engines are timed in turn so that a slow spell hits each of them, but a ratio near a target can still land on either side of it from one run to the next.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
+/// no numbers of this run: those are written above it (profile, band fill, bead order); the
+/// figures it quotes are from the experiments named, whose commands the issue notes give.
+const BOUNDS: &str = "\n## What bounds it\n\n- Hydra: most of a step is the spring kernel (the profile above): one vectorised pass per spring offset (bands i → i + d over coordinate arrays), per element six position loads, two coefficient loads, a pair factor m = k (r − l₀)/r and six read-modify-written force accumulators. 1/r comes from an inverse square root by Newton's method (a bit-pattern guess and four steps of multiplications and fused multiply-adds, within 4 ulp), so the CPU's divide unit, which a square root and a division per spring queue on, is out of the loop. The plan evaluates the beads in the cheapest numbering it finds: for the tube, position by position instead of ring by ring, where every spring family is one dense band (no k = 0 fillers between families, no generic springs where rings close), and a run keeps its coordinate arrays in that order between observer steps, so there is no copy per step. Measured on this machine while building it (not rerun by this command; issue 7's notes give the commands): the default run took 0.52 s with √ and ÷, 0.40 s with the Newton inverse square root, 0.36 s with the position-by-position order as well. Taking the arithmetic away (timing only, wrong physics: no square root or division at all) left 0.385 s with the old order; halving the Newton steps or dropping the rest-length loads made no difference within noise, so the kernel is bound neither by its arithmetic nor by its coefficient stream but by its loads and stores and their ordering (the machine's counters are not exposed in this virtual machine, so the split between L1 misses and store-to-load checks could not be measured). 256-bit vectors instead of 512-bit made the run 35 % slower. Every array the kernel touches lives in 4 KiB-aligned buffers, staggered modulo 4 KiB (the integrator's position arrays where the spring plan's own would be), which avoids stores that straddle cache lines and false store-to-load dependencies (4K aliasing) between arrays; staggers from 8 to 168 doubles changed the run by at most 10 %, 40 doubles being among the fastest. At 500 beads everything fits in the L2 cache. The rest of a step is short passes over the beads: the fused velocity/position update, the sum of the two force shares (gravity added in it) and the floor. Timings on this virtual machine drift between runs (compare the min and median columns); the engines are timed in turn so that a slow spell hits each of them, but a ratio near a target can still land on either side of it from one run to the next.\n- Hydra on 2 MPI ranks: 500 beads are too few for domain decomposition; LAMMPS is slower on 2 ranks than on 1.\n- Micelles: each pair is evaluated once (half neighbour list, Newton's third law) over particles sorted by (slab, type, cell); slabs of one list radius are processed even ones first, then odd ones, so threads never share a particle and the forces do not depend on the thread count. Tables in r² end in a zero interval, so list entries in the skin cost no branch. The pair loop is most of a step; neighbour-list builds (every few dozen steps at this temperature and skin) and the Gaussian noise (Box–Muller: a logarithm, a square root, a sine and a cosine per pair of numbers) are most of the rest. LAMMPS's `fix langevin` draws uniform numbers, which are cheaper.\n";
 
 /// A pool of `threads` threads to time a parallel run in.
 fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
@@ -247,14 +247,18 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             100.0 * fill
         );
     }
-    let floor =
-        elements.and_then(|n| crate::divide_floor::ns_per_element(&squared_lengths(net), n));
-    if let Some(f) = floor {
-        let _ = writeln!(
-            md,
-            "Divide unit's floor: a square root and a division alone (the kernel's two divide-unit operations, r = √r² then c / r, nothing else), over as many values as there are band elements, take {f:.2} ns per element on this machine (minimum of several timings).\n"
-        );
-    }
+    let order = springs.bead_order(net.bead_count()).map(|order| order.to_vec());
+    let _ = writeln!(
+        md,
+        "Bead order of the evaluation: {}.\n",
+        match order {
+            Some(order) => format!(
+                "permuted (slot 1 holds bead {}: the plan found a cheaper numbering than the natural one; the runs keep their coordinate arrays in it)",
+                order.get(1).copied().unwrap_or_default()
+            ),
+            None => "natural".into(),
+        }
+    );
     let steps_arg = steps.to_string();
     let args = [
         "bench",
@@ -278,11 +282,7 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
                 let ns = share / 100.0 * median / (steps as f64 * elements as f64) * 1e9;
                 let _ = writeln!(
                     md,
-                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements} elements a step).{}\n",
-                    floor.map_or(String::new(), |f| format!(
-                        " The divide unit's floor alone is {:.0} % of that.",
-                        100.0 * f / ns
-                    ))
+                    "The band kernel's share of the median run time is {ns:.2} ns per band element ({elements} elements a step).\n"
                 );
             }
         }
@@ -290,17 +290,6 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             let _ = writeln!(md, "No profile in this run: {why}.\n");
         }
     }
-}
-
-/// The squared rest-pose length of every spring of `net`.
-fn squared_lengths(net: &network::Network) -> Vec<f64> {
-    net.springs
-        .iter()
-        .map(|s| {
-            let (a, b) = (net.positions[s.i as usize], net.positions[s.j as usize]);
-            (0..3).map(|c| (b[c] - a[c]).powi(2)).sum()
-        })
-        .collect()
 }
 
 /// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks.

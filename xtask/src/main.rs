@@ -6,7 +6,6 @@
 //! - `cargo xtask bench`: Hydra and micelle speed, somersault and LAMMPS side by side (docs/performance.md).
 
 mod bench;
-mod divide_floor;
 mod profile;
 mod reproduce;
 

@@ -16,8 +16,8 @@
 //! A stretch of at least [`verlet::MIN_COLUMN_STEPS`] steps whose forces all have a column form
 //! ([`columns::ColumnForce`]) takes the same steps on coordinate arrays
 //! ([`verlet::DampedVerlet::run_columns`]): the state is copied into x, y and z arrays once,
-//! and back at the end of the stretch. The arithmetic and its order are the same, so are the
-//! bits.
+//! in the bead order the forces agree on ([`force::ForceSet::agree_order`]), and back at the
+//! end of the stretch. The arithmetic and its order are the same, so are the bits.
 //!
 //! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
 //! formats. Hot loops do not allocate.

@@ -5,8 +5,9 @@
 //! over a dense range of i become a *band* (`i → i + d` for i in a contiguous range, with k = 0
 //! fillers for missing pairs), which is evaluated on contiguous structure-of-arrays slices and
 //! vectorises; the rest stay in a generic list (separations gathered into contiguous arrays, so
-//! that its square roots and divisions vectorise too). A tube's springs are almost all bands
-//! (offsets 1, 5, 9, 10, 11 for 10-bead rings). Each element's arithmetic is the same in both
+//! that its pair factors vectorise too). The plan numbers the beads its own way first
+//! ([`HarmonicSprings::bead_order`]): a tube of 10-bead rings numbered ring by ring is
+//! evaluated position by position, where every spring family is one dense band. Each element's arithmetic is the same in both
 //! paths and on every instruction set (fused multiply-adds only where written, as
 //! `f64::mul_add`), and sums run in a fixed order, so results do not depend on the CPU's vector
 //! width. The column form
