@@ -216,8 +216,7 @@ fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
     // the operands of a sum of two NaNs), so any NaN matches any NaN; every other value must
     // match bit for bit
     a.len() == b.len()
-        && a
-            .iter()
+        && a.iter()
             .flatten()
             .zip(b.iter().flatten())
             .all(|(p, q)| p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()))
@@ -246,9 +245,19 @@ fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
     assert_eq!(run, integrate::verlet::ColumnRun::Done);
     for (name, sim) in [("fused", &fused), ("columns", &columns)] {
         assert_eq!(sim.state.step, 257, "{name}");
-        assert_eq!(sim.state.time.to_bits(), single.state.time.to_bits(), "{name}");
-        assert!(same_bits(&single.state.x, &sim.state.x), "{name}: positions differ");
-        assert!(same_bits(&single.state.v, &sim.state.v), "{name}: velocities differ");
+        assert_eq!(
+            sim.state.time.to_bits(),
+            single.state.time.to_bits(),
+            "{name}"
+        );
+        assert!(
+            same_bits(&single.state.x, &sim.state.x),
+            "{name}: positions differ"
+        );
+        assert!(
+            same_bits(&single.state.v, &sim.state.v),
+            "{name}: velocities differ"
+        );
         assert!(
             same_bits(single.integrator.forces(), sim.integrator.forces()),
             "{name}: the forces differ"
@@ -284,11 +293,17 @@ fn a_force_without_a_column_form_keeps_the_run_per_bead() {
     let net = workspace_tests::default_network(&[]);
     let mut sim = runner::assemble(&net, vec![Box::new(Nudge)]);
     let before = sim.state.clone();
-    let run = sim
-        .integrator
-        .run_columns(&mut sim.state, &mut sim.forces, 100, integrate::FINITE_CHECK_EVERY);
+    let run = sim.integrator.run_columns(
+        &mut sim.state,
+        &mut sim.forces,
+        100,
+        integrate::FINITE_CHECK_EVERY,
+    );
     assert_eq!(run, integrate::verlet::ColumnRun::Unavailable);
-    assert_eq!(sim.state, before, "an unavailable column run changed the state");
+    assert_eq!(
+        sim.state, before,
+        "an unavailable column run changed the state"
+    );
     sim.advance_to(100).expect("per-bead run");
     assert_eq!(sim.state.step, 100);
 }
@@ -308,8 +323,14 @@ fn a_blow_up_on_columns_is_caught_at_the_step_and_bead_of_the_per_bead_path() {
     let (per_bead, state_b) = blow(false);
     assert_eq!(on_columns, per_bead);
     assert_eq!(on_columns.step % integrate::FINITE_CHECK_EVERY, 0);
-    assert!(same_bits(&state_c.x, &state_b.x), "the states at the blow-up differ");
-    assert!(same_bits(&state_c.v, &state_b.v), "the velocities at the blow-up differ");
+    assert!(
+        same_bits(&state_c.x, &state_b.x),
+        "the states at the blow-up differ"
+    );
+    assert!(
+        same_bits(&state_c.v, &state_b.v),
+        "the velocities at the blow-up differ"
+    );
 }
 
 #[test]
@@ -323,7 +344,10 @@ fn column_forces_give_the_bits_of_per_bead_forces() {
         .collect();
     let mut springs = small_tube(n / 4, 4);
     springs.add(2, 33, 1.5, 0.8, 0); // generic
-    assert!(springs.bead_order(n as usize).is_some(), "the tube keeps the natural order");
+    assert!(
+        springs.bead_order(n as usize).is_some(),
+        "the tube keeps the natural order"
+    );
     let g: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 1e-3 * f64::from(i), -0.2]).collect();
     let floor = WcaFloor {
         height: 0.0,
@@ -355,12 +379,23 @@ fn column_forces_give_the_bits_of_per_bead_forces() {
         let mut f: [Vec<f64>; 3] = std::array::from_fn(|_| vec![7.0; n as usize]);
         let [fx, fy, fz] = &mut f;
         assert!(set.compute_columns([&cols[0], &cols[1], &cols[2]], [fx, fy, fz]));
-        let joined: Vec<[f64; 3]> = (0..n as usize).map(|i| [f[0][i], f[1][i], f[2][i]]).collect();
-        assert!(per_bead.iter().any(|f| f[2] > 1.0), "no bead touches the floor");
-        assert!(same_bits(&per_bead, &joined), "set {q}: column forces differ");
+        let joined: Vec<[f64; 3]> = (0..n as usize)
+            .map(|i| [f[0][i], f[1][i], f[2][i]])
+            .collect();
+        assert!(
+            per_bead.iter().any(|f| f[2] > 1.0),
+            "no bead touches the floor"
+        );
+        assert!(
+            same_bits(&per_bead, &joined),
+            "set {q}: column forces differ"
+        );
         // columns in the springs' own order, as an integrator keeps them for a run
         let (mut order, mut slot_of) = (Vec::new(), Vec::new());
-        assert!(set.agree_order(n as usize, &mut order, &mut slot_of), "set {q}: no order");
+        assert!(
+            set.agree_order(n as usize, &mut order, &mut slot_of),
+            "set {q}: no order"
+        );
         let cols: [Vec<f64>; 3] =
             std::array::from_fn(|c| order.iter().map(|&b| x[b as usize][c]).collect());
         let mut f: [Vec<f64>; 3] = std::array::from_fn(|_| vec![7.0; n as usize]);
@@ -370,7 +405,10 @@ fn column_forces_give_the_bits_of_per_bead_forces() {
         for (s, &b) in order.iter().enumerate() {
             joined[b as usize] = [f[0][s], f[1][s], f[2][s]];
         }
-        assert!(same_bits(&per_bead, &joined), "set {q}: ordered column forces differ");
+        assert!(
+            same_bits(&per_bead, &joined),
+            "set {q}: ordered column forces differ"
+        );
         set.natural_order();
     }
 }
@@ -404,15 +442,26 @@ fn a_tube_numbered_ring_by_ring_is_evaluated_position_by_position_in_dense_bands
         .flat_map(|p| (0..rings).map(move |r| r * per_ring + p))
         .collect();
     assert_eq!(order, expected);
-    let x: Vec<[f64; 3]> = (0..n).map(|i| [i as f64 * 0.1, (i as f64).sin(), 0.0]).collect();
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|i| [i as f64 * 0.1, (i as f64).sin(), 0.0])
+        .collect();
     let mut f = vec![[0.0; 3]; n];
     springs.assign(&x, &mut f);
-    assert_eq!(springs.banded_fraction(), Some(1.0), "a spring left the bands");
+    assert_eq!(
+        springs.banded_fraction(),
+        Some(1.0),
+        "a spring left the bands"
+    );
     // the natural order needs generic springs where rings close; the plan has none
     let default = workspace_tests::default_network(&[]);
     let mut tube = runner::springs_of(&default);
-    let order = tube.bead_order(default.bead_count()).expect("the default tube is permuted");
-    assert_eq!(order[1], 10, "slot 1 is the next ring's bead at the same position");
+    let order = tube
+        .bead_order(default.bead_count())
+        .expect("the default tube is permuted");
+    assert_eq!(
+        order[1], 10,
+        "slot 1 is the next ring's bead at the same position"
+    );
     let mut f = vec![[0.0; 3]; default.bead_count()];
     tube.assign(&default.positions, &mut f);
     assert_eq!(tube.banded_fraction(), Some(1.0));
@@ -449,7 +498,10 @@ fn a_force_that_takes_only_the_natural_order_keeps_the_columns_natural() {
     let net = workspace_tests::default_network(&[]);
     let mut sim = runner::assemble(&net, vec![Box::new(Pull)]);
     let (mut order, mut slot_of) = (Vec::new(), Vec::new());
-    assert!(!sim.forces.agree_order(net.bead_count(), &mut order, &mut slot_of));
+    assert!(
+        !sim.forces
+            .agree_order(net.bead_count(), &mut order, &mut slot_of)
+    );
     let mut single = runner::assemble(&net, vec![Box::new(Pull)]);
     single.integrator.use_columns = false;
     sim.advance_to(300).expect("columns");

@@ -247,7 +247,9 @@ fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut Strin
             100.0 * fill
         );
     }
-    let order = springs.bead_order(net.bead_count()).map(|order| order.to_vec());
+    let order = springs
+        .bead_order(net.bead_count())
+        .map(|order| order.to_vec());
     let _ = writeln!(
         md,
         "Bead order of the evaluation: {}.\n",

@@ -122,9 +122,10 @@ pub fn invert_order(order: &[u32], slot_of: &mut Vec<u32>) {
 /// True when `order` holds each of 0 .. `order.len()` once.
 pub fn is_permutation(order: &[u32]) -> bool {
     let mut seen = vec![false; order.len()];
-    order
-        .iter()
-        .all(|&b| seen.get_mut(b as usize).is_some_and(|s| !std::mem::replace(s, true)))
+    order.iter().all(|&b| {
+        seen.get_mut(b as usize)
+            .is_some_and(|s| !std::mem::replace(s, true))
+    })
 }
 
 /// Three coordinate arrays back into per-bead vectors.
@@ -154,7 +155,15 @@ mod tests {
 
     #[test]
     fn all_finite_finds_every_kind_of_non_finite_value_anywhere() {
-        let finite = [0.0, -0.0, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 5e-324, -1.5];
+        let finite = [
+            0.0,
+            -0.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -1.5,
+        ];
         assert!(all_finite(&finite));
         assert!(all_finite(&[]));
         for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {

@@ -115,18 +115,33 @@ mod tests {
         let mut a = Staggered::<5>::new(500);
         for (q, arr) in a.arrays().into_iter().enumerate() {
             assert_eq!(arr.len(), 500);
-            assert_eq!(arr.as_ptr().align_offset(64), 0, "array {q} is 64-byte aligned");
+            assert_eq!(
+                arr.as_ptr().align_offset(64),
+                0,
+                "array {q} is 64-byte aligned"
+            );
             arr.fill(q as f64);
         }
-        assert_eq!(a.arrays()[0].as_ptr().align_offset(8 * PERIOD), 0, "the layout is 4 KiB aligned");
+        assert_eq!(
+            a.arrays()[0].as_ptr().align_offset(8 * PERIOD),
+            0,
+            "the layout is 4 KiB aligned"
+        );
         let mut b = a.clone();
         let starts: Vec<usize> = b.arrays().iter().map(|s| s.as_ptr() as usize).collect();
         for (q, arr) in b.arrays().into_iter().enumerate() {
-            assert!(arr.iter().all(|&v| v == q as f64), "array {q} kept its values");
+            assert!(
+                arr.iter().all(|&v| v == q as f64),
+                "array {q} kept its values"
+            );
         }
         for w in starts.windows(2) {
             let gap = (w[1] - w[0]) % (PERIOD * 8);
-            assert_eq!(gap, STAGGER * 8, "consecutive arrays are staggered modulo 4 KiB");
+            assert_eq!(
+                gap,
+                STAGGER * 8,
+                "consecutive arrays are staggered modulo 4 KiB"
+            );
         }
     }
 }

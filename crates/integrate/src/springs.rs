@@ -170,7 +170,11 @@ impl HarmonicSprings {
     }
 
     fn evaluate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>, out: Output<Columns<'_>>) {
-        let beads = x.iter().map(|c| c.len()).chain(f.iter().map(|c| c.len())).min();
+        let beads = x
+            .iter()
+            .map(|c| c.len())
+            .chain(f.iter().map(|c| c.len()))
+            .min();
         let in_order = self.columns_in_order;
         self.plan(beads.unwrap_or(0))
             .evaluate_columns(x, f, out, in_order);
@@ -275,7 +279,10 @@ mod tests {
             let reference = 1.0 / x.sqrt();
             worst = worst.max(((inverse_sqrt(x) - reference) / reference).abs());
         }
-        assert!(worst <= 4.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert!(
+            worst <= 4.0 * f64::EPSILON,
+            "worst relative error {worst:e}"
+        );
     }
 
     #[test]

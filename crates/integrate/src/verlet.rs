@@ -293,8 +293,13 @@ impl DampedVerlet {
         let order = ordered.then_some(&self.order[..]);
         self.anchored_slots.clear();
         let slot = |i: usize| if ordered { self.slot_of[i] as usize } else { i };
-        self.anchored_slots.extend(self.anchored.iter().map(|&i| slot(i)));
-        for (from, to) in [(&state.x, &mut x), (&state.v, &mut v), (&self.f_now, &mut f_now)] {
+        self.anchored_slots
+            .extend(self.anchored.iter().map(|&i| slot(i)));
+        for (from, to) in [
+            (&state.x, &mut x),
+            (&state.v, &mut v),
+            (&self.f_now, &mut f_now),
+        ] {
             match order {
                 Some(order) => split_beads_in(from, order, to),
                 None => split_beads(from, to),
@@ -315,9 +320,7 @@ impl DampedVerlet {
                 forces.compute_columns(view(&x), reborrow(&mut f_new));
                 for q in 0..3 {
                     if k + 1 < n {
-                        velocities_then_positions_uniform(
-                            x[q], v[q], f_now[q], f_new[q], c,
-                        );
+                        velocities_then_positions_uniform(x[q], v[q], f_now[q], f_new[q], c);
                     } else {
                         velocities_uniform(v[q], f_now[q], f_new[q], c);
                     }
@@ -329,9 +332,7 @@ impl DampedVerlet {
                 state.step += 1;
                 state.time = state.step as f64 * self.dt;
             }
-            if state.step.is_multiple_of(check_every)
-                && !x.iter().all(|c| all_finite(c))
-            {
+            if state.step.is_multiple_of(check_every) && !x.iter().all(|c| all_finite(c)) {
                 outcome = ColumnRun::NotFinite;
                 break;
             }
@@ -452,7 +453,12 @@ fn advance_positions_uniform(x: &mut [Vec3], v: &[Vec3], f: &[Vec3], c: [f64; 4]
 
 /// v ← q_v·v + q_f·(F_a + F_b) over the flattened arrays (every bead the same coefficients `c`).
 fn advance_velocities_uniform(v: &mut [Vec3], fa: &[Vec3], fb: &[Vec3], c: [f64; 4]) {
-    velocities_uniform(v.as_flattened_mut(), fa.as_flattened(), fb.as_flattened(), c);
+    velocities_uniform(
+        v.as_flattened_mut(),
+        fa.as_flattened(),
+        fb.as_flattened(),
+        c,
+    );
 }
 
 /// The fused pass of [`velocities_then_positions_uniform`] over the flattened arrays.

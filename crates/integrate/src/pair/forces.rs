@@ -124,30 +124,45 @@ impl PairForces {
         self.gather(x);
         self.slot_e.resize(x.len(), 0.0);
         let (list, table, xs) = (&self.list, &self.table, &self.slot_x);
-        let nt = self.n_types;
         self.slot_e
             .par_chunks_mut(CHUNK)
             .enumerate()
-            .for_each(|(c, out)| {
-                for (k, ep) in out.iter_mut().enumerate() {
-                    let p = c * CHUNK + k;
-                    let tp = list.slot_types()[p] as usize;
-                    let seg = &list.segments()[2 * p * nt..=2 * (p + 1) * nt];
-                    let mut e_sum = 0.0;
-                    for t in 0..nt {
-                        let pot = &table[tp * nt + t];
-                        // both sides (own slab, next slab) of type t are contiguous
-                        for &e in &list.entries()[seg[2 * t] as usize..seg[2 * t + 2] as usize] {
-                            let q = (e & INDEX_MASK) as usize;
-                            let s = list.shift(e >> INDEX_BITS);
-                            let d = [0, 1, 2].map(|a| xs[p][a] - xs[q][a] - s[a]);
-                            e_sum += pot.energy((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
-                        }
-                    }
-                    *ep = e_sum;
-                }
-            });
+            .for_each(|(c, out)| row_energies(list, table, xs, c * CHUNK, out));
         self.slot_e.iter().sum()
+    }
+}
+
+/// The pair energy of each row from slot `first` on into `out` (each pair once, in list
+/// order), compiled for several instruction sets like the force loop.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn row_energies(
+    list: &NeighbourList,
+    table: &[PairPotential],
+    xs: &[Vec3],
+    first: usize,
+    out: &mut [f64],
+) {
+    let nt = list.n_types();
+    for (k, ep) in out.iter_mut().enumerate() {
+        let p = first + k;
+        let tp = list.slot_types()[p] as usize;
+        let seg = &list.segments()[2 * p * nt..=2 * (p + 1) * nt];
+        let mut e_sum = 0.0;
+        for t in 0..nt {
+            let pot = &table[tp * nt + t];
+            // both sides (own slab, next slab) of type t are contiguous
+            for &e in &list.entries()[seg[2 * t] as usize..seg[2 * t + 2] as usize] {
+                let q = (e & INDEX_MASK) as usize;
+                let s = list.shift(e >> INDEX_BITS);
+                let d = [0, 1, 2].map(|a| xs[p][a] - xs[q][a] - s[a]);
+                e_sum += pot.energy((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+            }
+        }
+        *ep = e_sum;
     }
 }
 
@@ -200,53 +215,69 @@ impl Slabs<'_> {
 
     /// The rows of slab `k`: f_pq onto `own` (the forces of slab k) and −f_pq onto `own` or
     /// `next` (the forces of the next slab).
-    fn slab(&self, k: usize, own: &mut [Vec3], mut next: Option<&mut [Vec3]>) {
-        let list = self.list;
-        let nt = list.n_types();
-        let starts = list.slab_starts();
-        let own_first = starts[k] as usize;
-        let next_first = list.next_slab(k).map_or(0, |j| starts[j] as usize);
-        let (entries, segments, types) = (list.entries(), list.segments(), list.slot_types());
-        for p in own_first..starts[k + 1] as usize {
-            let xp = self.x[p];
-            let tp = types[p] as usize;
-            let seg = &segments[2 * p * nt..=2 * (p + 1) * nt];
-            let mut acc = [0.0; 3];
-            for t in 0..nt {
-                let pot = &self.table[tp * nt + t];
-                for side in 0..2 {
-                    let (out, first) = match (side, next.as_deref_mut()) {
-                        (0, _) => (&mut *own, own_first),
-                        (_, Some(n)) => (n, next_first),
-                        // no next slab: its segments are empty
-                        (_, None) => continue,
-                    };
-                    let run = &entries[seg[2 * t + side] as usize..seg[2 * t + side + 1] as usize];
-                    for &e in run {
-                        let q = (e & INDEX_MASK) as usize;
-                        let s = list.shift(e >> INDEX_BITS);
-                        let xq = &self.x[q];
-                        let d = [
-                            xp[0] - xq[0] - s[0],
-                            xp[1] - xq[1] - s[1],
-                            xp[2] - xq[2] - s[2],
-                        ];
-                        let w = pot.force_over_r(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                        let fv = [w * d[0], w * d[1], w * d[2]];
-                        acc[0] += fv[0];
-                        acc[1] += fv[1];
-                        acc[2] += fv[2];
-                        let fq = &mut out[q - first];
-                        fq[0] -= fv[0];
-                        fq[1] -= fv[1];
-                        fq[2] -= fv[2];
-                    }
+    fn slab(&self, k: usize, own: &mut [Vec3], next: Option<&mut [Vec3]>) {
+        slab_rows(self.list, self.table, self.x, k, own, next);
+    }
+}
+
+/// [`Slabs::slab`]'s loop, compiled for several instruction sets and chosen at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn slab_rows(
+    list: &NeighbourList,
+    table: &[PairPotential],
+    x: &[Vec3],
+    k: usize,
+    own: &mut [Vec3],
+    mut next: Option<&mut [Vec3]>,
+) {
+    let nt = list.n_types();
+    let starts = list.slab_starts();
+    let own_first = starts[k] as usize;
+    let next_first = list.next_slab(k).map_or(0, |j| starts[j] as usize);
+    let (entries, segments, types) = (list.entries(), list.segments(), list.slot_types());
+    for p in own_first..starts[k + 1] as usize {
+        let xp = x[p];
+        let tp = types[p] as usize;
+        let seg = &segments[2 * p * nt..=2 * (p + 1) * nt];
+        let mut acc = [0.0; 3];
+        for t in 0..nt {
+            let pot = &table[tp * nt + t];
+            for side in 0..2 {
+                let (out, first) = match (side, next.as_deref_mut()) {
+                    (0, _) => (&mut *own, own_first),
+                    (_, Some(n)) => (n, next_first),
+                    // no next slab: its segments are empty
+                    (_, None) => continue,
+                };
+                let run = &entries[seg[2 * t + side] as usize..seg[2 * t + side + 1] as usize];
+                for &e in run {
+                    let q = (e & INDEX_MASK) as usize;
+                    let s = list.shift(e >> INDEX_BITS);
+                    let xq = &x[q];
+                    let d = [
+                        xp[0] - xq[0] - s[0],
+                        xp[1] - xq[1] - s[1],
+                        xp[2] - xq[2] - s[2],
+                    ];
+                    let w = pot.force_over_r(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    let fv = [w * d[0], w * d[1], w * d[2]];
+                    acc[0] += fv[0];
+                    acc[1] += fv[1];
+                    acc[2] += fv[2];
+                    let fq = &mut out[q - first];
+                    fq[0] -= fv[0];
+                    fq[1] -= fv[1];
+                    fq[2] -= fv[2];
                 }
             }
-            let fp = &mut own[p - own_first];
-            fp[0] += acc[0];
-            fp[1] += acc[1];
-            fp[2] += acc[2];
         }
+        let fp = &mut own[p - own_first];
+        fp[0] += acc[0];
+        fp[1] += acc[1];
+        fp[2] += acc[2];
     }
 }

@@ -9,7 +9,9 @@
 //!
 //! Evaluation is analytic, or (for speed, like LAMMPS's `pair_style table`) by a table in
 //! s = r² with cubic Hermite interpolation between knots of F/r and V, built from the analytic
-//! values and s-derivatives, so no square root, division or exponential is needed per pair.
+//! values and s-derivatives, so no square root, division or exponential is needed per pair
+//! (the cubic is evaluated by Horner's rule in three fused multiply-adds, `f64::mul_add`, which
+//! round once on every instruction set; the pair loops are compiled for several).
 //! Below the table's inner radius the analytic form is used. The interpolation error is
 //! ≤ h⁴ max|f⁗|/384 for knot spacing h, so the spacing is fine where the (σ/r)²⁴ core is steep
 //! and coarse beyond (two segments); `tests/micelle.rs` bounds it against the analytic form.
@@ -102,7 +104,7 @@ fn hermite(f0: f64, f1: f64, d0: f64, d1: f64) -> [f64; 4] {
 
 #[inline(always)]
 fn eval(c: &[f64; 4], t: f64) -> f64 {
-    ((c[3] * t + c[2]) * t + c[1]) * t + c[0]
+    c[3].mul_add(t, c[2]).mul_add(t, c[1]).mul_add(t, c[0])
 }
 
 impl PairPotential {

@@ -3,8 +3,8 @@
 use super::{pair_factor, squared_length};
 use crate::Vec3;
 use crate::columns::{Columns, ColumnsMut, invert_order, split_beads, split_beads_in};
-use std::collections::BTreeMap;
 use crate::layout::{SLACK, aligned_base, place, realign, split};
+use std::collections::BTreeMap;
 
 /// Springs i → i + `offset` for i in `start .. start + len`; k = 0 where there is none. The
 /// stiffnesses and rest lengths live in the plan's coefficients at `k_at` and `rest_at`.
@@ -283,14 +283,7 @@ impl Plan {
     /// The buffer split into the plan's own position arrays (for positions given per bead or
     /// in another order), the rest of one evaluation's view, and the plan's order.
     #[allow(clippy::type_complexity)]
-    fn work(
-        &mut self,
-    ) -> (
-        [&mut [f64]; 3],
-        [&mut [f64]; 3],
-        Work<'_>,
-        Option<&[u32]>,
-    ) {
+    fn work(&mut self) -> ([&mut [f64]; 3], [&mut [f64]; 3], Work<'_>, Option<&[u32]>) {
         let layout = realign(&mut self.buf, &mut self.base, self.len);
         let (work, coef) = layout.split_at_mut(self.coef_at);
         let [x0, x1, x2, f0, f1, f2, g0, g1, g2] = split(work, &self.work, 0, self.beads);
@@ -410,7 +403,11 @@ impl Generic {
 
 /// fa += m d on each pair's first bead and −m d on its second, in list order (compiled for
 /// several instruction sets so that the fused multiply-adds are instructions, not calls).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn scatter_pairs(ij: &[[usize; 2]], m: &[f64], d: &[Vec<f64>; 3], fa: &mut [&mut [f64]; 3]) {
     for (s, &[i, j]) in ij.iter().enumerate() {
         let m = m[s];
@@ -423,7 +420,11 @@ fn scatter_pairs(ij: &[[usize; 2]], m: &[f64], d: &[Vec<f64>; 3], fa: &mut [&mut
 
 /// m = k (r − l₀)/r with r = |d| ([`pair_factor`]), element by element: the band kernel's arithmetic
 /// (compiled for several instruction sets).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn pair_factors(d: [&[f64]; 3], k: &[f64], rest: &[f64], m: &mut [f64]) {
     let n = m.len();
     let (dx, dy, dz) = (&d[0][..n], &d[1][..n], &d[2][..n]);
@@ -436,7 +437,11 @@ fn pair_factors(d: [&[f64]; 3], k: &[f64], rest: &[f64], m: &mut [f64]) {
 /// The vectorised inner loop, compiled for several instruction sets and chosen at run time.
 /// The pair force is added to the first beads in `fa` and subtracted from the second beads in
 /// `fb`, a separate accumulator, so the two never alias and no iteration depends on another.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn band_kernel(
     xa: [&[f64]; 3],
     xb: [&[f64]; 3],
@@ -482,7 +487,11 @@ fn band_kernel(
 
 /// fa + fb, coordinate arrays back into array-of-structs forces: added to `f`, written over it,
 /// or written over it plus a constant, as `out` says.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out: Output<&[Vec3]>) {
     let n = f.len().min(fa[0].len());
     let [ax, ay, az] = fa;
@@ -520,7 +529,11 @@ fn gather_forces(fa: &[&mut [f64]; 3], fb: &[&mut [f64]; 3], f: &mut [Vec3], out
 
 /// fa + fb into coordinate arrays: added to `f`, written over it, or written over it plus a
 /// constant, as `out` says (the arithmetic of [`gather_forces`]).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn gather_columns(
     fa: &[&mut [f64]; 3],
     fb: &[&mut [f64]; 3],
@@ -555,7 +568,11 @@ fn gather_columns(
 
 /// f (holding the first beads' shares) + fb, plus the constant if `out` has one, in place:
 /// the arithmetic of [`gather_columns`] with `fa` = `f`.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "aarch64+neon"))]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
 fn finish_columns(f: ColumnsMut<'_>, fb: &[&mut [f64]; 3], out: Output<Columns<'_>>) {
     for (c, f) in f.into_iter().enumerate() {
         let n = f.len().min(fb[c].len());
