@@ -244,6 +244,8 @@ impl MicelleSim {
             mass,
         } = self.params;
         let half = 0.5 * dt;
+        // Δt/2m once, so the kicks multiply instead of dividing per particle and axis
+        let kick = half / mass;
         let c = (-friction * dt / mass).exp();
         let sigma = ((1.0 - c * c) * kt / mass).sqrt();
         let step = self.state.step;
@@ -284,7 +286,7 @@ impl MicelleSim {
                     }
                     let fi = f[i];
                     for a in 0..3 {
-                        v[a] += half * fi[a] / mass;
+                        v[a] += kick * fi[a];
                         x[a] += half * v[a];
                     }
                     let u = match (use_flow, layers) {
@@ -321,7 +323,7 @@ impl MicelleSim {
                     let i = ci * CHUNK + k;
                     if free[i] {
                         for a in 0..3 {
-                            v[a] += half * f[i][a] / mass;
+                            v[a] += kick * f[i][a];
                         }
                     }
                 }
