@@ -119,15 +119,6 @@ pub fn invert_order(order: &[u32], slot_of: &mut Vec<u32>) {
     }
 }
 
-/// True when `order` holds each of 0 .. `order.len()` once.
-pub fn is_permutation(order: &[u32]) -> bool {
-    let mut seen = vec![false; order.len()];
-    order.iter().all(|&b| {
-        seen.get_mut(b as usize)
-            .is_some_and(|s| !std::mem::replace(s, true))
-    })
-}
-
 /// Three coordinate arrays back into per-bead vectors.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
 pub fn join_beads(soa: Columns<'_>, x: &mut [Vec3]) {
