@@ -64,24 +64,15 @@ impl ColumnForce for ConstantForce {
     /// The columns are permuted to `order` (once, here).
     fn set_order(&mut self, order: Option<&[u32]>) -> bool {
         let n = self.per_bead.len();
-        match order {
-            Some(order) if order.len() != n || order.iter().any(|&b| b as usize >= n) => false,
-            Some(order) => {
-                for (c, column) in self.columns.iter_mut().enumerate() {
-                    for (slot, &b) in column.iter_mut().zip(order) {
-                        *slot = self.per_bead[b as usize][c];
-                    }
-                }
-                true
-            }
-            None => {
-                for (c, column) in self.columns.iter_mut().enumerate() {
-                    for (slot, g) in column.iter_mut().zip(&self.per_bead) {
-                        *slot = g[c];
-                    }
-                }
-                true
+        if order.is_some_and(|o| o.len() != n || o.iter().any(|&b| b as usize >= n)) {
+            return false;
+        }
+        let bead = |s: usize| order.map_or(s, |o| o[s] as usize);
+        for (c, column) in self.columns.iter_mut().enumerate() {
+            for (s, slot) in column.iter_mut().enumerate() {
+                *slot = self.per_bead[bead(s)][c];
             }
         }
+        true
     }
 }

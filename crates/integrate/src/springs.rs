@@ -246,7 +246,7 @@ impl ColumnForce for HarmonicSprings {
 
     /// The plan's order ([`HarmonicSprings::bead_order`]).
     fn preferred_order(&mut self, beads: usize) -> Option<&[u32]> {
-        self.plan(beads).order()
+        self.bead_order(beads)
     }
 
     /// The natural order, or the plan's own.
