@@ -338,6 +338,38 @@ fn same_spec_and_seed_give_identical_trajectories_with_one_and_two_threads() {
 }
 
 #[test]
+fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
+    let spec = small_spec();
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let start = MicelleState {
+        x: sys.x.clone(),
+        v: sys.v.clone(),
+        zone: vec![zone::FREE; sys.x.len()],
+        step: 0,
+        time: 0.0,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let (single, stretch) = pool.install(|| {
+        let mut single = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        let mut stretch = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        for sim in [&mut single, &mut stretch] {
+            sim.force_cap = Some(sys.plan.warmup_force_cap);
+            sim.refresh();
+        }
+        for _ in 0..300 {
+            single.step().expect("step");
+        }
+        stretch.advance(300).expect("stretch");
+        (single.state, stretch.state)
+    });
+    assert_eq!(stretch.step, 300);
+    assert_eq!(single, stretch);
+}
+
+#[test]
 fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
     let spec = small_spec();
     let sys = model_build::micelle::build(&spec).expect("build");

@@ -241,6 +241,7 @@ fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
         &mut columns.forces,
         257,
         integrate::FINITE_CHECK_EVERY,
+        None,
     );
     assert_eq!(run, integrate::verlet::ColumnRun::Done);
     for (name, sim) in [("fused", &fused), ("columns", &columns)] {
@@ -298,6 +299,7 @@ fn a_force_without_a_column_form_keeps_the_run_per_bead() {
         &mut sim.forces,
         100,
         integrate::FINITE_CHECK_EVERY,
+        None,
     );
     assert_eq!(run, integrate::verlet::ColumnRun::Unavailable);
     assert_eq!(
@@ -331,6 +333,59 @@ fn a_blow_up_on_columns_is_caught_at_the_step_and_bead_of_the_per_bead_path() {
         same_bits(&state_c.v, &state_b.v),
         "the velocities at the blow-up differ"
     );
+}
+
+#[test]
+fn bounds_checked_inside_a_column_run_stop_it_where_the_per_bead_checks_do() {
+    // `advance` checks the bounds on the coordinate arrays without leaving them; it must
+    // report the step, bead and state that stepping per bead with the checks outside reports
+    let net = workspace_tests::default_network(&[]);
+    let run = |columns: bool, bound: f64| {
+        let mut sim = runner::assemble(&net, Vec::new());
+        sim.integrator.use_columns = columns;
+        sim.bound = bound;
+        // past the contraction (the extent then grows as the tube rises), with checks counted
+        // from a step that is not a multiple of the check interval
+        sim.advance_to(1_037).expect("the contraction");
+        let result = sim.advance(5_000, 100);
+        (result, sim.state)
+    };
+    // a bound the run stays inside, then one the rising tube leaves within the stretch
+    let extent = |x: &[[f64; 3]]| {
+        x.iter()
+            .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+            .fold(0.0, f64::max)
+    };
+    let (ok, state) = run(true, 1e6);
+    ok.expect("a generous bound holds");
+    assert_eq!(state.step, 6_037);
+    let (_, reference) = run(false, 1e6);
+    assert!(same_bits(&state.x, &reference.x), "the stretches differ");
+    // the bound: between the largest extent of the checks so far and the first check that
+    // beats it (after the first check, when the run ever beats its first checks)
+    let mut probe = runner::assemble(&net, Vec::new());
+    probe.advance_to(1_037).expect("the contraction");
+    let extents: Vec<f64> = (1..=50)
+        .map(|k| {
+            probe.advance_to(1_037 + 100 * k).expect("per-bead run");
+            extent(&probe.state.x)
+        })
+        .collect();
+    let record = (1..extents.len())
+        .find(|&j| extents[j] > extents[..j].iter().copied().fold(0.0, f64::max))
+        .expect("the rising tube reaches further than at its first checks");
+    let before = extents[..record].iter().copied().fold(0.0, f64::max);
+    let tight = 0.5 * (before + extents[record]);
+    let (on_columns, state_c) = run(true, tight);
+    let (per_bead, state_b) = run(false, tight);
+    let (on_columns, per_bead) = (
+        on_columns.expect_err("beyond the bound"),
+        per_bead.expect_err("beyond the bound"),
+    );
+    assert_eq!(on_columns, per_bead);
+    assert_eq!(on_columns.step, 1_037 + 100 * (record as u64 + 1));
+    assert!(same_bits(&state_c.x, &state_b.x), "the states differ");
+    assert!(same_bits(&state_c.v, &state_b.v), "the velocities differ");
 }
 
 #[test]

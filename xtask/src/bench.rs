@@ -405,14 +405,12 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     sim.force_cap = Some(sys.plan.warmup_force_cap);
     sim.params.friction = sys.plan.warmup_friction;
     sim.refresh();
-    for k in 0..warm {
-        if k == sys.plan.warmup_steps {
-            sim.force_cap = None;
-            sim.params.friction = sys.plan.friction;
-            sim.refresh();
-        }
-        sim.step().map_err(|e| e.to_string())?;
-    }
+    let capped = sys.plan.warmup_steps.min(warm);
+    sim.advance(capped).map_err(|e| e.to_string())?;
+    sim.force_cap = None;
+    sim.params.friction = sys.plan.friction;
+    sim.refresh();
+    sim.advance(warm - capped).map_err(|e| e.to_string())?;
     let start = sim.state.clone();
     let steps = o.micelle_steps;
     let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));
@@ -437,9 +435,7 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
         let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
         let t0 = Instant::now();
         let builds = s.forces.list.builds();
-        for _ in 0..steps {
-            s.step().map_err(|e| e.to_string())?;
-        }
+        s.advance(steps).map_err(|e| e.to_string())?;
         let t = t0.elapsed().as_secs_f64();
         let builds = s.forces.list.builds() - builds;
         BUILDS.store(builds, std::sync::atomic::Ordering::Relaxed);

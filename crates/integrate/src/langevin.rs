@@ -17,6 +17,10 @@
 //! 8. step and time advance; every [`crate::FINITE_CHECK_EVERY`] steps positions and velocities
 //!    are checked (non-finite, or a speed beyond [`MicelleSim::speed_bound`]).
 //!
+//! Steps 1, 5 (list check, gather, the two slab phases, scatter) and 6 are parallel regions on
+//! rayon; [`MicelleSim::advance`] runs a stretch of steps with the workers kept awake between
+//! them ([`crate::awake`]).
+//!
 //! Frozen wall particles keep their velocity (zero at the bottom, the wall speed along x at
 //! the top) and move rigidly with it; they exert forces on the bulk but feel none.
 //!
@@ -339,6 +343,18 @@ impl MicelleSim {
             self.check()?;
         }
         Ok(())
+    }
+
+    /// Advances `n` steps ([`MicelleSim::step`] each), stopping at the first blow-up, with the
+    /// pool's other workers kept awake between the steps' parallel regions
+    /// ([`crate::awake::awake`]): the same bits as `n` calls of `step`, sooner on several
+    /// threads. Use it for stretches between observations.
+    pub fn advance(&mut self, n: u64) -> Result<(), BlowUp> {
+        match n {
+            0 => Ok(()),
+            1 => self.step(),
+            _ => crate::awake::awake(|| (0..n).try_for_each(|_| self.step())),
+        }
     }
 
     /// Fails when a position or velocity is not finite or a speed exceeds the bound.

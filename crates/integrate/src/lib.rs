@@ -22,6 +22,7 @@
 //! Architecture invariant: no file or terminal I/O, no knowledge of specs, networks or output
 //! formats. Hot loops do not allocate.
 
+pub mod awake;
 pub mod columns;
 pub mod floor;
 pub mod force;
@@ -127,12 +128,14 @@ impl Simulation {
             &mut self.forces,
             target,
             FINITE_CHECK_EVERY,
+            None,
         ) {
             verlet::ColumnRun::Done => return Ok(()),
             verlet::ColumnRun::NotFinite => {
                 return Err(self.diagnose("a position is not finite".into()));
             }
-            verlet::ColumnRun::Unavailable => {}
+            // no bounds were asked for
+            verlet::ColumnRun::OutOfBounds | verlet::ColumnRun::Unavailable => {}
         }
         while self.state.step < target {
             let next_check = (self.state.step / FINITE_CHECK_EVERY + 1) * FINITE_CHECK_EVERY;
@@ -150,6 +153,30 @@ impl Simulation {
     /// Advances `n` steps, checking the bounds every `check_every` steps.
     pub fn advance(&mut self, n: u64, check_every: u64) -> Result<(), BlowUp> {
         let start = self.state.step;
+        // the whole stretch on coordinate arrays when it can, checking the bounds there at
+        // the same steps, so that the state is not copied out and back for each check
+        if check_every > 0 {
+            let bounds = verlet::BoundsCheck {
+                radius: self.bound,
+                every: check_every,
+                origin: start,
+            };
+            match self.integrator.run_columns(
+                &mut self.state,
+                &mut self.forces,
+                start + n,
+                FINITE_CHECK_EVERY,
+                Some(bounds),
+            ) {
+                verlet::ColumnRun::Done => return Ok(()),
+                verlet::ColumnRun::NotFinite => {
+                    return Err(self.diagnose("a position is not finite".into()));
+                }
+                // the per-bead check below names the bead (it sums |x|² the same way)
+                verlet::ColumnRun::OutOfBounds => self.check_bounds()?,
+                verlet::ColumnRun::Unavailable => {}
+            }
+        }
         let every = if check_every > 0 {
             check_every
         } else {

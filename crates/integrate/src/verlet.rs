@@ -28,9 +28,49 @@ pub enum ColumnRun {
     Done,
     /// At a check step a position was not finite; the state is that step's.
     NotFinite,
+    /// At a bounds check ([`BoundsCheck`]) a bead was beyond the bound or had a non-finite
+    /// velocity; the state is that step's.
+    OutOfBounds,
     /// Nothing was done: the run is too short, the scheme or coefficients are not the fast
     /// path's, columns are switched off, or a force has no column form.
     Unavailable,
+}
+
+/// The check of [`crate::Simulation::check_bounds`] made inside a column run, so that a long
+/// run need not leave its coordinate arrays for it: every bead within `radius` of the origin
+/// (|x|², summed as that check sums it) with finite velocities, at the steps
+/// `origin + k · every` (k ≥ 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundsCheck {
+    /// The bound on |x|.
+    pub radius: f64,
+    /// Steps between checks (at least 1).
+    pub every: u64,
+    /// The step the checks count from.
+    pub origin: u64,
+}
+
+impl BoundsCheck {
+    /// The first check step after `step`.
+    fn next_after(&self, step: u64) -> u64 {
+        let every = self.every.max(1);
+        let done = step.saturating_sub(self.origin);
+        self.origin + (done / every + 1) * every
+    }
+
+    fn due(&self, step: u64) -> bool {
+        step > self.origin && (step - self.origin).is_multiple_of(self.every.max(1))
+    }
+
+    /// True when every bead of the columns passes.
+    fn holds(&self, x: &ColumnsMut<'_>, v: &ColumnsMut<'_>) -> bool {
+        let b2 = self.radius * self.radius;
+        let n = x[0].len();
+        (0..n).all(|i| {
+            let r2 = x[0][i] * x[0][i] + x[1][i] * x[1][i] + x[2][i] * x[2][i];
+            !(r2.is_nan() || r2 > b2) && v.iter().all(|c| c[i].is_finite())
+        })
+    }
 }
 
 /// Which forces enter the velocity update.
@@ -252,7 +292,8 @@ impl DampedVerlet {
 
     /// Steps to `target` as [`DampedVerlet::steps`] does, in batches that end at the multiples
     /// of `check_every`, after each of which the positions are checked for finiteness (the
-    /// batches of [`crate::Simulation::advance_to`]), but on coordinate arrays: the state and
+    /// batches of [`crate::Simulation::advance_to`]), and at the steps of `bounds` if given
+    /// (stopping with [`ColumnRun::OutOfBounds`] when it fails), but on coordinate arrays: the state and
     /// forces are copied into columns once, every force works on them
     /// ([`crate::force::Force::columns`]) and they are copied back at the end. The same sums
     /// in the same order, so the same bits as the per-bead path, with no copying per step.
@@ -266,6 +307,7 @@ impl DampedVerlet {
         forces: &mut ForceSet,
         target: u64,
         check_every: u64,
+        bounds: Option<BoundsCheck>,
     ) -> ColumnRun {
         if self.coef_dt != self.dt {
             self.update_coefficients();
@@ -309,7 +351,8 @@ impl DampedVerlet {
         let mut outcome = ColumnRun::Done;
         while state.step < target {
             let next_check = (state.step / check_every + 1) * check_every;
-            let n = target.min(next_check) - state.step;
+            let next_bounds = bounds.map_or(u64::MAX, |b| b.next_after(state.step));
+            let n = target.min(next_check).min(next_bounds) - state.step;
             self.remember_anchored_columns(&x);
             for (x, (v, f)) in x.iter_mut().zip(v.iter().zip(&f_now)) {
                 positions_uniform(x, v, f, c);
@@ -334,6 +377,12 @@ impl DampedVerlet {
             }
             if state.step.is_multiple_of(check_every) && !x.iter().all(|c| all_finite(c)) {
                 outcome = ColumnRun::NotFinite;
+                break;
+            }
+            if let Some(b) = bounds.filter(|b| b.due(state.step))
+                && !b.holds(&x, &v)
+            {
+                outcome = ColumnRun::OutOfBounds;
                 break;
             }
         }

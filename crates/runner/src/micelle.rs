@@ -268,6 +268,9 @@ fn frame(sim: &MicelleSim) -> MicelleFrame {
     }
 }
 
+/// Steps between two looks at the stop flag (an interrupt request).
+const STOP_POLL_EVERY: u64 = 100;
+
 fn drive<S: MicelleSink>(
     sys: &MicelleSystem,
     spec: &MicelleSpec,
@@ -297,6 +300,28 @@ fn drive<S: MicelleSink>(
         let o = observe(&mut sim, sys, &c, &l, &mut block);
         sink.observables(&o).map_err(sink_err(0))?;
     }
+    // the first step after `step` at which the loop below observes, writes, reports, checks
+    // for a stop request or changes phase (every cadence of its body, in the same terms)
+    let checkpoint_every = options.checkpoint.as_ref().map_or(0, |(every, _)| *every);
+    let next_event = |step: u64| {
+        let periodic = [
+            c.profile,
+            c.observables,
+            c.scene,
+            c.state,
+            checkpoint_every,
+            report_every,
+            STOP_POLL_EVERY,
+        ];
+        let phases = [plan.warmup_steps, plan.equilibration_steps];
+        periodic
+            .into_iter()
+            .filter(|&every| every > 0)
+            .map(|every| (step / every + 1) * every)
+            .chain(phases.into_iter().filter(|&at| at > step))
+            .fold(total, u64::min)
+            .max(step + 1)
+    };
     while sim.state.step < total {
         if sim.state.step == plan.warmup_steps && sim.force_cap.is_some() {
             sim.force_cap = None;
@@ -306,7 +331,9 @@ fn drive<S: MicelleSink>(
         if sim.state.step == plan.equilibration_steps {
             configure_shear(&mut sim, sys, spec, true);
         }
-        if let Err(e) = sim.step() {
+        // a stretch of bare steps up to the next step at which anything is done
+        let stretch = next_event(sim.state.step) - sim.state.step;
+        if let Err(e) = sim.advance(stretch) {
             // record what led to the blow-up
             let _ = sink.state(&frame(&sim));
             return Err(e.into());
@@ -344,7 +371,7 @@ fn drive<S: MicelleSink>(
         if step.is_multiple_of(report_every) || last {
             progress(step, total);
         }
-        if step.is_multiple_of(100)
+        if step.is_multiple_of(STOP_POLL_EVERY)
             && let Some(stop) = &options.common.stop
             && stop.load(std::sync::atomic::Ordering::Relaxed)
         {
