@@ -35,13 +35,28 @@ impl WcaFloor {
         if h >= self.cutoff() {
             return (0.0, 0.0);
         }
-        let h = h.max(self.sigma * 1e-4);
-        let s6 = (self.sigma / h).powi(6);
+        let (h, s6) = self.reduced(h);
         let s12 = s6 * s6;
         (
             4.0 * self.epsilon * (s12 - s6) + self.epsilon,
             24.0 * self.epsilon / h * (2.0 * s12 - s6),
         )
+    }
+
+    /// The upward force of [`WcaFloor::at`] at a height h already known to be below the
+    /// cut-off (the same arithmetic, without recomputing the cut-off or the energy).
+    #[inline(always)]
+    fn force_below_cutoff(&self, h: f64) -> f64 {
+        let (h, s6) = self.reduced(h);
+        let s12 = s6 * s6;
+        24.0 * self.epsilon / h * (2.0 * s12 - s6)
+    }
+
+    /// h raised to σ/10⁴, and (σ/h)⁶.
+    #[inline(always)]
+    fn reduced(&self, h: f64) -> (f64, f64) {
+        let h = h.max(self.sigma * 1e-4);
+        (h, (self.sigma / h).powi(6))
     }
 
     /// Adds the wall's force to the z component of each bead within reach: `height` reads a
@@ -65,7 +80,7 @@ impl WcaFloor {
             for (xi, fi) in xc.iter().zip(fc.iter_mut()) {
                 let h = height(xi) - self.height;
                 if h < cutoff {
-                    *up(fi) += self.at(h).1;
+                    *up(fi) += self.force_below_cutoff(h);
                 }
             }
         }
@@ -99,11 +114,18 @@ impl ColumnForce for WcaFloor {
     /// Only the heights are read and only the z forces written.
     fn accumulate_columns(&mut self, x: Columns<'_>, f: ColumnsMut<'_>) {
         let [_, _, fz] = f;
-        self.push_up(x[2], fz, |z| *z, |f| f);
+        push_up_column(self, x[2], fz);
     }
 
     /// A bead's force depends on its own height only: any order.
     fn set_order(&mut self, _order: Option<&[u32]>) -> bool {
         true
     }
+}
+
+/// [`WcaFloor::push_up`] on a column of heights, compiled for several instruction sets (the
+/// contact test of each chunk is most of its time and vectorises).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn push_up_column(floor: &WcaFloor, z: &[f64], fz: &mut [f64]) {
+    floor.push_up(z, fz, |z| *z, |f| f);
 }
