@@ -290,10 +290,11 @@ impl DampedVerlet {
         }
     }
 
-    /// Steps to `target` as [`DampedVerlet::steps`] does, in batches that end at the multiples
-    /// of `check_every`, after each of which the positions are checked for finiteness (the
-    /// batches of [`crate::Simulation::advance_to`]), and at the steps of `bounds` if given
-    /// (stopping with [`ColumnRun::OutOfBounds`] when it fails), but on coordinate arrays: the state and
+    /// Steps to `target` as [`DampedVerlet::steps`] does, with the positions checked for
+    /// finiteness at the multiples of `check_every` (the checks of
+    /// [`crate::Simulation::advance_to`], stopping there with [`ColumnRun::NotFinite`]) and the
+    /// bounds at the steps of `bounds` if given (stopping with [`ColumnRun::OutOfBounds`]),
+    /// but on coordinate arrays: the state and
     /// forces are copied into columns once, every force works on them
     /// ([`crate::force::Force::columns`]) and they are copied back at the end. The same sums
     /// in the same order, so the same bits as the per-bead path, with no copying per step.
@@ -349,10 +350,12 @@ impl DampedVerlet {
         }
         let check_every = check_every.max(1);
         let mut outcome = ColumnRun::Done;
-        while state.step < target {
-            let next_check = (state.step / check_every + 1) * check_every;
+        'run: while state.step < target {
+            // a stretch ends at a bounds check or the target; the finiteness checks fall
+            // inside it, on the positions the forces were just evaluated at, before the fused
+            // update moves them on, so the passes stay fused between them
             let next_bounds = bounds.map_or(u64::MAX, |b| b.next_after(state.step));
-            let n = target.min(next_check).min(next_bounds) - state.step;
+            let n = target.min(next_bounds) - state.step;
             self.remember_anchored_columns(&x);
             for (x, (v, f)) in x.iter_mut().zip(v.iter().zip(&f_now)) {
                 positions_uniform(x, v, f, c);
@@ -361,8 +364,11 @@ impl DampedVerlet {
                 self.restore_anchored_columns(&mut x);
                 // every force has a column form (checked above; the set cannot change here)
                 forces.compute_columns(view(&x), reborrow(&mut f_new));
+                // x holds the positions of the step this iteration ends at
+                let not_finite = (state.step + 1).is_multiple_of(check_every)
+                    && !x.iter().all(|c| all_finite(c));
                 for q in 0..3 {
-                    if k + 1 < n {
+                    if k + 1 < n && !not_finite {
                         velocities_then_positions_uniform(x[q], v[q], f_now[q], f_new[q], c);
                     } else {
                         velocities_uniform(v[q], f_now[q], f_new[q], c);
@@ -374,10 +380,10 @@ impl DampedVerlet {
                 std::mem::swap(&mut f_now, &mut f_new);
                 state.step += 1;
                 state.time = state.step as f64 * self.dt;
-            }
-            if state.step.is_multiple_of(check_every) && !x.iter().all(|c| all_finite(c)) {
-                outcome = ColumnRun::NotFinite;
-                break;
+                if not_finite {
+                    outcome = ColumnRun::NotFinite;
+                    break 'run;
+                }
             }
             if let Some(b) = bounds.filter(|b| b.due(state.step))
                 && !b.holds(&x, &v)
