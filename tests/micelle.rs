@@ -341,13 +341,7 @@ fn same_spec_and_seed_give_identical_trajectories_with_one_and_two_threads() {
 fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
     let spec = small_spec();
     let sys = model_build::micelle::build(&spec).expect("build");
-    let start = MicelleState {
-        x: sys.x.clone(),
-        v: sys.v.clone(),
-        zone: vec![zone::FREE; sys.x.len()],
-        step: 0,
-        time: 0.0,
-    };
+    let start = runner::micelle::initial_state(&sys);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()

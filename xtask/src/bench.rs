@@ -390,18 +390,8 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let n = sys.x.len();
     // an equilibrated state: our warm-up plus 1000 steps, untimed
     let warm = sys.plan.warmup_steps + 1000;
-    let mut sim = runner::micelle::assemble(
-        &sys,
-        &spec,
-        integrate::langevin::MicelleState {
-            x: sys.x.clone(),
-            v: sys.v.clone(),
-            zone: vec![0; n],
-            step: 0,
-            time: 0.0,
-        },
-        None,
-    );
+    let mut sim =
+        runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
     sim.force_cap = Some(sys.plan.warmup_force_cap);
     sim.params.friction = sys.plan.warmup_friction;
     sim.refresh();

@@ -198,6 +198,18 @@ fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec
     }
 }
 
+/// The state a run of `sys` starts from: the built positions and velocities, every monomer
+/// free, step 0.
+pub fn initial_state(sys: &MicelleSystem) -> MicelleState {
+    MicelleState {
+        x: sys.x.clone(),
+        v: sys.v.clone(),
+        zone: vec![zone::FREE; sys.x.len()],
+        step: 0,
+        time: 0.0,
+    }
+}
+
 /// Runs `sys` from its initial state.
 pub fn run<S: MicelleSink>(
     sys: &MicelleSystem,
@@ -206,14 +218,7 @@ pub fn run<S: MicelleSink>(
     options: &MicelleOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
-    let state = MicelleState {
-        x: sys.x.clone(),
-        v: sys.v.clone(),
-        zone: vec![zone::FREE; sys.x.len()],
-        step: 0,
-        time: 0.0,
-    };
-    let sim = assemble(sys, spec, state, None);
+    let sim = assemble(sys, spec, initial_state(sys), None);
     drive(
         sys,
         spec,
