@@ -16,7 +16,8 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Polls in a row that find no work before a poller hands its thread back (see [`awake`]),
-/// per thread of the pool: a few tens of microseconds at two threads.
+/// per thread of the pool: at two threads about a hundred microseconds, longer than the gaps
+/// between a step's regions, so that in a run the hand-backs are rare (128 measured the same).
 const IDLE_POLLS: u32 = 1024;
 
 /// Runs `f` in the current rayon pool (installing into the global one when called from
