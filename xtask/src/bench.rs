@@ -388,19 +388,13 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
     let n = sys.x.len();
-    // an equilibrated state: our warm-up plus 1000 steps, untimed
-    let warm = sys.plan.warmup_steps + 1000;
+    // an equilibrated state: our (capped) warm-up plus 1000 steps, untimed
     let mut sim =
         runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
-    sim.force_cap = Some(sys.plan.warmup_force_cap);
-    sim.params.friction = sys.plan.warmup_friction;
-    sim.refresh();
-    let capped = sys.plan.warmup_steps.min(warm);
-    sim.advance(capped).map_err(|e| e.to_string())?;
-    sim.force_cap = None;
-    sim.params.friction = sys.plan.friction;
-    sim.refresh();
-    sim.advance(warm - capped).map_err(|e| e.to_string())?;
+    sim.advance(sys.plan.warmup_steps)
+        .map_err(|e| e.to_string())?;
+    runner::micelle::end_warmup(&mut sim, &sys);
+    sim.advance(1000).map_err(|e| e.to_string())?;
     let start = sim.state.clone();
     let steps = o.micelle_steps;
     let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));

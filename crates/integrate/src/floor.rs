@@ -35,16 +35,15 @@ impl WcaFloor {
         if h >= self.cutoff() {
             return (0.0, 0.0);
         }
-        let (h, s6) = self.reduced(h);
-        let s12 = s6 * s6;
+        let (_, s6) = self.reduced(h);
         (
-            4.0 * self.epsilon * (s12 - s6) + self.epsilon,
-            24.0 * self.epsilon / h * (2.0 * s12 - s6),
+            4.0 * self.epsilon * (s6 * s6 - s6) + self.epsilon,
+            self.force_below_cutoff(h),
         )
     }
 
-    /// The upward force of [`WcaFloor::at`] at a height h already known to be below the
-    /// cut-off (the same arithmetic, without recomputing the cut-off or the energy).
+    /// The upward force at a height h already known to be below the cut-off (what
+    /// [`WcaFloor::at`] returns with the energy, without recomputing the cut-off).
     #[inline(always)]
     fn force_below_cutoff(&self, h: f64) -> f64 {
         let (h, s6) = self.reduced(h);

@@ -85,6 +85,14 @@ pub struct BlowUp {
     pub cause: String,
 }
 
+/// The bounds test of one bead: |x|² (summed x, y, z) at most `b2` and not NaN, every
+/// velocity component finite. Shared by [`Simulation::check_bounds`] and the check inside a
+/// column run ([`verlet::BoundsCheck`]), which must agree bead for bead.
+pub(crate) fn within_bound(x: Vec3, v: Vec3, b2: f64) -> bool {
+    let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    !(r2.is_nan() || r2 > b2) && v.iter().all(|c| c.is_finite())
+}
+
 /// A state, an integrator and forces.
 pub struct Simulation {
     /// The current state.
@@ -197,8 +205,7 @@ impl Simulation {
     pub fn check_bounds(&self) -> Result<(), BlowUp> {
         let b2 = self.bound * self.bound;
         for (i, (x, v)) in self.state.x.iter().zip(&self.state.v).enumerate() {
-            let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-            if r2.is_nan() || r2 > b2 || !v.iter().all(|c| c.is_finite()) {
+            if !within_bound(*x, *v, b2) {
                 return Err(self.blow_up_at(
                     i,
                     format!(

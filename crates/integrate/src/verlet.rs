@@ -38,7 +38,7 @@ pub enum ColumnRun {
 
 /// The check of [`crate::Simulation::check_bounds`] made inside a column run, so that a long
 /// run need not leave its coordinate arrays for it: every bead within `radius` of the origin
-/// (|x|², summed as that check sums it) with finite velocities, at the steps
+/// with finite velocities (the same test, `crate::within_bound`), at the steps
 /// `origin + k · every` (k ≥ 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundsCheck {
@@ -67,8 +67,7 @@ impl BoundsCheck {
         let b2 = self.radius * self.radius;
         let n = x[0].len();
         (0..n).all(|i| {
-            let r2 = x[0][i] * x[0][i] + x[1][i] * x[1][i] + x[2][i] * x[2][i];
-            !(r2.is_nan() || r2 > b2) && v.iter().all(|c| c[i].is_finite())
+            crate::within_bound([x[0][i], x[1][i], x[2][i]], [v[0][i], v[1][i], v[2][i]], b2)
         })
     }
 }

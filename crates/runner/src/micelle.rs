@@ -175,6 +175,14 @@ pub fn assemble(
     sim
 }
 
+/// Ends the capped warm-up that [`assemble`] starts a fresh run with: full forces and the
+/// run's friction from here on.
+pub fn end_warmup(sim: &mut MicelleSim, sys: &MicelleSystem) {
+    sim.force_cap = None;
+    sim.params.friction = sys.plan.friction;
+    sim.refresh();
+}
+
 /// Switches a simulation to the shear configuration; `freeze` freezes the monomers now inside
 /// the walls (at the start of the shear; a resumed run has its zones already).
 fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec, freeze: bool) {
@@ -329,9 +337,7 @@ fn drive<S: MicelleSink>(
     };
     while sim.state.step < total {
         if sim.state.step == plan.warmup_steps && sim.force_cap.is_some() {
-            sim.force_cap = None;
-            sim.params.friction = sys.plan.friction;
-            sim.refresh();
+            end_warmup(&mut sim, sys);
         }
         if sim.state.step == plan.equilibration_steps {
             configure_shear(&mut sim, sys, spec, true);
