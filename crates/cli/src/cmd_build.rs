@@ -21,6 +21,16 @@ pub fn build(spec: &Path, out: &Path, sets: &[String]) -> Result<(), String> {
         net.plan.steps,
         r.elastogravity_body
     );
+    if !net.damping.dashpots.is_empty() {
+        println!(
+            "  Kelvin-Voigt dashpots on {} springs: largest eta w dt/2 = {:.3} (the split scheme is accurate while it is small)",
+            net.damping.dashpots.len(),
+            r.dashpot_decay
+        );
+    }
+    if let Some([gt, gn]) = net.damping.axial_drag.first() {
+        println!("  anisotropic drag: gamma_t = {gt:.5} su, gamma_n = {gn:.5} su per bead");
+    }
     Ok(())
 }
 

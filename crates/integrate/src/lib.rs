@@ -9,9 +9,14 @@
 //! 2. all forces are evaluated at the new positions;
 //! 3. velocities of free beads advance with eq. 2.17 (force indices per [`verlet::Variant`]);
 //!    anchored beads keep x and v = 0;
+
 //! 4. the step counter and time advance; every [`FINITE_CHECK_EVERY`] steps the positions are
 //!    checked for NaN or infinity, which stops the run with [`BlowUp`]. Energies are computed
 //!    only when asked for (observers), not to integrate.
+//!
+//! With dashpots or anisotropic drag ([`dissipation`]) the step is wrapped in their exact
+//! sub-flows over Δt/2: a forward sweep at x_n before 1 and a backward sweep at x_{n+1} after 3
+//! (such runs take the per-bead path).
 //!
 //! A stretch of at least [`verlet::MIN_COLUMN_STEPS`] steps whose forces all have a column form
 //! ([`columns::ColumnForce`]) takes the same steps on coordinate arrays
@@ -24,6 +29,7 @@
 
 pub mod awake;
 pub mod columns;
+pub mod dissipation;
 pub mod floor;
 pub mod force;
 pub mod gravity;

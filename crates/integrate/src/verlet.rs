@@ -13,6 +13,7 @@
 use crate::columns::{
     ColumnsMut, all_finite, join_beads, join_beads_in, reborrow, split_beads, split_beads_in, view,
 };
+use crate::dissipation::Dissipation;
 use crate::force::ForceSet;
 use crate::layout::Staggered;
 use crate::{State, Vec3};
@@ -116,6 +117,9 @@ pub struct DampedVerlet {
     order: Vec<u32>,
     slot_of: Vec<u32>,
     anchored_slots: Vec<usize>,
+    /// Dashpots and anisotropic drag, integrated by splitting around each step
+    /// ([`crate::dissipation`]); `None` for the thesis's model.
+    dissipation: Option<Dissipation>,
 }
 
 impl DampedVerlet {
@@ -148,6 +152,7 @@ impl DampedVerlet {
             order: Vec::new(),
             slot_of: Vec::new(),
             anchored_slots: Vec::new(),
+            dissipation: None,
         };
         out.update_coefficients();
         out
@@ -193,6 +198,22 @@ impl DampedVerlet {
             Some(c) if free.all(|d| d == c) => Some(c),
             _ => None,
         };
+    }
+
+    /// Adds dissipative sub-flows (dashpots, anisotropic drag) to every step; an empty set is
+    /// dropped. Runs with dissipation take the per-bead path.
+    pub fn set_dissipation(&mut self, dissipation: Dissipation) {
+        self.dissipation = (!dissipation.is_empty()).then_some(dissipation);
+    }
+
+    /// The dissipative sub-flows, if any.
+    pub fn dissipation(&self) -> Option<&Dissipation> {
+        self.dissipation.as_ref()
+    }
+
+    /// The dissipative sub-flows, mutably (to restore their energy count from a checkpoint).
+    pub fn dissipation_mut(&mut self) -> Option<&mut Dissipation> {
+        self.dissipation.as_mut()
     }
 
     /// Evaluates the forces of the initial state (F_0, and F_{−1} = F_0).
@@ -262,7 +283,9 @@ impl DampedVerlet {
         if self.coef_dt != self.dt {
             self.update_coefficients();
         }
-        let (Some(c), Variant::Corrected, true) = (self.uniform, self.variant, n > 1) else {
+        let plain = self.dissipation.is_none();
+        let (Some(c), Variant::Corrected, true, true) = (self.uniform, self.variant, n > 1, plain)
+        else {
             for _ in 0..n {
                 self.step(state, forces);
             }
@@ -313,9 +336,13 @@ impl DampedVerlet {
             self.update_coefficients();
         }
         let long = target.saturating_sub(state.step) >= MIN_COLUMN_STEPS;
-        let (Some(c), Variant::Corrected, true, true) =
-            (self.uniform, self.variant, self.use_columns, long)
-        else {
+        let (Some(c), Variant::Corrected, true, true, None) = (
+            self.uniform,
+            self.variant,
+            self.use_columns,
+            long,
+            &self.dissipation,
+        ) else {
             return ColumnRun::Unavailable;
         };
         let beads = state.x.len();
@@ -428,6 +455,9 @@ impl DampedVerlet {
             // the public time step was changed since the coefficients were computed
             self.update_coefficients();
         }
+        if let Some(d) = &mut self.dissipation {
+            d.forward(&state.x, &mut state.v, self.dt);
+        }
         match self.uniform {
             Some(c) => {
                 self.remember_anchored(&state.x);
@@ -447,6 +477,9 @@ impl DampedVerlet {
                 self.stop_anchored(&mut state.v);
             }
             None => advance_velocities(&mut state.v, fa, fb, &self.coef),
+        }
+        if let Some(d) = &mut self.dissipation {
+            d.backward(&state.x, &mut state.v, self.dt);
         }
         self.end_step(state);
     }

@@ -30,6 +30,12 @@ pub fn check(net: &Network) -> Result<(), String> {
     {
         return Err("free beads with different external forces (fix addforce takes one)".into());
     }
+    if !net.damping.dashpots.is_empty() {
+        return Err("elasticity.retardation_time > 0: LAMMPS has no bond style for a dashpot in parallel with a harmonic bond, so the Kelvin–Voigt variant is not exported".into());
+    }
+    if !net.damping.axial_drag.is_empty() {
+        return Err("environment.drag_anisotropy != 1: fix viscous takes one isotropic γ, so the anisotropic drag is not exported".into());
+    }
     if net.plan.relax_steps > 0 {
         return Err(
             "pose.relax_steps > 0: the relaxation before the release is not exported".into(),

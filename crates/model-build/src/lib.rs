@@ -17,7 +17,7 @@ pub mod normalise;
 pub mod pose;
 pub mod topology;
 
-use network::{BuildReport, Floor, ForceIndices, Network, RunPlan};
+use network::{BuildReport, Damping, Floor, ForceIndices, Network, RunPlan};
 use spec::hydra::{ForceIndicesSpec, GravityReading, HydraSpec};
 
 /// Why a network could not be built from a valid spec.
@@ -43,6 +43,29 @@ pub const CODE_VERSION: &str = concat!(
     ")"
 );
 
+/// The dashpots (η = τ_KV·k per spring, after the equal-energy normalisation) and the
+/// anisotropic drag (γ_t, γ_n with mean γ and ratio γ_n/γ_t = `drag_anisotropy`) of a spec;
+/// empty parts where the spec keeps the thesis's model.
+fn damping(spec: &HydraSpec, springs: &[network::Spring], gamma: f64, n: usize) -> Damping {
+    let tau = spec.elasticity.retardation_time;
+    let dashpots = if tau > 0.0 {
+        springs.iter().map(|s| tau * s.stiffness).collect()
+    } else {
+        Vec::new()
+    };
+    let ratio = spec.environment.drag_anisotropy;
+    let axial_drag = if ratio != 1.0 {
+        let tangential = 2.0 * gamma / (1.0 + ratio);
+        vec![[tangential, ratio * tangential]; n]
+    } else {
+        Vec::new()
+    };
+    Damping {
+        dashpots,
+        axial_drag,
+    }
+}
+
 /// Builds the network for `spec`.
 pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
     let units = spec
@@ -62,6 +85,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
     let masses = vec![bead_mass; n];
     let drag_per_bead = units.drag_sim / n as f64 * spec.environment.drag_scale;
     let drag = vec![drag_per_bead; n];
+    let damping = damping(spec, &springs, drag_per_bead, n);
     let anchored_beads = (spec.pose.anchored_rings * spec.tube.beads_per_ring) as usize;
     let anchored: Vec<bool> = (0..n).map(|b| b < anchored_beads).collect();
 
@@ -72,20 +96,41 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
     } else {
         0.0
     };
-    let per_bead_g = match spec.environment.gravity_reading {
-        GravityReading::BeadWeight => g_eff,
-        GravityReading::OneOverN => g_eff / n as f64,
-    };
+    let per_bead_g = spec.environment.gravity_scale
+        * match spec.environment.gravity_reading {
+            GravityReading::BeadWeight => g_eff,
+            GravityReading::OneOverN => g_eff / n as f64,
+        };
     // Weight uses the Hydra's own mass per bead (sim_mass / N), not the inertial bead mass, so
     // that choosing a small inertial mass (the overdamped limit) leaves the weight unchanged.
     let weight_mass = spec.units.sim_mass / n as f64;
     let external_force = vec![[0.0, 0.0, -weight_mass * per_bead_g]; n];
 
     let stability_limit = topology::stability_limit(&springs, &masses);
+    // the stiffest dashpot's decay rate η w (w = 1/m_i + 1/m_j over free beads)
+    let dashpot_rate = springs
+        .iter()
+        .zip(&damping.dashpots)
+        .map(|(s, eta)| {
+            let w = |b: u32| {
+                if anchored[b as usize] {
+                    0.0
+                } else {
+                    1.0 / masses[b as usize]
+                }
+            };
+            eta * (w(s.i) + w(s.j))
+        })
+        .fold(0.0, f64::max);
     let time_step = if spec.integrator.time_step > 0.0 {
         spec.integrator.time_step
     } else {
-        spec.integrator.stability_fraction * stability_limit
+        let by_springs = spec.integrator.stability_fraction * stability_limit;
+        if dashpot_rate > 0.0 {
+            by_springs.min(2.0 * spec.integrator.dashpot_limit / dashpot_rate)
+        } else {
+            by_springs
+        }
     };
     if time_step >= stability_limit {
         return Err(BuildError::Derived(format!(
@@ -127,6 +172,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
         stability_limit,
         gravity_per_bead: per_bead_g,
         elastogravity_body: total_weight * geometry.length.powi(2) / bending_body,
+        dashpot_decay: 0.5 * dashpot_rate * time_step,
     };
     let network = Network {
         rings: spec.tube.rings,
@@ -135,6 +181,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
         positions,
         masses,
         drag,
+        damping,
         anchored,
         external_force,
         springs,

@@ -4,7 +4,9 @@
 //! `reference.young_body_pa`, shoulder `reference.alpha` times stiffer) stretched by ε with the
 //! spec's strain split: with k_b = k_eff(Y_body) for the whole length L,
 //! series:  E* = ½ (εL)² · k_b L / (L_b + L_s/α_ref),
-//! uniform: E* = ½ ε² · k_b L (L_b + α_ref L_s).
+//! uniform: E* = ½ ε² · k_b L (L_b + α_ref L_s);
+//! interpolated (ε_b = ρ ε_s with ρ = α_ref^p): E* = ½ k_b L (L_b ε_b² + α_ref L_s ε_s²),
+//! ε_s = εL/(L_s + ρ L_b) — series at p = 1, uniform at p = 0.
 //! Spring energy is linear in the stiffnesses, so k₀ = E* / E_pose(k₀ = 1) makes the pose store
 //! exactly E* (to rounding).
 
@@ -23,6 +25,12 @@ pub fn target_energy(spec: &HydraSpec, units: &units::Units, g: &Geometry) -> f6
     match spec.elasticity.strain_split {
         StrainSplit::Series => 0.5 * (eps * l).powi(2) * k_b * l / (lb + ls / reference.alpha),
         StrainSplit::Uniform => 0.5 * eps * eps * k_b * l * (lb + reference.alpha * ls),
+        StrainSplit::Interpolated => {
+            let rho = reference.alpha.powf(spec.elasticity.split_exponent);
+            let es = eps * l / (ls + rho * lb);
+            let eb = rho * es;
+            0.5 * k_b * l * (lb * eb * eb + reference.alpha * ls * es * es)
+        }
     }
 }
 

@@ -24,6 +24,13 @@ pub fn strain_split(spec: &HydraSpec, g: &Geometry) -> (f64, f64) {
             let es = eps * g.length / (alpha * lb + ls);
             (es, alpha * es)
         }
+        StrainSplit::Interpolated => {
+            // ε_b = α^p ε_s with ε_s L_s + ε_b L_b = ε L
+            let (ls, lb) = g.region_lengths();
+            let rho = spec.elasticity.alpha.powf(spec.elasticity.split_exponent);
+            let es = eps * g.length / (rho * lb + ls);
+            (es, rho * es)
+        }
     }
 }
 

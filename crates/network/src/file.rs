@@ -6,8 +6,8 @@ use std::path::Path;
 
 /// Magic bytes at the start of every network file.
 pub const MAGIC: [u8; 8] = *b"SMSLTNET";
-/// The format version this code writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version this code writes and reads (2: the network carries its [`crate::Damping`]).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Why a network file could not be read or written.
 #[derive(Debug, thiserror::Error)]

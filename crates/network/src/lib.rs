@@ -69,6 +69,18 @@ pub struct Floor {
     pub epsilon: f64,
 }
 
+/// Dissipation beyond the isotropic per-bead drag (model variants, `docs/model.md` §10).
+/// Both parts empty: the thesis's model.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Damping {
+    /// Kelvin–Voigt dashpot coefficient η of each spring, in the order of
+    /// [`Network::springs`] (force −η ((v_i − v_j)·r̂) r̂ on bead i) \[su\]; empty: no dashpots.
+    pub dashpots: Vec<f64>,
+    /// Anisotropic drag per bead, (γ_t, γ_n) along and normal to the local tube axis, which
+    /// then replaces [`Network::drag`] in the integrator \[su\]; empty: isotropic drag.
+    pub axial_drag: Vec<[f64; 2]>,
+}
+
 /// Which velocity update the damped velocity Verlet uses (eq. 2.17 / B.14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ForceIndices {
@@ -151,6 +163,9 @@ pub struct BuildReport {
     pub gravity_per_bead: f64,
     /// Elastogravity number M g_eff L² / B of the body (B estimated for a thin-walled tube).
     pub elastogravity_body: f64,
+    /// Largest η w Δt/2 of a dashpot (w = 1/m_i + 1/m_j): the split sub-flows follow the
+    /// dashpots accurately when it is small (0 without dashpots).
+    pub dashpot_decay: f64,
 }
 
 /// Analysis criteria carried with the network (from the spec's `analysis` table).
@@ -185,8 +200,10 @@ pub struct Network {
     pub positions: Vec<[f64; 3]>,
     /// Bead masses \[su\].
     pub masses: Vec<f64>,
-    /// Per-bead Stokes drag coefficient γ \[su\].
+    /// Per-bead Stokes drag coefficient γ \[su\] (with anisotropic drag, the mean of γ_t and γ_n).
     pub drag: Vec<f64>,
+    /// Dashpots and anisotropic drag (model variants).
+    pub damping: Damping,
     /// Beads held fixed for the whole run (the head ring).
     pub anchored: Vec<bool>,
     /// External constant force on each bead (effective gravity) \[su\].
@@ -274,6 +291,29 @@ impl Network {
                     s.stiffness, s.rest_length
                 ));
             }
+        }
+        let d = &self.damping;
+        if !(d.dashpots.is_empty() || d.dashpots.len() == self.springs.len()) {
+            return Err(format!(
+                "damping.dashpots has {} entries, expected none or one per spring ({})",
+                d.dashpots.len(),
+                self.springs.len()
+            ));
+        }
+        if !(d.axial_drag.is_empty() || d.axial_drag.len() == n) {
+            return Err(format!(
+                "damping.axial_drag has {} entries, expected none or one per bead ({n})",
+                d.axial_drag.len()
+            ));
+        }
+        if d.dashpots
+            .iter()
+            .chain(d.axial_drag.iter().flatten())
+            .any(|c| !(c.is_finite() && *c >= 0.0))
+        {
+            return Err(
+                "a dashpot or anisotropic drag coefficient is not a finite number >= 0".into(),
+            );
         }
         if self.masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
             return Err("a bead mass is not a finite positive number".into());

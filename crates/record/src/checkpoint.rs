@@ -10,8 +10,10 @@ use trajectory::micelle::MicelleCheckpoint;
 
 /// Magic bytes of a checkpoint file.
 pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
-/// Format version.
-pub const VERSION: u32 = 1;
+/// Format version of Hydra checkpoints (2: the network carries its damping).
+pub const VERSION: u32 = 2;
+/// Format version of micelle checkpoints.
+pub const MICELLE_VERSION: u32 = 1;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
@@ -28,12 +30,12 @@ pub const MICELLE_MAGIC: [u8; 8] = *b"SMSLTMCK";
 
 /// Writes a micelle checkpoint to `path` atomically.
 pub fn write_micelle(cp: &MicelleCheckpoint, path: &Path) -> Result<(), RecordError> {
-    frame::write_atomic(path, &frame::encode(&MICELLE_MAGIC, VERSION, cp)).map_err(|source| {
-        RecordError::Io {
+    frame::write_atomic(path, &frame::encode(&MICELLE_MAGIC, MICELLE_VERSION, cp)).map_err(
+        |source| RecordError::Io {
             path: path.display().to_string(),
             source,
-        }
-    })
+        },
+    )
 }
 
 /// True when the file at `path` starts like a micelle checkpoint.
@@ -43,7 +45,7 @@ pub fn is_micelle(path: &Path) -> bool {
 
 /// Reads a micelle checkpoint, refusing other files, other versions and truncated ones.
 pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
-    let cp: MicelleCheckpoint = read_framed(path, &MICELLE_MAGIC)?;
+    let cp: MicelleCheckpoint = read_framed(path, &MICELLE_MAGIC, MICELLE_VERSION)?;
     let n = cp.system.x.len();
     if cp.frame.x.len() != n || cp.frame.v.len() != n || cp.frame.zone.len() != n {
         return Err(RecordError::Checkpoint {
@@ -57,18 +59,19 @@ pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
 fn read_framed<T: serde::de::DeserializeOwned>(
     path: &Path,
     magic: &[u8; 8],
+    version: u32,
 ) -> Result<T, RecordError> {
     let shown = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
         path: shown.clone(),
         source,
     })?;
-    frame::decode(&bytes, magic, VERSION).map_err(|e| RecordError::Checkpoint {
+    frame::decode(&bytes, magic, version).map_err(|e| RecordError::Checkpoint {
         path: shown,
         detail: match e {
             FrameError::Magic(_) => "not a somersault checkpoint of this kind (bad magic)".into(),
             FrameError::Version(v) => {
-                format!("checkpoint format version {v} is not supported ({VERSION})")
+                format!("checkpoint format version {v} is not supported ({version})")
             }
             FrameError::Body(detail) => format!("truncated or corrupted: {detail}"),
         },
@@ -82,7 +85,7 @@ pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
         path: shown.clone(),
         detail,
     };
-    let cp: Checkpoint = read_framed(path, &MAGIC)?;
+    let cp: Checkpoint = read_framed(path, &MAGIC, VERSION)?;
     cp.network
         .check()
         .map_err(|e| bad(format!("network: {e}")))?;

@@ -12,6 +12,7 @@ pub mod micelle;
 pub mod observe;
 pub mod stretch;
 
+use integrate::dissipation::{AxialDrag, Dashpot, Dissipation};
 use integrate::floor::WcaFloor;
 use integrate::force::{Force, ForceSet};
 use integrate::gravity::ConstantForce;
@@ -56,6 +57,28 @@ pub fn forces_of(net: &Network) -> Vec<Box<dyn Force>> {
     forces
 }
 
+/// The network's dashpots and anisotropic drag as the integrator's split sub-flows.
+pub fn dissipation_of(net: &Network) -> Dissipation {
+    let d = &net.damping;
+    let dashpots = net
+        .springs
+        .iter()
+        .zip(&d.dashpots)
+        .filter(|(_, eta)| **eta > 0.0)
+        .map(|(s, &eta)| Dashpot {
+            i: s.i,
+            j: s.j,
+            eta,
+        })
+        .collect();
+    let axial = (!d.axial_drag.is_empty()).then(|| AxialDrag {
+        ring_size: net.beads_per_ring as usize,
+        tangential: d.axial_drag.iter().map(|g| g[0]).collect(),
+        normal: d.axial_drag.iter().map(|g| g[1]).collect(),
+    });
+    Dissipation::new(dashpots, axial, &net.masses, &net.anchored)
+}
+
 /// Builds the simulation of a network at its initial pose, with `extra` forces added.
 pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
     let mut forces = ForceSet::new(forces_of(net));
@@ -66,13 +89,20 @@ pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
         ForceIndices::Corrected => Variant::Corrected,
         ForceIndices::AsPrinted => Variant::AsPrinted,
     };
+    // anisotropic drag replaces the isotropic drag of eq. 2.17 (it is one of the split sub-flows)
+    let drag = if net.damping.axial_drag.is_empty() {
+        net.drag.clone()
+    } else {
+        vec![0.0; net.bead_count()]
+    };
     let mut integrator = DampedVerlet::new(
         net.plan.time_step,
         net.masses.clone(),
-        net.drag.clone(),
+        drag,
         net.anchored.clone(),
         variant,
     );
+    integrator.set_dissipation(dissipation_of(net));
     integrator.stability_hint = net.report.stability_limit;
     let bound = 100.0 * net.report.length.max(1.0);
     Simulation::new(

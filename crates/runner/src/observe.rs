@@ -88,11 +88,20 @@ impl Observer {
             shoulder_velocity: ps.map(|p| p / ms),
             basal_velocity: pb.map(|p| p / mb),
             momentum_difference_x: pb[0] - ps[0],
-            drag_power: v
-                .iter()
-                .zip(sim.integrator.drag())
-                .map(|(v, g)| g * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
-                .sum(),
+            drag_power: sim
+                .integrator
+                .dissipation()
+                .and_then(|d| d.drag_power(x, v))
+                .unwrap_or_else(|| {
+                    v.iter()
+                        .zip(sim.integrator.drag())
+                        .map(|(v, g)| g * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+                        .sum()
+                }),
+            dashpot_power: sim
+                .integrator
+                .dissipation()
+                .map_or(0.0, |d| d.dashpot_power(x, v)),
         }
     }
 }

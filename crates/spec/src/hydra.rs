@@ -84,6 +84,9 @@ pub enum StrainSplit {
     Series,
     /// The same strain in both regions.
     Uniform,
+    /// Between the two: the body strains α^p times more than the shoulder, p =
+    /// `elasticity.split_exponent` (1 = series, 0 = uniform).
+    Interpolated,
 }
 
 /// Stiffness gradient and the equal-energy normalisation.
@@ -96,6 +99,14 @@ pub struct ElasticitySpec {
     pub strain: f64,
     /// How the strain is split between shoulder and body.
     pub strain_split: StrainSplit,
+    /// With `strain_split = "interpolated"`: the exponent p of ε_body/ε_shoulder = α^p, in
+    /// [0, 1] (1 = series, 0 = uniform); ignored otherwise.
+    #[serde(default = "one")]
+    pub split_exponent: f64,
+    /// Kelvin–Voigt retardation time τ_KV of the tissue [su]: every spring gets a dashpot in
+    /// parallel with coefficient η = τ_KV·k (0 = purely elastic, the thesis's model).
+    #[serde(default)]
+    pub retardation_time: f64,
     /// The tube whose stored energy at `strain` every α is normalised to (chapter 3).
     pub reference: ReferenceTube,
 }
@@ -141,12 +152,21 @@ pub enum GravityReading {
 pub struct EnvironmentSpec {
     /// Multiplier on the derived per-bead drag Γ_sim/N (1 = the thesis's drag).
     pub drag_scale: f64,
+    /// Ratio γ_n/γ_t of the drag normal to and along the local tube axis (resistive-force
+    /// theory; slender-body theory gives about 2), with their mean kept at the per-bead drag
+    /// (eq. 2.9 averages the two). 1 = isotropic drag, the thesis's model.
+    #[serde(default = "one")]
+    pub drag_anisotropy: f64,
     /// Whether gravity and buoyancy act (chapter 3 runs both ways).
     pub gravity: bool,
     /// Density excess of the tissue over water, (ρ − ρ_w)/ρ_w, as a fraction (0.06 = 6 %).
     pub density_excess: f64,
     /// Reading of the per-bead gravity force.
     pub gravity_reading: GravityReading,
+    /// Multiplier on the per-bead gravity force of the chosen reading (1 = as read). Not in the
+    /// thesis: the one global calibration a model variant may declare (`docs/model.md` §10).
+    #[serde(default = "one")]
+    pub gravity_scale: f64,
     /// The WCA floor under the Hydra.
     pub floor: FloorSpec,
 }
@@ -178,6 +198,15 @@ pub struct IntegratorSpec {
     pub settle_speed: f64,
     /// How long the speeds must stay below `settle_speed` [su].
     pub settle_hold: f64,
+    /// With dashpots and `time_step = 0`: the auto step also keeps η w Δt/2 (w = 1/m_i + 1/m_j)
+    /// at most this, since the split dashpot sub-flows, stable at any step, follow an overdamped
+    /// pair's creep only when it is small (`docs/model.md` §10).
+    #[serde(default = "dashpot_limit")]
+    pub dashpot_limit: f64,
+}
+
+fn dashpot_limit() -> f64 {
+    0.1
 }
 
 /// Velocity-update variant of eq. 2.17.
@@ -289,6 +318,8 @@ impl HydraSpec {
             1e9,
         )?;
         c.positive("elasticity.reference.alpha", e.reference.alpha, 1000.0)?;
+        c.range("elasticity.split_exponent", e.split_exponent, 0.0, 1.0)?;
+        c.range("elasticity.retardation_time", e.retardation_time, 0.0, 1e4)?;
         let p = &self.pose;
         c.range("pose.shoulder_angle_deg", p.shoulder_angle_deg, 1.0, 89.0)?;
         c.range("pose.bend_length", p.bend_length, 0.0, 1e3)?;
@@ -306,6 +337,13 @@ impl HydraSpec {
         )?;
         let env = &self.environment;
         c.range("environment.drag_scale", env.drag_scale, 0.0, 1e6)?;
+        c.range(
+            "environment.drag_anisotropy",
+            env.drag_anisotropy,
+            0.01,
+            100.0,
+        )?;
+        c.range("environment.gravity_scale", env.gravity_scale, 0.0, 1e6)?;
         c.range("environment.density_excess", env.density_excess, 0.0, 10.0)?;
         c.positive("environment.floor.sigma", env.floor.sigma, 100.0)?;
         c.range("environment.floor.epsilon", env.floor.epsilon, 0.0, 1e6)?;
@@ -315,6 +353,7 @@ impl HydraSpec {
         c.positive("integrator.duration", i.duration, 1e9)?;
         c.range("integrator.settle_speed", i.settle_speed, 0.0, 1.0)?;
         c.range("integrator.settle_hold", i.settle_hold, 0.0, 1e9)?;
+        c.positive("integrator.dashpot_limit", i.dashpot_limit, 10.0)?;
         let o = &self.output;
         c.positive("output.state_interval", o.state_interval, 1e9)?;
         c.positive("output.observables_interval", o.observables_interval, 1e9)?;
@@ -346,6 +385,10 @@ impl HydraSpec {
         c.range("analysis.min_rise_fraction", a.min_rise_fraction, 0.0, 1.0)?;
         Ok(())
     }
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Criteria of the analysis that the thesis leaves open.

@@ -66,8 +66,11 @@ pub struct Observables {
     /// Momentum of the basal region minus momentum of the shoulder region, x component.
     pub momentum_difference_x: f64,
     /// Power dissipated by Stokes drag, Σ γ_i |v_i|² over free beads (its time integral is the
-    /// drag work of eq. 3.2).
+    /// drag work of eq. 3.2); with anisotropic drag Σ γ_t (v·t̂)² + γ_n |v_⊥|².
     pub drag_power: f64,
+    /// Power dissipated by the Kelvin–Voigt dashpots, Σ η ((v_i − v_j)·r̂)² (0 without them).
+    #[serde(default)]
+    pub dashpot_power: f64,
 }
 
 /// Everything needed to continue a run exactly: the network, the state, the integrator's

@@ -1,0 +1,328 @@
+//! Dissipation beyond the per-bead isotropic Stokes drag of eq. 2.17, integrated by splitting:
+//! Kelvin–Voigt dashpots in parallel with springs, and anisotropic (resistive-force) drag.
+//!
+//! # The forces
+//! - **Dashpot** on the pair (i, j), direction r̂ = (x_i − x_j)/|x_i − x_j|, relative normal
+//!   velocity u = (v_i − v_j)·r̂: F_i = −η u r̂, F_j = +η u r̂ (η in su of force per velocity).
+//!   It conserves momentum and dissipates the power η u².
+//! - **Anisotropic drag** on bead i with the local tube axis t̂ (ring centroids of the rings
+//!   before and after the bead's ring; one-sided at the ends): F = −γ_t (v·t̂) t̂ − γ_n (v − (v·t̂) t̂),
+//!   dissipating γ_t (v·t̂)² + γ_n |v − (v·t̂) t̂|².
+//!
+//! # The scheme (a Shardlow-type splitting)
+//! With the positions held fixed, each of these forces is a linear decay of one velocity
+//! component that has an exact solution:
+//! - a dashpot: du/dt = −η w u with w = 1/m_i + 1/m_j (0 for an anchored bead), so over τ
+//!   u → u e^{−η w τ}; the impulse μ (u − u e^{−η w τ}) (μ = 1/w) goes to i and j along r̂;
+//! - a bead's drag: v·t̂ → (v·t̂) e^{−γ_t τ/m} and the normal part decays with e^{−γ_n τ/m}.
+//!
+//! A step of the integrator is D(Δt/2) ∘ V(Δt) ∘ D(Δt/2)ᵀ: a forward sweep of these exact
+//! sub-flows over Δt/2 (per-bead drag, then the dashpots in list order) at x_n, the damped
+//! velocity Verlet step V of the conservative forces (and of the isotropic drag it already
+//! has), and the backward sweep (dashpots in reverse order, then the per-bead drag) at x_{n+1}.
+//! Every sub-flow is exact, hence unconditionally stable whatever η Δt/m; the sub-flows of
+//! different pairs do not commute, but the backward sweep is the adjoint of the forward one, so
+//! the composition is symmetric and the step is second order (tested on the analytic
+//! spring–dashpot oscillator, `tests/physics.rs`). Each sweep conserves momentum (a dashpot's
+//! impulses are equal and opposite) and only removes kinetic energy, which it counts
+//! ([`Dissipation::dissipated`]) for the energy bookkeeping.
+//!
+//! Architecture invariant: no I/O; the per-step sweeps do not allocate.
+
+use crate::Vec3;
+
+/// A dashpot between two beads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dashpot {
+    /// First bead.
+    pub i: u32,
+    /// Second bead.
+    pub j: u32,
+    /// Coefficient η \[su: force per velocity\].
+    pub eta: f64,
+}
+
+/// Anisotropic drag on beads arranged in rings along a tube.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxialDrag {
+    /// Beads per ring (bead b is in ring b / ring_size).
+    pub ring_size: usize,
+    /// Drag along the local axis γ_t, per bead \[su\].
+    pub tangential: Vec<f64>,
+    /// Drag normal to the local axis γ_n, per bead \[su\].
+    pub normal: Vec<f64>,
+}
+
+/// Precomputed per-pair update of one half-step sweep.
+#[derive(Debug, Clone, Copy)]
+struct PairUpdate {
+    i: usize,
+    j: usize,
+    /// (1 − e^{−ηwτ}) (1/m_i)/w and the same with 1/m_j.
+    a_i: f64,
+    a_j: f64,
+    /// ½ μ (1 − e^{−2ηwτ}): the kinetic energy removed per unit u².
+    loss: f64,
+}
+
+/// The dissipative sub-flows of one run and their half-step coefficients.
+#[derive(Debug, Clone)]
+pub struct Dissipation {
+    dashpots: Vec<Dashpot>,
+    axial: Option<AxialDrag>,
+    pairs: Vec<PairUpdate>,
+    /// Per bead: (e^{−γ_t τ/m}, e^{−γ_n τ/m}); (1, 1) for anchored beads.
+    bead_decay: Vec<[f64; 2]>,
+    mass: Vec<f64>,
+    tau: f64,
+    /// Ring centroids (a work array of the sweeps).
+    centroids: Vec<Vec3>,
+    dissipated: f64,
+}
+
+impl Dissipation {
+    /// Dashpots and optional anisotropic drag for beads of these masses (anchored beads do not
+    /// move: their inverse mass counts as 0).
+    pub fn new(
+        dashpots: Vec<Dashpot>,
+        axial: Option<AxialDrag>,
+        mass: &[f64],
+        anchored: &[bool],
+    ) -> Self {
+        let mass = mass
+            .iter()
+            .zip(anchored)
+            .map(|(&m, &a)| if a { f64::INFINITY } else { m })
+            .collect();
+        let rings = axial
+            .as_ref()
+            .map_or(0, |a| anchored.len() / a.ring_size.max(1));
+        Self {
+            dashpots,
+            axial,
+            pairs: Vec::new(),
+            bead_decay: Vec::new(),
+            mass,
+            tau: f64::NAN,
+            centroids: vec![[0.0; 3]; rings],
+            dissipated: 0.0,
+        }
+    }
+
+    /// True when there is nothing to do.
+    pub fn is_empty(&self) -> bool {
+        self.dashpots.is_empty() && self.axial.is_none()
+    }
+
+    /// The dashpots.
+    pub fn dashpots(&self) -> &[Dashpot] {
+        &self.dashpots
+    }
+
+    /// The anisotropic drag, if any.
+    pub fn axial(&self) -> Option<&AxialDrag> {
+        self.axial.as_ref()
+    }
+
+    /// Kinetic energy removed by the sweeps so far \[su\].
+    pub fn dissipated(&self) -> f64 {
+        self.dissipated
+    }
+
+    /// Sets the running total of removed energy (a restored checkpoint).
+    pub fn set_dissipated(&mut self, e: f64) {
+        self.dissipated = e;
+    }
+
+    /// Computes the coefficients of a sweep over `tau` (half the time step).
+    fn prepare(&mut self, tau: f64) {
+        if self.tau == tau {
+            return;
+        }
+        self.tau = tau;
+        let inv = |m: f64| if m.is_finite() { 1.0 / m } else { 0.0 };
+        self.pairs = self
+            .dashpots
+            .iter()
+            .map(|d| {
+                let (i, j) = (d.i as usize, d.j as usize);
+                let (wi, wj) = (inv(self.mass[i]), inv(self.mass[j]));
+                let w = wi + wj;
+                if w == 0.0 || d.eta == 0.0 {
+                    return PairUpdate {
+                        i,
+                        j,
+                        a_i: 0.0,
+                        a_j: 0.0,
+                        loss: 0.0,
+                    };
+                }
+                // 1 − e^{−x} without cancellation for small x
+                let kept = -(-d.eta * w * tau).exp_m1();
+                let kept2 = -(-2.0 * d.eta * w * tau).exp_m1();
+                PairUpdate {
+                    i,
+                    j,
+                    a_i: kept * wi / w,
+                    a_j: kept * wj / w,
+                    loss: 0.5 * kept2 / w,
+                }
+            })
+            .collect();
+        self.bead_decay = match &self.axial {
+            Some(a) => self
+                .mass
+                .iter()
+                .zip(a.tangential.iter().zip(&a.normal))
+                .map(|(&m, (&gt, &gn))| {
+                    if m.is_finite() {
+                        [(-gt * tau / m).exp(), (-gn * tau / m).exp()]
+                    } else {
+                        [1.0, 1.0]
+                    }
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+    }
+
+    /// The forward half-step sweep at positions `x` (before the Verlet step): per-bead drag,
+    /// then the dashpots in list order.
+    pub fn forward(&mut self, x: &[Vec3], v: &mut [Vec3], dt: f64) {
+        self.prepare(0.5 * dt);
+        let mut lost = self.drag_sweep(x, v);
+        for p in &self.pairs {
+            lost += pair_update(p, x, v);
+        }
+        self.dissipated += lost;
+    }
+
+    /// The backward half-step sweep at positions `x` (after the Verlet step): the dashpots in
+    /// reverse order, then the per-bead drag.
+    pub fn backward(&mut self, x: &[Vec3], v: &mut [Vec3], dt: f64) {
+        self.prepare(0.5 * dt);
+        let mut lost = 0.0;
+        for p in self.pairs.iter().rev() {
+            lost += pair_update(p, x, v);
+        }
+        lost += self.drag_sweep(x, v);
+        self.dissipated += lost;
+    }
+
+    /// Applies the exact decay of the tangential and normal velocity of every bead.
+    fn drag_sweep(&mut self, x: &[Vec3], v: &mut [Vec3]) -> f64 {
+        let Some(axial) = &self.axial else {
+            return 0.0;
+        };
+        let size = axial.ring_size;
+        ring_centroids(x, size, &mut self.centroids);
+        let mut lost = 0.0;
+        for (b, (vb, decay)) in v.iter_mut().zip(&self.bead_decay).enumerate() {
+            let t = tube_axis(&self.centroids, b / size);
+            let along = vb[0] * t[0] + vb[1] * t[1] + vb[2] * t[2];
+            let before = vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2];
+            let [dt_, dn] = *decay;
+            for k in 0..3 {
+                let normal = vb[k] - along * t[k];
+                vb[k] = dn * normal + dt_ * along * t[k];
+            }
+            let after = vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2];
+            let m = self.mass[b];
+            if m.is_finite() {
+                lost += 0.5 * m * (before - after);
+            }
+        }
+        lost
+    }
+
+    /// Instantaneous power of the dashpots Σ η ((v_i − v_j)·r̂)² at (x, v) \[su\].
+    pub fn dashpot_power(&self, x: &[Vec3], v: &[Vec3]) -> f64 {
+        self.dashpots
+            .iter()
+            .map(|d| {
+                let (i, j) = (d.i as usize, d.j as usize);
+                let r = sub(x[i], x[j]);
+                let len = dot(r, r).sqrt();
+                if len == 0.0 {
+                    return 0.0;
+                }
+                let u = dot(sub(v[i], v[j]), r) / len;
+                d.eta * u * u
+            })
+            .sum()
+    }
+
+    /// Instantaneous power of the anisotropic drag Σ γ_t (v·t̂)² + γ_n |v_⊥|² over free beads,
+    /// or `None` without anisotropic drag.
+    pub fn drag_power(&self, x: &[Vec3], v: &[Vec3]) -> Option<f64> {
+        let axial = self.axial.as_ref()?;
+        let size = axial.ring_size;
+        let mut centroids = vec![[0.0; 3]; self.centroids.len()];
+        ring_centroids(x, size, &mut centroids);
+        let mut p = 0.0;
+        for (b, vb) in v.iter().enumerate() {
+            if !self.mass[b].is_finite() {
+                continue;
+            }
+            let t = tube_axis(&centroids, b / size);
+            let along = dot(*vb, t);
+            let normal2 = (dot(*vb, *vb) - along * along).max(0.0);
+            p += axial.tangential[b] * along * along + axial.normal[b] * normal2;
+        }
+        Some(p)
+    }
+}
+
+/// The exact update of one dashpot over the sweep's τ; returns the kinetic energy removed.
+#[inline]
+fn pair_update(p: &PairUpdate, x: &[Vec3], v: &mut [Vec3]) -> f64 {
+    let r = sub(x[p.i], x[p.j]);
+    let r2 = dot(r, r);
+    if r2 == 0.0 {
+        return 0.0;
+    }
+    let inv = 1.0 / r2.sqrt();
+    let n = [r[0] * inv, r[1] * inv, r[2] * inv];
+    let u = dot(sub(v[p.i], v[p.j]), n);
+    for k in 0..3 {
+        v[p.i][k] -= p.a_i * u * n[k];
+        v[p.j][k] += p.a_j * u * n[k];
+    }
+    p.loss * u * u
+}
+
+/// Mean position of each ring of `size` beads.
+fn ring_centroids(x: &[Vec3], size: usize, out: &mut [Vec3]) {
+    for (r, c) in out.iter_mut().enumerate() {
+        let ring = &x[r * size..(r + 1) * size];
+        let mut s = [0.0; 3];
+        for p in ring {
+            for k in 0..3 {
+                s[k] += p[k];
+            }
+        }
+        *c = s.map(|v| v / size as f64);
+    }
+}
+
+/// Unit tube axis at ring `r`: from the centroid before to the centroid after (one-sided at
+/// the ends); the x axis if the rings coincide.
+fn tube_axis(c: &[Vec3], r: usize) -> Vec3 {
+    let last = c.len().saturating_sub(1);
+    let (a, b) = (r.saturating_sub(1), (r + 1).min(last));
+    let d = sub(c[b], c[a]);
+    let len = dot(d, d).sqrt();
+    if len > 0.0 {
+        d.map(|v| v / len)
+    } else {
+        [1.0, 0.0, 0.0]
+    }
+}
+
+fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
