@@ -77,6 +77,10 @@ pub struct Dissipation {
     tau: f64,
     /// Ring centroids (a work array of the sweeps).
     centroids: Vec<Vec3>,
+    /// Unit vector r̂ of every dashpot at the positions `normals_at` (the backward sweep of a
+    /// step and the forward sweep of the next run at the same positions: computed once).
+    normals: Vec<Vec3>,
+    normals_at: Vec<Vec3>,
     dissipated: f64,
 }
 
@@ -97,6 +101,7 @@ impl Dissipation {
         let rings = axial
             .as_ref()
             .map_or(0, |a| anchored.len() / a.ring_size.max(1));
+        let dashpots = colour_order(dashpots, anchored.len());
         Self {
             dashpots,
             axial,
@@ -105,6 +110,8 @@ impl Dissipation {
             mass,
             tau: f64::NAN,
             centroids: vec![[0.0; 3]; rings],
+            normals: Vec::new(),
+            normals_at: Vec::new(),
             dissipated: 0.0,
         }
     }
@@ -191,21 +198,39 @@ impl Dissipation {
     pub fn forward(&mut self, x: &[Vec3], v: &mut [Vec3], dt: f64) {
         self.prepare(0.5 * dt);
         let mut lost = self.drag_sweep(x, v);
-        for p in &self.pairs {
-            lost += pair_update(p, x, v);
+        self.update_normals(x);
+        let mut sums = [0.0; 4];
+        for (k, (p, n)) in self.pairs.iter().zip(&self.normals).enumerate() {
+            sums[k & 3] += pair_update(p, *n, v);
         }
+        lost += (sums[0] + sums[1]) + (sums[2] + sums[3]);
         self.dissipated += lost;
+    }
+
+    /// r̂ of every dashpot at `x`, unless they are those of the same positions already: the
+    /// same arithmetic either way, so the same bits.
+    fn update_normals(&mut self, x: &[Vec3]) {
+        if self.normals.len() == self.pairs.len() && self.normals_at == x {
+            return;
+        }
+        self.normals.resize(self.pairs.len(), [0.0; 3]);
+        for (p, n) in self.pairs.iter().zip(self.normals.iter_mut()) {
+            *n = unit_or_zero(sub(x[p.i], x[p.j]));
+        }
+        self.normals_at.clear();
+        self.normals_at.extend_from_slice(x);
     }
 
     /// The backward half-step sweep at positions `x` (after the Verlet step): the dashpots in
     /// reverse order, then the per-bead drag.
     pub fn backward(&mut self, x: &[Vec3], v: &mut [Vec3], dt: f64) {
         self.prepare(0.5 * dt);
-        let mut lost = 0.0;
-        for p in self.pairs.iter().rev() {
-            lost += pair_update(p, x, v);
+        self.update_normals(x);
+        let mut sums = [0.0; 4];
+        for (k, (p, n)) in self.pairs.iter().zip(&self.normals).enumerate().rev() {
+            sums[k & 3] += pair_update(p, *n, v);
         }
-        lost += self.drag_sweep(x, v);
+        let lost = (sums[0] + sums[1]) + (sums[2] + sums[3]) + self.drag_sweep(x, v);
         self.dissipated += lost;
     }
 
@@ -273,16 +298,51 @@ impl Dissipation {
     }
 }
 
-/// The exact update of one dashpot over the sweep's τ; returns the kinetic energy removed.
-#[inline]
-fn pair_update(p: &PairUpdate, x: &[Vec3], v: &mut [Vec3]) -> f64 {
-    let r = sub(x[p.i], x[p.j]);
+/// The dashpots reordered by a greedy edge colouring: in list order, each joins the first
+/// colour in which neither of its beads is used yet, and the colours follow one another. Two
+/// neighbours in the sweep then rarely share a bead, so the processor overlaps their updates
+/// instead of waiting for one's stored velocity to be loaded by the next. Any fixed order is
+/// the same scheme (the sweep's order is part of it, the backward sweep reverses it).
+fn colour_order(dashpots: Vec<Dashpot>, beads: usize) -> Vec<Dashpot> {
+    let mut used: Vec<Vec<bool>> = Vec::new();
+    let mut colours: Vec<Vec<Dashpot>> = Vec::new();
+    for d in dashpots {
+        let (i, j) = (d.i as usize, d.j as usize);
+        if i >= beads || j >= beads {
+            // left for the caller's checks; keep it, last
+            colours.push(vec![d]);
+            used.push(vec![true; beads]);
+            continue;
+        }
+        let c = match used.iter().position(|u| !u[i] && !u[j]) {
+            Some(c) => c,
+            None => {
+                used.push(vec![false; beads]);
+                colours.push(Vec::new());
+                used.len() - 1
+            }
+        };
+        used[c][i] = true;
+        used[c][j] = true;
+        colours[c].push(d);
+    }
+    colours.into_iter().flatten().collect()
+}
+
+/// r / |r|, or zero for coincident beads (no direction: the dashpot does nothing).
+fn unit_or_zero(r: Vec3) -> Vec3 {
     let r2 = dot(r, r);
     if r2 == 0.0 {
-        return 0.0;
+        return [0.0; 3];
     }
     let inv = 1.0 / r2.sqrt();
-    let n = [r[0] * inv, r[1] * inv, r[2] * inv];
+    [r[0] * inv, r[1] * inv, r[2] * inv]
+}
+
+/// The exact update of one dashpot (unit vector `n`) over the sweep's τ; returns the kinetic
+/// energy removed.
+#[inline]
+fn pair_update(p: &PairUpdate, n: Vec3, v: &mut [Vec3]) -> f64 {
     let u = dot(sub(v[p.i], v[p.j]), n);
     for k in 0..3 {
         v[p.i][k] -= p.a_i * u * n[k];

@@ -40,6 +40,12 @@ pub struct Ctx {
     pub facts: BTreeMap<String, Fact>,
     /// `--only`: a figure id prefix; other figures declare and draw nothing.
     pub only: Option<String>,
+    /// A model variant's overrides, put before every run's own (`data/reproduce/variants.toml`).
+    pub variant_sets: Vec<String>,
+    /// The figures a variant runs (ids or prefixes); `None`: every figure.
+    pub figures: Option<Vec<String>>,
+    /// Curves a figure found, by name (P(α), junction force), for the variants' comparison.
+    pub curves: BTreeMap<String, Vec<(f64, f64)>>,
 }
 
 impl Ctx {
@@ -55,15 +61,20 @@ impl Ctx {
             keys: BTreeMap::new(),
             facts: BTreeMap::new(),
             only: None,
+            variant_sets: Vec::new(),
+            figures: None,
+            curves: BTreeMap::new(),
         }
     }
 
     /// True when `--only` excludes every figure id starting with one of `ids`.
     pub fn skip(&self, ids: &[&str]) -> bool {
-        self.only.as_ref().is_some_and(|o| {
-            !ids.iter()
-                .any(|id| id.starts_with(o.as_str()) || o.starts_with(id))
-        })
+        let excluded = |o: &str| !ids.iter().any(|id| id.starts_with(o) || o.starts_with(id));
+        self.only.as_deref().is_some_and(excluded)
+            || self
+                .figures
+                .as_ref()
+                .is_some_and(|f| f.iter().all(|o| excluded(o)))
     }
 
     pub fn collecting(&self) -> bool {
@@ -82,7 +93,8 @@ impl Ctx {
 
     /// The output of a run with these overrides (plus the --quick ones); None while collecting.
     pub fn run(&mut self, sets: &[String], series: bool, snapshots: &[f64]) -> Option<&Output> {
-        let mut all = sets.to_vec();
+        let mut all = self.variant_sets.clone();
+        all.extend_from_slice(sets);
         if self.quick {
             all.extend(self.manifest.quick.sets.iter().cloned());
         }

@@ -14,6 +14,7 @@ mod micelle;
 mod plot;
 mod report;
 mod runs;
+mod variants;
 
 use context::Ctx;
 use std::collections::BTreeMap;
@@ -93,10 +94,29 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         manifest
     };
-    let mut ctx = Ctx::new(manifest, base.clone(), args.out.clone(), args.quick);
+    let variants = variants::Variants::load(&crate::root().join("data/reproduce/variants.toml"))?;
+    let mut ctx = Ctx::new(manifest.clone(), base.clone(), args.out.clone(), args.quick);
     ctx.only = args.only.clone();
     figures::all(&mut ctx)?;
-    let (resolved, request_keys) = runs::resolve(&base, &ctx.requests)?;
+    // every variant with overrides runs the claim-bearing figures again (the one without is
+    // the base spec: the main context); not with --only, which asks for one figure
+    let mut variant_ctxs: Vec<(usize, Ctx)> = Vec::new();
+    if args.only.is_none() {
+        for (k, var) in variants.variant.iter().enumerate() {
+            if var.sets.is_empty() {
+                continue;
+            }
+            let mut c = variants::context(&variants, var, &manifest, &base, &args.out, args.quick);
+            figures::all(&mut c)?;
+            variant_ctxs.push((k, c));
+        }
+    }
+    let mut all_requests = ctx.requests.clone();
+    for (_, c) in &variant_ctxs {
+        all_requests.extend(c.requests.iter().cloned());
+    }
+    let (resolved, all_keys) = runs::resolve(&base, &all_requests)?;
+    let request_keys = all_keys[..ctx.requests.len()].to_vec();
     let cache = args.out.join("cache");
     std::fs::create_dir_all(&cache).map_err(|e| format!("{}: {e}", cache.display()))?;
     let mut ran = 0;
@@ -162,12 +182,38 @@ pub fn run(args: &[String]) -> Result<(), String> {
             cache.display()
         ));
     }
+    let mut offset = ctx.requests.len();
+    for (_, c) in &mut variant_ctxs {
+        let n = c.requests.len();
+        c.render_with(outputs.clone(), &all_keys[offset..offset + n]);
+        offset += n;
+        std::fs::create_dir_all(c.figures_dir())
+            .map_err(|e| format!("{}: {e}", c.figures_dir().display()))?;
+        figures::all(c)?;
+    }
     ctx.render_with(outputs, &request_keys);
     std::fs::create_dir_all(ctx.figures_dir())
         .map_err(|e| format!("{}: {e}", ctx.figures_dir().display()))?;
     let docs = figures::all(&mut ctx)?;
     let claims = claims::evaluate(&ctx)?;
-    report::write(&ctx, &docs, &claims, &failed)?;
+    let variants_md = if args.only.is_none() {
+        let mut outcomes = Vec::new();
+        for (k, var) in variants.variant.iter().enumerate() {
+            let c = variant_ctxs
+                .iter()
+                .find(|(j, _)| *j == k)
+                .map_or(&ctx, |(_, c)| c);
+            outcomes.push(variants::Outcome {
+                variant: var,
+                claims: variants::claims_of(c)?,
+                ctx: c,
+            });
+        }
+        variants::section(&args.out, &outcomes)?
+    } else {
+        String::new()
+    };
+    report::write(&ctx, &docs, &claims, &failed, &variants_md)?;
     let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();
     println!(
         "reproduce: {} runs ({ran} run now), {} figures, claims {} reproduced / {} partly / {} not; report {} ({:.1} s)",

@@ -65,6 +65,7 @@ pub fn write(
     docs: &[FigureDoc],
     claims: &[Row],
     failed: &[String],
+    variants: &str,
 ) -> Result<(), String> {
     let mut md = String::from("# Reproduction of the thesis's Hydra simulations\n\n");
     let _ = writeln!(
@@ -105,6 +106,7 @@ pub fn write(
             let _ = writeln!(md, "- {f}");
         }
     }
+    md.push_str(variants);
     md.push_str("\n## Figures\n\n");
     for d in docs {
         let _ = writeln!(

@@ -187,6 +187,7 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         if let Some(p) = peak {
             ctx.fact(&format!("p_peak_alpha_strain{e}"), Fact::Num(p.0));
         }
+        ctx.curves.insert(format!("power_strain{e}"), pts.clone());
         notes.push(format!(
             "ε = {e}: P(3)/P(1) = **{}**, P(6)/P(3) = **{}**, largest P at α = {}",
             show(ratio31, 3),

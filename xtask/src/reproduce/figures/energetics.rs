@@ -354,6 +354,7 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             Some(b) if b.1 >= p.1 => Some(b),
             _ => Some(p),
         });
+    ctx.curves.insert("junction".into(), good.clone());
     if let Some(r) = ratio {
         ctx.fact("junction_f3_over_f1", Fact::Num(r));
     }
