@@ -53,14 +53,16 @@ pub fn evaluate(ctx: &Ctx) -> Result<Vec<Row>, String> {
 
 fn row(ctx: &Ctx, c: &Claim) -> Row {
     let name = c.fact.as_ref().or(c.flag.as_ref());
-    if ctx.only.is_some() && name.is_some_and(|n| !ctx.facts.contains_key(n)) {
+    // a figure left out (by --only, or by a variant's list of figures) measured nothing
+    let partial = ctx.only.is_some() || ctx.figures.is_some();
+    if partial && name.is_some_and(|n| !ctx.facts.contains_key(n)) {
         return Row {
             id: c.id.clone(),
             text: c.text.clone(),
             thesis: c.thesis.clone(),
             measured: "-".into(),
             verdict: "not run",
-            reason: "its figure was excluded by --only".into(),
+            reason: "its figure was not run (--only, or not in the variant's figures)".into(),
         };
     }
     let mut r = Row {

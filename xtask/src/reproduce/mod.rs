@@ -99,17 +99,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     ctx.only = args.only.clone();
     figures::all(&mut ctx)?;
     // every variant with overrides runs the claim-bearing figures again (the one without is
-    // the base spec: the main context); not with --only, which asks for one figure
+    // the base spec: the main context), restricted by --only as the main context is
     let mut variant_ctxs: Vec<(usize, Ctx)> = Vec::new();
-    if args.only.is_none() {
-        for (k, var) in variants.variant.iter().enumerate() {
-            if var.sets.is_empty() {
-                continue;
-            }
-            let mut c = variants::context(&variants, var, &manifest, &base, &args.out, args.quick);
-            figures::all(&mut c)?;
-            variant_ctxs.push((k, c));
+    for (k, var) in variants.variant.iter().enumerate() {
+        if var.sets.is_empty() {
+            continue;
         }
+        let mut c = variants::context(&variants, var, &manifest, &base, &args.out, args.quick);
+        c.only = args.only.clone();
+        figures::all(&mut c)?;
+        variant_ctxs.push((k, c));
     }
     let mut all_requests = ctx.requests.clone();
     for (_, c) in &variant_ctxs {
@@ -196,7 +195,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", ctx.figures_dir().display()))?;
     let docs = figures::all(&mut ctx)?;
     let claims = claims::evaluate(&ctx)?;
-    let variants_md = if args.only.is_none() {
+    let variants_md = {
         let mut outcomes = Vec::new();
         for (k, var) in variants.variant.iter().enumerate() {
             let c = variant_ctxs
@@ -210,8 +209,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
             });
         }
         variants::section(&args.out, &outcomes)?
-    } else {
-        String::new()
     };
     report::write(&ctx, &docs, &claims, &failed, &variants_md)?;
     let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();

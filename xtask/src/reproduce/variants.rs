@@ -21,6 +21,9 @@ pub struct Variants {
     pub version: u32,
     /// Figure ids (or prefixes) run under every variant.
     pub figures: Vec<String>,
+    /// The figures run under every variant with `--quick` (CI): a subset, so that the quick
+    /// reproduction stays a few minutes.
+    pub quick_figures: Vec<String>,
     /// The α grid of a variant's figures (full reproduction; `--quick` keeps its own).
     pub alphas: Vec<f64>,
     /// The density grid of a variant's phase diagrams [%] (full reproduction).
@@ -98,7 +101,11 @@ pub fn context(
     m.gravity_readings = vec![var.gravity_reading.clone()];
     let mut ctx = Ctx::new(m, base.to_path_buf(), variant_dir(out, &var.name), quick);
     ctx.variant_sets = var.sets.clone();
-    ctx.figures = Some(v.figures.clone());
+    ctx.figures = Some(if quick {
+        v.quick_figures.clone()
+    } else {
+        v.figures.clone()
+    });
     ctx
 }
 

@@ -91,6 +91,9 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
             .collect()
     });
     for (i, rd) in readings.iter().enumerate() {
+        if ctx.skip(&["fig3_8"]) {
+            break;
+        }
         let g = grid(ctx, &alphas, &densities, &[reading(rd)]);
         let id = if i == 0 {
             "fig3_8".to_string()
@@ -190,6 +193,9 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
             ctx.manifest.fig3_9b.sets.clone(),
         ),
     ] {
+        if ctx.skip(&[id]) {
+            continue;
+        }
         let mut sets = extra.clone();
         sets.push(reading(&first));
         let g = grid(ctx, &alphas, &densities, &sets);
@@ -246,6 +252,9 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
             ex.high_sets.clone(),
         ),
     ] {
+        if ctx.skip(&[id, "extreme"]) {
+            continue;
+        }
         let mut sets = vec![young(pa), reading(&first)];
         sets.extend(more);
         let g = grid(ctx, &ex.alphas, &ex.densities_percent, &sets);
