@@ -142,6 +142,7 @@ fn two_beads(gamma: f64, u: f64, w: f64, weight: f64, h: f64, t_end: f64) -> Vec
                 basal_velocity: [0.0; 3],
                 momentum_difference_x: 0.0,
                 drag_power: gamma * (v1 * v1 + v2 * v2),
+                dashpot_power: 0.0,
             }
         })
         .collect()

@@ -71,12 +71,8 @@ fn a_spring_dashpot_follows_the_analytic_solution_to_second_order() {
         .iter()
         .map(|&dt| dashpot_error(dt, 1.0, 4.0, 0.4, 10.0))
         .collect();
-    // The symmetric splitting is second order: halving Δt divides the error by 4
-    // (asymptotically; allow 3.6–4.4, as for the damped spring of eq. 2.17).
-    for w in e.windows(2) {
-        let ratio = w[0] / w[1];
-        assert!((3.6..4.4).contains(&ratio), "errors {e:?}, ratio {ratio}");
-    }
+    // A second-order method: halving dt divides the error by 4 (asymptotically; allow 3.6–4.4).
+    workspace_tests::assert_second_order(&e);
     assert!(e[2] < 1e-4, "error at dt = 0.005: {}", e[2]);
 }
 

@@ -41,10 +41,7 @@ fn damped_spring_matches_analytic_solution_with_second_order_error() {
         .map(|&dt| damped_spring_error(dt, Variant::Corrected))
         .collect();
     // A second-order method: halving dt divides the error by 4 (asymptotically; allow 3.6–4.4).
-    for w in e.windows(2) {
-        let ratio = w[0] / w[1];
-        assert!((3.6..4.4).contains(&ratio), "errors {e:?}, ratio {ratio}");
-    }
+    workspace_tests::assert_second_order(&e);
     assert!(e[2] < 1e-4, "error at dt = 0.005: {}", e[2]);
 }
 

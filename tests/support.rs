@@ -74,3 +74,15 @@ pub fn small_micelle_spec(sets: &[&str]) -> spec::micelle::MicelleSpec {
     spec::micelle::MicelleSpec::load(&root().join("data/micelle/default.toml"), &all)
         .expect("default micelle spec")
 }
+
+/// Asserts that successive errors (each at half the step of the one before) fall by the
+/// factor 4 of a second-order method, asymptotically: each ratio in 3.6–4.4.
+pub fn assert_second_order(errors: &[f64]) {
+    for w in errors.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(
+            (3.6..4.4).contains(&ratio),
+            "errors {errors:?}, ratio {ratio}"
+        );
+    }
+}

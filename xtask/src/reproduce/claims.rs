@@ -39,15 +39,7 @@ pub struct Row {
 /// Evaluates every claim against the facts.
 pub fn evaluate(ctx: &Ctx) -> Result<Vec<Row>, String> {
     let path = crate::root().join("data/reproduce/claims.toml");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let claims: Claims = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    if claims.version != 1 {
-        return Err(format!(
-            "{}: version {} is not supported",
-            path.display(),
-            claims.version
-        ));
-    }
+    let claims: Claims = super::manifest::load_toml(&path, |c: &Claims| c.version)?;
     Ok(claims.claim.iter().map(|c| row(ctx, c)).collect())
 }
 

@@ -98,18 +98,28 @@ pub struct Extremes {
     pub densities_percent: Vec<f64>,
 }
 
+/// Reads a TOML data file of the reproduction whose `version` must be 1; errors name the file
+/// and the field.
+pub fn load_toml<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    version: impl Fn(&T) -> u32,
+) -> Result<T, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let m: T = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v = version(&m);
+    if v != 1 {
+        return Err(format!(
+            "{}: version = {v} is not supported (this build reads 1)",
+            path.display()
+        ));
+    }
+    Ok(m)
+}
+
 impl Manifest {
     /// Loads the manifest; errors name the file and the field.
     pub fn load(path: &Path) -> Result<(Self, PathBuf), String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        if m.version != 1 {
-            return Err(format!(
-                "{}: version = {} is not supported (1)",
-                path.display(),
-                m.version
-            ));
-        }
+        let m: Manifest = load_toml(path, |m: &Manifest| m.version)?;
         let base = path.parent().unwrap_or(Path::new(".")).join(&m.base);
         Ok((m, base))
     }

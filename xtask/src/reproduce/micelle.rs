@@ -76,15 +76,7 @@ struct Outcome {
 
 fn load(root: &Path) -> Result<(Manifest, PathBuf), String> {
     let path = root.join("data/reproduce/micelle.toml");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    if m.version != 1 {
-        return Err(format!(
-            "{}: version {} (this build reads 1)",
-            path.display(),
-            m.version
-        ));
-    }
+    let m: Manifest = super::manifest::load_toml(&path, |m: &Manifest| m.version)?;
     let base = path.parent().unwrap_or(root).join(&m.base);
     Ok((m, base))
 }

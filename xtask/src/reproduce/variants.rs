@@ -56,15 +56,7 @@ fn one_over_n() -> String {
 impl Variants {
     /// Loads the manifest; errors name the file and the field.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let v: Variants = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        if v.version != 1 {
-            return Err(format!(
-                "{}: version = {} is not supported (1)",
-                path.display(),
-                v.version
-            ));
-        }
+        let v: Variants = super::manifest::load_toml(path, |v: &Variants| v.version)?;
         for (k, var) in v.variant.iter().enumerate() {
             let ok = !var.name.is_empty()
                 && var
