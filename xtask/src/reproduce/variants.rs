@@ -175,15 +175,16 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         }
         md.push('\n');
     }
-    md.push_str("| **reproduced / partly / not** | |");
+    md.push_str("| **reproduced / partly / not (not run)** | |");
     for o in outcomes {
         let n = |v: &str| o.claims.iter().filter(|r| r.verdict == v).count();
         let _ = write!(
             md,
-            " **{} / {} / {}** |",
+            " **{} / {} / {}** ({}) |",
             n("reproduced"),
             n("partly"),
-            o.claims.len() - n("reproduced") - n("partly")
+            n("not reproduced"),
+            n("not run")
         );
     }
     md.push_str("\n| fig. 3.8 cells agreeing | |");
