@@ -39,6 +39,9 @@ fn check_structure(dir: &Path) -> String {
         "**Calibration:**",
         "## Figures",
         "Phase diagram (fig. 3.8) agreement",
+        "## Model variants",
+        "| `kelvin-voigt` |",
+        "| fig. 3.8 cells agreeing |",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle:?}");
     }
@@ -75,6 +78,11 @@ fn check_structure(dir: &Path) -> String {
     let phase =
         std::fs::read_to_string(dir.join("figures/phase_diagram_fig3_8.csv")).expect("fig 3.8 csv");
     assert!(phase.starts_with("density_difference_percent,alpha,stands\n"));
+    // every variant with overrides drew its own phase diagram
+    let variant_phase =
+        std::fs::read_to_string(dir.join("variants/kelvin-voigt/figures/phase_diagram_fig3_8.csv"))
+            .expect("a variant's fig 3.8 csv");
+    assert!(variant_phase.lines().count() > 1);
     report
 }
 
