@@ -91,13 +91,27 @@ impl Ctx {
         self.collecting = false;
     }
 
-    /// The output of a run with these overrides (plus the --quick ones); None while collecting.
-    pub fn run(&mut self, sets: &[String], series: bool, snapshots: &[f64]) -> Option<&Output> {
+    /// Every override a run with these `sets` gets: the variant's, the run's own, the --quick ones.
+    pub fn all_sets(&self, sets: &[String]) -> Vec<String> {
         let mut all = self.variant_sets.clone();
         all.extend_from_slice(sets);
         if self.quick {
             all.extend(self.manifest.quick.sets.iter().cloned());
         }
+        all
+    }
+
+    /// The network a run with these overrides starts from (built, not run), for numbers a
+    /// figure derives from the model itself.
+    pub fn network(&self, sets: &[String]) -> Result<network::Network, String> {
+        let spec = spec::hydra::HydraSpec::load(&self.base, &self.all_sets(sets))
+            .map_err(|e| e.to_string())?;
+        model_build::build(&spec).map_err(|e| e.to_string())
+    }
+
+    /// The output of a run with these overrides (plus the --quick ones); None while collecting.
+    pub fn run(&mut self, sets: &[String], series: bool, snapshots: &[f64]) -> Option<&Output> {
+        let all = self.all_sets(sets);
         let request = Request {
             sets: all,
             series,

@@ -5,6 +5,7 @@ pub mod dynamics;
 pub mod energetics;
 pub mod model;
 pub mod phase;
+pub mod robustness;
 
 use super::context::{Ctx, FigureDoc};
 use std::fmt::Write;
@@ -41,6 +42,9 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     }
     if !ctx.skip(&["fig_a2"]) {
         docs.push(dynamics::fig_a2(ctx)?);
+    }
+    if !ctx.skip(&["robustness"]) {
+        docs.push(robustness::robustness(ctx)?);
     }
     docs.extend(super::micelle::all(ctx)?);
     Ok(docs)

@@ -25,6 +25,21 @@ pub struct Manifest {
     pub fig3_9a: Sets,
     pub fig3_9b: Sets,
     pub extremes: Extremes,
+    pub robustness: Robustness,
+}
+
+/// The robustness section: one setting changed at a time (`figures/robustness.rs`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robustness {
+    /// Overrides of the variant the section runs under (empty: the base spec).
+    pub sets: Vec<String>,
+    pub rings: Vec<u32>,
+    /// Share of the rings that form the shoulder when the ring count changes.
+    pub shoulder_share: f64,
+    pub beads_per_ring: Vec<u32>,
+    pub shoulder_angles_deg: Vec<f64>,
+    pub drag_anisotropy: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -133,6 +148,15 @@ impl Manifest {
         self.fig2_5.times.retain(|t| *t <= 300.0);
         self.extremes.alphas.truncate(2);
         self.extremes.densities_percent.truncate(2);
+        let ends = |v: &mut Vec<u32>| {
+            if v.len() > 2 {
+                *v = vec![v[0], v[v.len() - 1]];
+            }
+        };
+        ends(&mut self.robustness.rings);
+        ends(&mut self.robustness.beads_per_ring);
+        self.robustness.shoulder_angles_deg.truncate(1);
+        self.robustness.drag_anisotropy.truncate(1);
         self
     }
 }

@@ -196,6 +196,20 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
             .map_or("n/a".to_string(), |p| format!("{p:.1} % (`{r}`)"));
         let _ = write!(md, " {agree} |");
     }
+    // numbers that show a mechanism where a claim fails
+    for (label, fact) in [(
+        "mechanism: junction tension at release T₀(3)/T₀(1) (fig. 3.6's text)",
+        "junction_t0_f3_over_f1",
+    )] {
+        let _ = write!(md, "\n| {label} | |");
+        for o in outcomes {
+            let _ = write!(
+                md,
+                " {} |",
+                o.ctx.num(fact).map_or("n/a".into(), |v| format!("{v:.3}"))
+            );
+        }
+    }
     md.push_str("\n\n");
     // curves normalised by their α = 1 value, one per variant
     let figures = out.join("figures");

@@ -361,10 +361,38 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     if let Some(p) = peak {
         ctx.fact("junction_peak_alpha", Fact::Num(p.0));
     }
+    // the mechanism: the junction tension of the released pose, from the built networks
+    let t0 = |a: f64| ctx.network(&[alpha(a)]).ok().map(|n| junction_tension(&n));
+    let t0_ratio = t0(3.0).zip(t0(1.0)).map(|(t3, t1)| t3 / t1);
+    // the uniform-strain prediction (L_b + L_s)/(L_b + 3 L_s), in ring gaps of the network
+    let uniform = ctx.network(&[alpha(1.0)]).ok().map(|n| {
+        let ls = f64::from(n.shoulder_rings - 1);
+        let lb = f64::from(n.rings - n.shoulder_rings);
+        (lb + ls) / (lb + 3.0 * ls)
+    });
+    if let Some(r) = t0_ratio {
+        ctx.fact("junction_t0_f3_over_f1", Fact::Num(r));
+    }
     doc.text = format!(
-        "With gravity (6 %), ε = 0.8. F(3)/F(1) = **{}**; the largest averaged force is at α = **{}**.",
+        "With gravity (6 %), ε = 0.8. F(3)/F(1) = **{}**; the largest averaged force is at α = **{}**.\n\n*Mechanism:* at t = 0 the junction springs of the built pose carry T₀(3)/T₀(1) = **{}**. Equal stored energy at equal total elongation fixes the series compliance L_b/EA_b + L_s/EA_s, hence the tension εL/(L_b/EA_b + L_s/EA_s): with springs in series it is the same for every α (ratio 1), with uniform strain it falls as 1/(L_b + αL_s) (ratio (L_b + L_s)/(L_b + 3L_s) = {} for this tube). No strain split makes the force the thesis finds 50 % larger start larger (`docs/model.md` §10).",
         show(ratio, 3),
-        show(peak.map(|p| p.0), 0)
+        show(peak.map(|p| p.0), 0),
+        show(t0_ratio, 3),
+        show(uniform, 3)
     );
     Ok(doc)
+}
+
+/// Total axial tension of the junction springs at the network's initial pose [su]: Σ k (d − l₀)
+/// over the springs that cross from the shoulder to the body.
+fn junction_tension(net: &network::Network) -> f64 {
+    net.springs
+        .iter()
+        .filter(|s| s.junction)
+        .map(|s| {
+            let (p, q) = (net.positions[s.i as usize], net.positions[s.j as usize]);
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+            s.stiffness * (d - s.rest_length)
+        })
+        .sum()
 }
