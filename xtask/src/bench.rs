@@ -1,5 +1,5 @@
 //! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--hydra-reps N]
-//! [--no-lammps] [--only hydra|sweep|micelle]`: speed, measured side by side in one run on
+//! [--no-lammps] [--only hydra|sweep|micelle|variants]`: speed, measured side by side in one run on
 //! this machine, min and median of several repetitions taken in turn, written to
 //! `docs/performance.md` (not with `--only`, which times one part while working on it and only
 //! prints).
@@ -51,8 +51,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--no-lammps" => o.lammps = false,
             "--sweep-duration" => o.sweep_duration = num(a)? as f64,
             "--only" => match it.next().map(String::as_str) {
-                Some(part @ ("hydra" | "sweep" | "micelle")) => o.only = Some(part.into()),
-                _ => return Err("--only needs one of hydra, sweep, micelle".into()),
+                Some(part @ ("hydra" | "sweep" | "micelle" | "variants")) => {
+                    o.only = Some(part.into())
+                }
+                _ => return Err("--only needs one of hydra, sweep, micelle, variants".into()),
             },
             other => return Err(format!("unknown bench option {other}")),
         }
@@ -118,6 +120,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         None
     };
+    if wanted("variants") {
+        variants(&mut md)?;
+    }
     let micelle_ratio = if wanted("micelle") {
         micelle(&o, &mut md)?
     } else {
@@ -151,6 +156,59 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let path = crate::root().join("docs/performance.md");
     std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// What each model variant of `data/reproduce/variants.toml` costs per run: the default spec
+/// with the variant's overrides, 100 su of its bare loop (3 repetitions, taken in turn), and
+/// the cost of a full 2 000 su run extrapolated from it, against the base spec.
+fn variants(md: &mut String) -> Result<(), String> {
+    let v = crate::reproduce::variants::Variants::load(
+        &crate::root().join("data/reproduce/variants.toml"),
+    )?;
+    let path = crate::root().join("data/hydra/default.toml");
+    let span = 100.0;
+    let mut nets = Vec::new();
+    for var in &v.variant {
+        let spec = spec::hydra::HydraSpec::load(&path, &var.sets).map_err(|e| e.to_string())?;
+        let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+        nets.push((var.name.clone(), net));
+    }
+    let mut timers: Vec<Box<dyn FnMut() -> Result<f64, String> + '_>> = nets
+        .iter()
+        .map(|(_, net)| {
+            let steps = (span / net.plan.time_step).round() as u64;
+            Box::new(move || {
+                let mut sim = runner::assemble(net, Vec::new());
+                let t0 = Instant::now();
+                sim.advance(steps, 100).map_err(|e| e.to_string())?;
+                Ok(t0.elapsed().as_secs_f64())
+            }) as Box<dyn FnMut() -> Result<f64, String> + '_>
+        })
+        .collect();
+    let mut contenders: Vec<Timed<'_>> = timers.iter_mut().map(|t| &mut **t as Timed<'_>).collect();
+    let mut times = rounds(3, &mut contenders)?;
+    let medians: Vec<f64> = times.iter_mut().map(|t| stats(t).1).collect();
+    let base = medians.first().copied().unwrap_or(f64::NAN);
+    md.push_str("## Model variants
+
+The default spec under each variant of `data/reproduce/variants.toml` (the first is the base spec): 100 su of the bare loop, 3 repetitions taken in turn; a 2 000 su run extrapolated (20×). Dashpots and anisotropic drag take the per-bead path and set their own step.
+
+| variant | Δt [su] | steps per 2 000 su | 100 su, median [s] | 2 000 su run [s] | × base |
+|---|---|---|---|---|---|
+");
+    for ((name, net), med) in nets.iter().zip(&medians) {
+        let line = format!(
+            "| `{name}` | {:.5} | {} | {med:.3} | {:.2} | {:.1} |",
+            net.plan.time_step,
+            (2000.0 / net.plan.time_step).ceil(),
+            20.0 * med,
+            med / base
+        );
+        println!("{line}");
+        let _ = writeln!(md, "{line}");
+    }
+    md.push('\n');
     Ok(())
 }
 

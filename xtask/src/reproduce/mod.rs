@@ -14,7 +14,7 @@ mod micelle;
 mod plot;
 mod report;
 mod runs;
-mod variants;
+pub(crate) mod variants;
 
 use context::Ctx;
 use std::collections::BTreeMap;
