@@ -47,6 +47,12 @@ pub struct Variant {
     /// The calibration it declares, if any (a parameter fitted once; shown in the report).
     #[serde(default)]
     pub calibration: Option<String>,
+    /// Its own α grid in the full reproduction (default: the manifest's `alphas`).
+    #[serde(default)]
+    pub alphas: Option<Vec<f64>>,
+    /// Its own density grid in the full reproduction [%] (default: the manifest's).
+    #[serde(default)]
+    pub densities_percent: Option<Vec<f64>>,
 }
 
 fn one_over_n() -> String {
@@ -87,8 +93,11 @@ pub fn context(
 ) -> Ctx {
     let mut m = manifest.clone();
     if !quick {
-        m.alphas = v.alphas.clone();
-        m.densities_percent = v.densities_percent.clone();
+        m.alphas = var.alphas.clone().unwrap_or_else(|| v.alphas.clone());
+        m.densities_percent = var
+            .densities_percent
+            .clone()
+            .unwrap_or_else(|| v.densities_percent.clone());
     }
     m.gravity_readings = vec![var.gravity_reading.clone()];
     let mut ctx = Ctx::new(m, base.to_path_buf(), variant_dir(out, &var.name), quick);
