@@ -103,3 +103,18 @@ fn resume_is_exact_for_the_printed_scheme_too() {
         ],
     );
 }
+
+#[test]
+fn resume_is_exact_with_dashpots_and_anisotropic_drag() {
+    // the split sub-flows keep no state between steps beyond the positions and velocities
+    // (r̂ is recomputed from the positions, with the same bits), so a checkpoint needs nothing more
+    check(
+        "damped",
+        &[
+            "tube.bead_mass=1",
+            "elasticity.retardation_time=5",
+            "integrator.time_step=0.01",
+            "environment.drag_anisotropy=2",
+        ],
+    );
+}
