@@ -337,3 +337,37 @@ fn the_interpolated_strain_split_spans_series_and_uniform() {
         );
     }
 }
+
+#[test]
+fn beads_frozen_later_get_no_velocity_from_a_dashpot() {
+    // two free beads joined by a stretched spring and a dashpot; freezing one of them (as the
+    // relaxation before release freezes the basal ring) must keep it at rest
+    let mut springs = HarmonicSprings::new();
+    springs.add(0, 1, 4.0, 1.0, 0);
+    let forces: Vec<Box<dyn Force>> = vec![Box::new(springs)];
+    let mass = [1.0, 1.0];
+    let mut integrator = DampedVerlet::new(
+        0.01,
+        mass.to_vec(),
+        vec![0.0; 2],
+        vec![false; 2],
+        Variant::Corrected,
+    );
+    integrator.set_dissipation(Dissipation::new(
+        vec![Dashpot {
+            i: 0,
+            j: 1,
+            eta: 3.0,
+        }],
+        None,
+        &mass,
+        &[false, false],
+    ));
+    let mut state = State::at_rest(vec![[0.0; 3], [1.5, 0.0, 0.0]]);
+    integrator.set_frozen(vec![true, false], &mut state);
+    let mut sim = Simulation::new(state, integrator, ForceSet::new(forces), 1e6);
+    sim.advance(200, 0).expect("stable");
+    assert_eq!(sim.state.v[0], [0.0; 3]);
+    assert_eq!(sim.state.x[0], [0.0; 3]);
+    assert!(sim.state.x[1][0] < 1.5);
+}

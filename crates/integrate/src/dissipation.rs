@@ -116,6 +116,18 @@ impl Dissipation {
         }
     }
 
+    /// Holds these beads fixed from now on (infinite mass in the sweeps), as the integrator's
+    /// [`crate::verlet::DampedVerlet::set_frozen`] does: a bead held only for a while (the basal
+    /// ring while the pose relaxes) must get no velocity from a dashpot either.
+    pub fn set_anchored(&mut self, mass: &[f64], anchored: &[bool]) {
+        self.mass = mass
+            .iter()
+            .zip(anchored)
+            .map(|(&m, &a)| if a { f64::INFINITY } else { m })
+            .collect();
+        self.tau = f64::NAN;
+    }
+
     /// True when there is nothing to do.
     pub fn is_empty(&self) -> bool {
         self.dashpots.is_empty() && self.axial.is_none()

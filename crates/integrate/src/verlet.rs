@@ -250,6 +250,9 @@ impl DampedVerlet {
             }
         }
         self.frozen = frozen;
+        if let Some(d) = &mut self.dissipation {
+            d.set_anchored(&self.mass, &self.frozen);
+        }
         self.update_coefficients();
     }
 
