@@ -148,11 +148,6 @@ impl Dissipation {
         self.dissipated
     }
 
-    /// Sets the running total of removed energy (a restored checkpoint).
-    pub fn set_dissipated(&mut self, e: f64) {
-        self.dissipated = e;
-    }
-
     /// Computes the coefficients of a sweep over `tau` (half the time step).
     fn prepare(&mut self, tau: f64) {
         if self.tau == tau {
@@ -294,17 +289,37 @@ impl Dissipation {
     pub fn drag_power(&self, x: &[Vec3], v: &[Vec3]) -> Option<f64> {
         let axial = self.axial.as_ref()?;
         let size = axial.ring_size;
-        let mut centroids = vec![[0.0; 3]; self.centroids.len()];
-        ring_centroids(x, size, &mut centroids);
+        let rings = self.centroids.len();
+        let centroid = |r: usize| {
+            let mut c = [0.0; 3];
+            ring_centroids(
+                &x[r * size..(r + 1) * size],
+                size,
+                std::slice::from_mut(&mut c),
+            );
+            c
+        };
         let mut p = 0.0;
-        for (b, vb) in v.iter().enumerate() {
-            if !self.mass[b].is_finite() {
-                continue;
+        for r in 0..rings {
+            // the axis of tube_axis, from the rings before and after, without a work array
+            let d = sub(
+                centroid((r + 1).min(rings - 1)),
+                centroid(r.saturating_sub(1)),
+            );
+            let len = dot(d, d).sqrt();
+            let t = if len > 0.0 {
+                d.map(|c| c / len)
+            } else {
+                [1.0, 0.0, 0.0]
+            };
+            for b in r * size..(r + 1) * size {
+                if !self.mass[b].is_finite() {
+                    continue;
+                }
+                let along = dot(v[b], t);
+                let normal2 = (dot(v[b], v[b]) - along * along).max(0.0);
+                p += axial.tangential[b] * along * along + axial.normal[b] * normal2;
             }
-            let t = tube_axis(&centroids, b / size);
-            let along = dot(*vb, t);
-            let normal2 = (dot(*vb, *vb) - along * along).max(0.0);
-            p += axial.tangential[b] * along * along + axial.normal[b] * normal2;
         }
         Some(p)
     }
@@ -381,8 +396,12 @@ fn ring_centroids(x: &[Vec3], size: usize, out: &mut [Vec3]) {
 /// the ends); the x axis if the rings coincide.
 fn tube_axis(c: &[Vec3], r: usize) -> Vec3 {
     let last = c.len().saturating_sub(1);
-    let (a, b) = (r.saturating_sub(1), (r + 1).min(last));
-    let d = sub(c[b], c[a]);
+    axis_between(c[r.saturating_sub(1)], c[(r + 1).min(last)])
+}
+
+/// Unit vector from centroid `a` to centroid `b`; the x axis if they coincide.
+fn axis_between(a: Vec3, b: Vec3) -> Vec3 {
+    let d = sub(b, a);
     let len = dot(d, d).sqrt();
     if len > 0.0 {
         d.map(|v| v / len)

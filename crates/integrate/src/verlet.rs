@@ -211,11 +211,6 @@ impl DampedVerlet {
         self.dissipation.as_ref()
     }
 
-    /// The dissipative sub-flows, mutably (to restore their energy count from a checkpoint).
-    pub fn dissipation_mut(&mut self) -> Option<&mut Dissipation> {
-        self.dissipation.as_mut()
-    }
-
     /// Evaluates the forces of the initial state (F_0, and F_{−1} = F_0).
     pub fn prime(&mut self, state: &State, forces: &mut ForceSet) {
         forces.compute(&state.x, &mut self.f_now);

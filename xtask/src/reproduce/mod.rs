@@ -204,7 +204,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 .map_or(&ctx, |(_, c)| c);
             outcomes.push(variants::Outcome {
                 variant: var,
-                claims: variants::claims_of(c)?,
+                claims: claims::evaluate(c)?,
                 ctx: c,
             });
         }

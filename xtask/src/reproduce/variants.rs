@@ -6,7 +6,7 @@
 //! run's own. The variant with no overrides is the base spec, i.e. the main report: it runs
 //! nothing more.
 
-use super::claims::{self, Row};
+use super::claims::Row;
 use super::context::Ctx;
 use super::manifest::Manifest;
 use super::plot::{self, Axes, Series};
@@ -120,11 +120,6 @@ pub struct Outcome<'a> {
     pub variant: &'a Variant,
     pub claims: Vec<Row>,
     pub ctx: &'a Ctx,
-}
-
-/// Evaluates the claims of a rendered variant context.
-pub fn claims_of(ctx: &Ctx) -> Result<Vec<Row>, String> {
-    claims::evaluate(ctx)
 }
 
 fn mark(verdict: &str) -> &'static str {
