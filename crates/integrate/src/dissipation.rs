@@ -72,14 +72,18 @@ pub struct Dissipation {
     axial: Option<AxialDrag>,
     pairs: Vec<PairUpdate>,
     /// Per bead: (e^{−γ_t τ/m}, e^{−γ_n τ/m}); (1, 1) for anchored beads.
-    bead_decay: Vec<[f64; 2]>,
+    bead_decay: Vec<[f64; 4]>,
     mass: Vec<f64>,
     tau: f64,
     /// Ring centroids (a work array of the sweeps).
     centroids: Vec<Vec3>,
+    /// The tube axis at each ring (a work array of the drag sweep, from `centroids`).
+    axes: Vec<Vec3>,
     /// Unit vector r̂ of every dashpot at the positions `normals_at` (the backward sweep of a
     /// step and the forward sweep of the next run at the same positions: computed once).
     normals: Vec<Vec3>,
+    /// Work array of `update_normals`: |r|² of each dashpot, then 1/|r| (0 for |r| = 0).
+    inverse_lengths: Vec<f64>,
     normals_at: Vec<Vec3>,
     dissipated: f64,
 }
@@ -110,7 +114,9 @@ impl Dissipation {
             mass,
             tau: f64::NAN,
             centroids: vec![[0.0; 3]; rings],
+            axes: vec![[0.0; 3]; rings],
             normals: Vec::new(),
+            inverse_lengths: Vec::new(),
             normals_at: Vec::new(),
             dissipated: 0.0,
         }
@@ -190,9 +196,16 @@ impl Dissipation {
                 .zip(a.tangential.iter().zip(&a.normal))
                 .map(|(&m, (&gt, &gn))| {
                     if m.is_finite() {
-                        [(-gt * tau / m).exp(), (-gn * tau / m).exp()]
+                        // decay factors e^{−γτ/m} and the energy they remove per unit v²,
+                        // ½ m (1 − e^{−2γτ/m})
+                        [
+                            (-gt * tau / m).exp(),
+                            (-gn * tau / m).exp(),
+                            -0.5 * m * (-2.0 * gt * tau / m).exp_m1(),
+                            -0.5 * m * (-2.0 * gn * tau / m).exp_m1(),
+                        ]
                     } else {
-                        [1.0, 1.0]
+                        [1.0, 1.0, 0.0, 0.0]
                     }
                 })
                 .collect(),
@@ -220,9 +233,22 @@ impl Dissipation {
         if self.normals.len() == self.pairs.len() && self.normals_at == x {
             return;
         }
+        // r̂ = r · (1/√|r|²), or 0, in three passes so that the square roots and
+        // divisions run in vector lanes (the bits are those of the scalar form)
         self.normals.resize(self.pairs.len(), [0.0; 3]);
-        for (p, n) in self.pairs.iter().zip(self.normals.iter_mut()) {
-            *n = unit_or_zero(sub(x[p.i], x[p.j]));
+        self.inverse_lengths.resize(self.pairs.len(), 0.0);
+        for ((p, n), r2) in self
+            .pairs
+            .iter()
+            .zip(self.normals.iter_mut())
+            .zip(self.inverse_lengths.iter_mut())
+        {
+            *n = sub(x[p.i], x[p.j]);
+            *r2 = dot(*n, *n);
+        }
+        inverse_lengths(&mut self.inverse_lengths);
+        for (n, inv) in self.normals.iter_mut().zip(&self.inverse_lengths) {
+            *n = [n[0] * inv, n[1] * inv, n[2] * inv];
         }
         self.normals_at.clear();
         self.normals_at.extend_from_slice(x);
@@ -248,23 +274,35 @@ impl Dissipation {
         };
         let size = axial.ring_size;
         ring_centroids(x, size, &mut self.centroids);
-        let mut lost = 0.0;
-        for (b, (vb, decay)) in v.iter_mut().zip(&self.bead_decay).enumerate() {
-            let t = tube_axis(&self.centroids, b / size);
-            let along = vb[0] * t[0] + vb[1] * t[1] + vb[2] * t[2];
-            let before = vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2];
-            let [dt_, dn] = *decay;
-            for k in 0..3 {
-                let normal = vb[k] - along * t[k];
-                vb[k] = dn * normal + dt_ * along * t[k];
-            }
-            let after = vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2];
-            let m = self.mass[b];
-            if m.is_finite() {
-                lost += 0.5 * m * (before - after);
+        // the axis of each ring, once (a square root and a division), over the ring's centroids
+        let rings = self.centroids.len();
+        self.axes.resize(rings, [0.0; 3]);
+        for r in 0..rings {
+            self.axes[r] = tube_axis(&self.centroids, r);
+        }
+        // ring by ring (no index division per bead); the energy removed, 0.5 m (1 − e²) per
+        // component, in four partial sums (no add chain through the loop)
+        let mut sums = [0.0; 4];
+        let rings_v = v
+            .chunks_exact_mut(size)
+            .zip(self.bead_decay.chunks_exact(size));
+        for ((ring, decays), t) in rings_v.zip(&self.axes) {
+            for (k, (vb, decay)) in ring.iter_mut().zip(decays).enumerate() {
+                let [et, en, lt, ln] = *decay;
+                let along = vb[0] * t[0] + vb[1] * t[1] + vb[2] * t[2];
+                let normal = [
+                    vb[0] - along * t[0],
+                    vb[1] - along * t[1],
+                    vb[2] - along * t[2],
+                ];
+                let normal2 = normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2];
+                for c in 0..3 {
+                    vb[c] = en * normal[c] + et * along * t[c];
+                }
+                sums[k & 3] += lt * along * along + ln * normal2;
             }
         }
-        lost
+        (sums[0] + sums[1]) + (sums[2] + sums[3])
     }
 
     /// Instantaneous power of the dashpots Σ η ((v_i − v_j)·r̂)² at (x, v) \[su\].
@@ -357,13 +395,13 @@ fn colour_order(dashpots: Vec<Dashpot>, beads: usize) -> Vec<Dashpot> {
 }
 
 /// r / |r|, or zero for coincident beads (no direction: the dashpot does nothing).
-fn unit_or_zero(r: Vec3) -> Vec3 {
-    let r2 = dot(r, r);
-    if r2 == 0.0 {
-        return [0.0; 3];
+/// |r|² → 1/|r| in place, 0 where |r| = 0 (r̂ = r/|r|, or 0 for coincident beads).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2", "aarch64+neon"))]
+fn inverse_lengths(r2: &mut [f64]) {
+    for v in r2.iter_mut() {
+        let inv = 1.0 / v.sqrt();
+        *v = if *v == 0.0 { 0.0 } else { inv };
     }
-    let inv = 1.0 / r2.sqrt();
-    [r[0] * inv, r[1] * inv, r[2] * inv]
 }
 
 /// The exact update of one dashpot (unit vector `n`) over the sweep's τ; returns the kinetic

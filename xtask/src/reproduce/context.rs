@@ -46,6 +46,9 @@ pub struct Ctx {
     pub figures: Option<Vec<String>>,
     /// Curves a figure found, by name (P(α), junction force), for the variants' comparison.
     pub curves: BTreeMap<String, Vec<(f64, f64)>>,
+    /// Which figure declared which runs: (figure id, `requests.len()` after it), in order, for
+    /// the plan and the time table (`--plan`, "Where the time went").
+    pub groups: Vec<(String, usize)>,
 }
 
 impl Ctx {
@@ -64,7 +67,27 @@ impl Ctx {
             variant_sets: Vec::new(),
             figures: None,
             curves: BTreeMap::new(),
+            groups: Vec::new(),
         }
+    }
+
+    /// Marks the runs declared so far (and not yet marked) as `figure`'s.
+    pub fn mark(&mut self, figure: &str) {
+        if self.collecting {
+            self.groups.push((figure.to_string(), self.requests.len()));
+        }
+    }
+
+    /// The figure that declared each request, in the order of `requests`.
+    pub fn request_groups(&self) -> Vec<&str> {
+        let mut out = Vec::with_capacity(self.requests.len());
+        for (figure, end) in &self.groups {
+            while out.len() < *end {
+                out.push(figure.as_str());
+            }
+        }
+        out.resize(self.requests.len(), "other");
+        out
     }
 
     /// True when `--only` excludes every figure id starting with one of `ids`.

@@ -15,38 +15,49 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     let mut docs = Vec::new();
     if !ctx.skip(&["fig2_3"]) {
         docs.push(model::fig2_3(ctx)?);
+        ctx.mark("fig2_3");
     }
     if !ctx.skip(&["fig2_5"]) {
         docs.push(model::fig2_5(ctx)?);
+        ctx.mark("fig2_5");
     }
     if !ctx.skip(&["fig2_6"]) {
         docs.push(model::fig2_6(ctx)?);
+        ctx.mark("fig2_6");
     }
     if !ctx.skip(&["fig3_2"]) {
         docs.push(dynamics::fig3_2(ctx)?);
+        ctx.mark("fig3_2");
     }
     if !ctx.skip(&["fig3_3"]) {
         docs.push(dynamics::fig3_3(ctx)?);
+        ctx.mark("fig3_3");
     }
     if !ctx.skip(&["fig3_4", "fig3_5", "fig3_7"]) {
         docs.extend(energetics::fig3_4_to_3_7(ctx)?);
+        ctx.mark("fig3_4");
     }
     if !ctx.skip(&["fig3_6"]) {
         docs.push(energetics::fig3_6(ctx)?);
+        ctx.mark("fig3_6");
     }
     if !ctx.skip(&["appendix_c"]) {
         docs.push(dynamics::appendix_c(ctx)?);
+        ctx.mark("appendix_c");
     }
     if !ctx.skip(&["fig3_8", "fig3_9", "extreme"]) {
         docs.extend(phase::all(ctx)?);
     }
     if !ctx.skip(&["fig_a2"]) {
         docs.push(dynamics::fig_a2(ctx)?);
+        ctx.mark("fig_a2");
     }
     if !ctx.skip(&["robustness"]) {
         docs.push(robustness::robustness(ctx)?);
+        ctx.mark("robustness");
     }
     docs.extend(super::micelle::all(ctx)?);
+    ctx.mark("micelle");
     Ok(docs)
 }
 

@@ -12,6 +12,8 @@ pub struct Manifest {
     pub alphas: Vec<f64>,
     pub densities_percent: Vec<f64>,
     pub gravity_readings: Vec<String>,
+    /// The grid of fig. 3.8 under the gravity readings after the first (a comparison: coarser).
+    pub other_readings: Cells,
     pub no_gravity: Vec<String>,
     pub quick: Quick,
     pub fig2_3: Fig23,
@@ -26,6 +28,14 @@ pub struct Manifest {
     pub fig3_9b: Sets,
     pub extremes: Extremes,
     pub robustness: Robustness,
+}
+
+/// A grid of (α, density excess) cells.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cells {
+    pub alphas: Vec<f64>,
+    pub densities_percent: Vec<f64>,
 }
 
 /// The robustness section: one setting changed at a time (`figures/robustness.rs`).
@@ -101,6 +111,8 @@ pub struct FigA2 {
 #[serde(deny_unknown_fields)]
 pub struct Sets {
     pub sets: Vec<String>,
+    /// The α columns (the densities are the main grid's).
+    pub alphas: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -143,6 +155,12 @@ impl Manifest {
     pub fn quick(mut self) -> Self {
         self.alphas = self.quick.alphas.clone();
         self.densities_percent = self.quick.densities_percent.clone();
+        self.fig3_9a.alphas = self.alphas.clone();
+        self.fig3_9b.alphas = self.alphas.clone();
+        self.other_readings = Cells {
+            alphas: self.alphas.clone(),
+            densities_percent: self.densities_percent.clone(),
+        };
         self.fig2_3.strains = self.fig2_3.quick_strains.clone();
         self.fig2_3.k_scales.truncate(3);
         self.fig2_5.times.retain(|t| *t <= 300.0);

@@ -4,7 +4,9 @@
 //! redraws. `--shard K/N` runs one slice of the runs; `--merge DIR...` assembles a report from
 //! the caches of shards.
 //!
-//! Usage: `cargo xtask reproduce [--quick] [--only FIGURE] [--out DIR] [--shard K/N] [--merge DIR...] [--quiet]`
+//! `--plan` prints the runs each variant's figures declare and their planned work, and runs nothing.
+//!
+//! Usage: `cargo xtask reproduce [--quick] [--only FIGURE] [--out DIR] [--shard K/N] [--merge DIR...] [--quiet] [--plan]`
 
 mod claims;
 mod context;
@@ -14,6 +16,7 @@ mod micelle;
 mod plot;
 mod report;
 mod runs;
+mod timing;
 pub(crate) mod variants;
 
 use context::Ctx;
@@ -27,6 +30,7 @@ struct Args {
     shard: Option<(usize, usize)>,
     merge: Vec<PathBuf>,
     quiet: bool,
+    plan: bool,
 }
 
 fn parse(args: &[String]) -> Result<Args, String> {
@@ -37,12 +41,14 @@ fn parse(args: &[String]) -> Result<Args, String> {
         shard: None,
         merge: Vec::new(),
         quiet: false,
+        plan: false,
     };
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         match arg.as_str() {
             "--quick" => a.quick = true,
             "--quiet" => a.quiet = true,
+            "--plan" => a.plan = true,
             "--only" => {
                 a.only = Some(
                     it.next()
@@ -116,6 +122,31 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let (resolved, all_keys) = runs::resolve(&base, &all_requests)?;
     let request_keys = all_keys[..ctx.requests.len()].to_vec();
+    let declared = {
+        let mut d = vec![timing::Declared {
+            variant: "base",
+            groups: ctx.request_groups(),
+            keys: &request_keys,
+        }];
+        let mut offset = ctx.requests.len();
+        for (k, c) in &variant_ctxs {
+            let n = c.requests.len();
+            d.push(timing::Declared {
+                variant: &variants.variant[*k].name,
+                groups: c.request_groups(),
+                keys: &all_keys[offset..offset + n],
+            });
+            offset += n;
+        }
+        d
+    };
+    let cores = rayon::current_num_threads();
+    if args.plan {
+        let groups = timing::groups(&declared, &resolved, None);
+        println!("{}", timing::table(&groups, cores));
+        println!("reproduce --plan: {} runs; nothing was run", resolved.len());
+        return Ok(());
+    }
     let cache = args.out.join("cache");
     std::fs::create_dir_all(&cache).map_err(|e| format!("{}: {e}", cache.display()))?;
     let mut ran = 0;
@@ -181,6 +212,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             cache.display()
         ));
     }
+    let time_md = timing::table(&timing::groups(&declared, &resolved, Some(&outputs)), cores);
+    drop(declared);
     let mut offset = ctx.requests.len();
     for (_, c) in &mut variant_ctxs {
         let n = c.requests.len();
@@ -210,7 +243,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
         variants::section(&args.out, &outcomes)?
     };
-    report::write(&ctx, &docs, &claims, &failed, &variants_md)?;
+    report::write(&ctx, &docs, &claims, &failed, &variants_md, &time_md)?;
     let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();
     println!(
         "reproduce: {} runs ({ran} run now), {} figures, claims {} reproduced / {} partly / {} not; report {} ({:.1} s)",

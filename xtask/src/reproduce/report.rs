@@ -66,6 +66,7 @@ pub fn write(
     claims: &[Row],
     failed: &[String],
     variants: &str,
+    time: &str,
 ) -> Result<(), String> {
     let mut md = String::from("# Reproduction of the thesis's Hydra simulations\n\n");
     let _ = writeln!(
@@ -129,6 +130,8 @@ pub fn write(
             );
         }
     }
+    md.push_str("\n## Where the time went\n\nRuns by the variant and figure that first declared them (a run two figures share counts once), their planned work (steps × beads from each run's plan) and the seconds they took on one core each; a cached run keeps the seconds of the run that made it.\n\n");
+    md.push_str(time);
     let md_path = ctx.out.join("report.md");
     std::fs::write(&md_path, &md).map_err(|e| format!("{}: {e}", md_path.display()))?;
     let html_path = ctx.out.join("report.html");

@@ -47,22 +47,47 @@ pub struct Output {
     pub rings: u32,
     pub beads_per_ring: u32,
     pub shoulder_rings: u32,
+    /// Wall seconds the run took on one core (build, run, analysis); absent in older caches.
+    #[serde(default)]
+    pub seconds: Option<f64>,
 }
 
-/// The cache key of a request: FNV-1a of the resolved spec, the code version and what is kept.
-pub fn key(resolved_spec: &str, request: &Request) -> String {
+/// The cache key of a request: FNV-1a of what is run (the built network, without the spec
+/// text it was built from, so that specs differing only in fields with no effect, such as the
+/// gravity reading of a run without gravity, share one run), the code version and what is kept.
+/// A spec that does not build is keyed by its text (its run records the build error).
+pub fn key_of(spec: &spec::hydra::HydraSpec, request: &Request) -> String {
+    match model_build::build(spec) {
+        Ok(mut net) => {
+            net.spec_toml.clear();
+            let bytes = network::file::to_bytes(&net);
+            key(&fnv_hex(&bytes), request)
+        }
+        Err(_) => key(&spec.to_toml(), request),
+    }
+}
+
+fn fnv_hex(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// FNV-1a of `resolved`, the code version and what is kept.
+pub fn key(resolved: &str, request: &Request) -> String {
     let keep = format!(
         "{}|{:?}|{}",
         request.series,
         request.snapshots,
         model_build::CODE_VERSION
     );
-    for b in resolved_spec.bytes().chain(keep.bytes()) {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    let mut text = String::with_capacity(resolved.len() + keep.len());
+    text.push_str(resolved);
+    text.push_str(&keep);
+    fnv_hex(text.as_bytes())
 }
 
 /// A resolved request: its key and spec.
@@ -82,7 +107,7 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String
     let mut keys = Vec::with_capacity(requests.len());
     for r in requests {
         let spec = spec::hydra::HydraSpec::load(base, &r.sets).map_err(|e| e.to_string())?;
-        let key = key(&spec.to_toml(), r);
+        let key = key_of(&spec, r);
         keys.push(key.clone());
         out.entry(key.clone()).or_insert(Resolved {
             key,
@@ -95,6 +120,13 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String
 
 /// Runs one resolved request (a failure is kept as an error, not propagated).
 fn execute(r: &Resolved) -> Output {
+    let started = std::time::Instant::now();
+    let mut out = run_one(r);
+    out.seconds = Some(started.elapsed().as_secs_f64());
+    out
+}
+
+fn run_one(r: &Resolved) -> Output {
     let mut out = Output {
         key: r.key.clone(),
         sets: r.request.sets.clone(),
@@ -105,6 +137,7 @@ fn execute(r: &Resolved) -> Output {
         rings: r.spec.tube.rings,
         beads_per_ring: r.spec.tube.beads_per_ring,
         shoulder_rings: r.spec.tube.shoulder_rings,
+        seconds: None,
     };
     let net = match model_build::build(&r.spec) {
         Ok(n) => n,

@@ -79,27 +79,38 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     let readings = ctx.manifest.gravity_readings.clone();
     let mut docs = Vec::new();
     let reference_map = reference();
-    let reference_grid: Option<Grid> = reference_map.as_ref().map(|m| {
-        densities
-            .iter()
-            .map(|&d| {
-                alphas
-                    .iter()
-                    .map(|&a| m.get(&(d as i64, a as i64)).copied())
-                    .collect()
-            })
-            .collect()
-    });
+    let reference_on = |alphas: &[f64], densities: &[f64]| -> Option<Grid> {
+        reference_map.as_ref().map(|m| {
+            densities
+                .iter()
+                .map(|&d| {
+                    alphas
+                        .iter()
+                        .map(|&a| m.get(&(d as i64, a as i64)).copied())
+                        .collect()
+                })
+                .collect()
+        })
+    };
     for (i, rd) in readings.iter().enumerate() {
         if ctx.skip(&["fig3_8"]) {
             break;
         }
+        // the first reading on the thesis's grid, the others (for comparison) on their own
+        let (alphas, densities) = if i == 0 {
+            (alphas.clone(), densities.clone())
+        } else {
+            let o = &ctx.manifest.other_readings;
+            (o.alphas.clone(), o.densities_percent.clone())
+        };
+        let reference_grid = reference_on(&alphas, &densities);
         let g = grid(ctx, &alphas, &densities, &[reading(rd)]);
         let id = if i == 0 {
             "fig3_8".to_string()
         } else {
             format!("fig3_8_{rd}")
         };
+        ctx.mark(&id);
         let mut doc = FigureDoc {
             id: id.clone(),
             title: format!("Fig. 3.8 — phase diagram, ε = 0.8, measured Y, gravity reading `{rd}`"),
@@ -185,20 +196,22 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         (
             "fig3_9a",
             "Fig. 3.9 A — Y halved",
-            ctx.manifest.fig3_9a.sets.clone(),
+            ctx.manifest.fig3_9a.clone(),
         ),
         (
             "fig3_9b",
             "Fig. 3.9 B — strain 0.2",
-            ctx.manifest.fig3_9b.sets.clone(),
+            ctx.manifest.fig3_9b.clone(),
         ),
     ] {
         if ctx.skip(&[id]) {
             continue;
         }
+        let (extra, alphas) = (extra.sets, extra.alphas);
         let mut sets = extra.clone();
         sets.push(reading(&first));
         let g = grid(ctx, &alphas, &densities, &sets);
+        ctx.mark(id);
         let mut doc = FigureDoc {
             id: id.into(),
             title: title.into(),
@@ -258,6 +271,7 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         let mut sets = vec![young(pa), reading(&first)];
         sets.extend(more);
         let g = grid(ctx, &ex.alphas, &ex.densities_percent, &sets);
+        ctx.mark(id);
         let mut doc = FigureDoc {
             id: id.into(),
             title: format!("{title} (body Y = {pa} Pa)"),

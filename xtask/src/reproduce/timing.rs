@@ -1,0 +1,114 @@
+//! Where a reproduction's time goes: runs per (variant, figure), their planned work (bead-steps,
+//! from the built network's run plan) and, once run, their measured seconds. `--plan` prints
+//! the first before anything runs; the report's "Where the time went" gives both.
+
+use super::runs::{Output, Resolved};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write;
+
+/// One (variant, figure) group; a run two groups share counts for the first that declared it.
+#[derive(Debug, Clone, Default)]
+pub struct Group {
+    pub variant: String,
+    pub figure: String,
+    pub runs: usize,
+    /// Planned steps × beads, summed.
+    pub bead_steps: f64,
+    /// Runs with dashpots or anisotropic drag (the costlier per-bead path).
+    pub dissipative: usize,
+    /// Measured wall seconds of the runs (one core each), when every run has them.
+    pub seconds: Option<f64>,
+}
+
+/// A context's name, its requests' groups and keys.
+pub struct Declared<'a> {
+    pub variant: &'a str,
+    pub groups: Vec<&'a str>,
+    pub keys: &'a [String],
+}
+
+/// Planned work of one run: (steps × beads, dissipative?); `None` if it does not build.
+fn work(r: &Resolved) -> Option<(f64, bool)> {
+    let net = model_build::build(&r.spec).ok()?;
+    let steps = (net.plan.steps + net.plan.relax_steps) as f64;
+    let dissipative = !net.damping.dashpots.is_empty() || !net.damping.axial_drag.is_empty();
+    Some((steps * net.positions.len() as f64, dissipative))
+}
+
+/// The groups, in declaration order, with measured seconds where `outputs` has them all.
+pub fn groups(
+    declared: &[Declared<'_>],
+    resolved: &BTreeMap<String, Resolved>,
+    outputs: Option<&BTreeMap<String, Output>>,
+) -> Vec<Group> {
+    let mut seen = BTreeSet::new();
+    let mut out: Vec<Group> = Vec::new();
+    for d in declared {
+        for (figure, key) in d.groups.iter().zip(d.keys) {
+            if !seen.insert(key.clone()) {
+                continue;
+            }
+            let Some(r) = resolved.get(key) else { continue };
+            let at = match out
+                .iter()
+                .position(|g| g.variant == d.variant && g.figure == *figure)
+            {
+                Some(i) => i,
+                None => {
+                    out.push(Group {
+                        variant: d.variant.to_string(),
+                        figure: figure.to_string(),
+                        seconds: outputs.map(|_| 0.0),
+                        ..Default::default()
+                    });
+                    out.len() - 1
+                }
+            };
+            let g = &mut out[at];
+            g.runs += 1;
+            if let Some((w, dissipative)) = work(r) {
+                g.bead_steps += w;
+                g.dissipative += usize::from(dissipative);
+            }
+            let measured = outputs.and_then(|o| o.get(key)).and_then(|o| o.seconds);
+            g.seconds = match (g.seconds, measured) {
+                (Some(s), Some(m)) => Some(s + m),
+                _ => None,
+            };
+        }
+    }
+    out
+}
+
+/// A Markdown table of the groups with totals.
+pub fn table(groups: &[Group], cores: usize) -> String {
+    let mut md = String::from(
+        "| variant | figure | runs | of them dissipative | planned 10⁹ bead-steps | run seconds |\n|---|---|---|---|---|---|\n",
+    );
+    let (mut runs, mut work, mut secs) = (0, 0.0, Some(0.0));
+    for g in groups {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.2} | {} |",
+            g.variant,
+            g.figure,
+            g.runs,
+            g.dissipative,
+            g.bead_steps / 1e9,
+            g.seconds.map_or("n/a".into(), |s| format!("{s:.0}"))
+        );
+        runs += g.runs;
+        work += g.bead_steps;
+        secs = secs.zip(g.seconds).map(|(a, b)| a + b);
+    }
+    let _ = writeln!(
+        md,
+        "| **all** | | {runs} | | {:.2} | {} |",
+        work / 1e9,
+        secs.map_or("n/a".into(), |s| format!(
+            "{s:.0} (≈ {:.1} min of wall time on {cores} cores)",
+            s / 60.0 / cores as f64
+        ))
+    );
+    md
+}
