@@ -49,6 +49,9 @@ pub struct Ctx {
     /// Which figure declared which runs: (figure id, `requests.len()` after it), in order, for
     /// the plan and the time table (`--plan`, "Where the time went").
     pub groups: Vec<(String, usize)>,
+    /// Micelle runs as they are run or loaded (name, monomers, steps, wall s, CPU s), for the
+    /// time table; a cell because the micelle figures read the context without changing it.
+    pub micelle_times: std::cell::RefCell<Vec<(String, usize, u64, f64, Option<f64>)>>,
 }
 
 impl Ctx {
@@ -68,6 +71,7 @@ impl Ctx {
             figures: None,
             curves: BTreeMap::new(),
             groups: Vec::new(),
+            micelle_times: Default::default(),
         }
     }
 

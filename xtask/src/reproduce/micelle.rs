@@ -67,6 +67,9 @@ struct Outcome {
     sets: Vec<String>,
     error: Option<String>,
     seconds: f64,
+    /// CPU seconds of the whole process over the run (every thread; absent in older caches).
+    #[serde(default)]
+    cpu_seconds: Option<f64>,
     monomers: usize,
     steps: u64,
     result: Option<MicelleResult>,
@@ -155,9 +158,19 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
         .out
         .join("cache")
         .join(format!("micelle-{}.json", key(&spec.to_toml())));
+    let noted = |o: &Outcome| {
+        ctx.micelle_times.borrow_mut().push((
+            name.to_string(),
+            o.monomers,
+            o.steps,
+            o.seconds,
+            o.cpu_seconds,
+        ));
+    };
     if let Ok(text) = std::fs::read_to_string(&cache)
         && let Ok(o) = serde_json::from_str::<Outcome>(&text)
     {
+        noted(&o);
         return Ok(o);
     }
     let runs = ctx.out.join("runs");
@@ -165,6 +178,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     let path = runs.join(format!("{name}.mcap"));
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
+    let cpu_started = super::cpu::process_seconds();
     let mut recorder =
         record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
             .map_err(|e| e.to_string())?;
@@ -185,6 +199,9 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
         },
     );
     let seconds = started.elapsed().as_secs_f64();
+    let cpu_seconds = cpu_started
+        .zip(super::cpu::process_seconds())
+        .map(|(a, b)| b - a);
     let (status, steps, error) = match &outcome {
         Ok(o) => ("completed", o.state.step, None),
         Err(runner::RunError::BlowUp(b)) => ("blow-up", b.step, Some(b.to_string())),
@@ -215,6 +232,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
         sets: sets.to_vec(),
         error,
         seconds,
+        cpu_seconds,
         monomers: sys.x.len(),
         steps,
         result,
@@ -222,6 +240,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     };
     let json = serde_json::to_string(&out).map_err(|e| e.to_string())?;
     std::fs::write(&cache, json).map_err(|e| format!("{}: {e}", cache.display()))?;
+    noted(&out);
     Ok(out)
 }
 

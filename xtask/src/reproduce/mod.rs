@@ -10,6 +10,7 @@
 
 mod claims;
 mod context;
+mod cpu;
 mod figures;
 mod manifest;
 mod micelle;
@@ -21,6 +22,7 @@ pub(crate) mod variants;
 
 use context::Ctx;
 use std::collections::BTreeMap;
+use std::fmt::Write;
 use std::path::PathBuf;
 
 struct Args {
@@ -212,7 +214,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
             cache.display()
         ));
     }
-    let time_md = timing::table(&timing::groups(&declared, &resolved, Some(&outputs)), cores);
+    let mut time_md = format!(
+        "# Where the time went\n\nHydra runs by the variant and figure that first declared them (a run two figures share counts once), their planned work (steps × beads from each run's plan; a run that settles stops earlier) and the seconds each took, one run per core; a cached run keeps the seconds of the run that made it.\n\n{}",
+        timing::table(&timing::groups(&declared, &resolved, Some(&outputs)), cores)
+    );
     drop(declared);
     let mut offset = ctx.requests.len();
     for (_, c) in &mut variant_ctxs {
@@ -227,6 +232,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     std::fs::create_dir_all(ctx.figures_dir())
         .map_err(|e| format!("{}: {e}", ctx.figures_dir().display()))?;
     let docs = figures::all(&mut ctx)?;
+    let micelle_md = timing::micelle_table(&ctx.micelle_times.borrow());
+    if !micelle_md.is_empty() {
+        time_md.push_str("\nMicelle runs, one after the other, each on every core:\n\n");
+        time_md.push_str(&micelle_md);
+    }
+    let _ = write!(
+        time_md,
+        "\nThis reproduction: {ran} Hydra runs run now (the rest cached), {:.1} min from start to report on {cores} cores.\n",
+        started.elapsed().as_secs_f64() / 60.0
+    );
     let claims = claims::evaluate(&ctx)?;
     let variants_md = {
         let mut outcomes = Vec::new();

@@ -130,8 +130,9 @@ pub fn write(
             );
         }
     }
-    md.push_str("\n## Where the time went\n\nRuns by the variant and figure that first declared them (a run two figures share counts once), their planned work (steps × beads from each run's plan) and the seconds they took on one core each; a cached run keeps the seconds of the run that made it.\n\n");
-    md.push_str(time);
+    md.push_str("\nWhere the time went (runs, planned work and seconds per variant and figure): [timing.md](timing.md), kept apart so that the report stays the same bytes whatever the machine.\n");
+    let time_path = ctx.out.join("timing.md");
+    std::fs::write(&time_path, time).map_err(|e| format!("{}: {e}", time_path.display()))?;
     let md_path = ctx.out.join("report.md");
     std::fs::write(&md_path, &md).map_err(|e| format!("{}: {e}", md_path.display()))?;
     let html_path = ctx.out.join("report.html");

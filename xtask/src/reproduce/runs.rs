@@ -50,6 +50,9 @@ pub struct Output {
     /// Wall seconds the run took on one core (build, run, analysis); absent in older caches.
     #[serde(default)]
     pub seconds: Option<f64>,
+    /// CPU seconds of the run's thread (the same work, whatever else the machine ran).
+    #[serde(default)]
+    pub cpu_seconds: Option<f64>,
 }
 
 /// The cache key of a request: FNV-1a of what is run (the built network, without the spec
@@ -121,8 +124,10 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String
 /// Runs one resolved request (a failure is kept as an error, not propagated).
 fn execute(r: &Resolved) -> Output {
     let started = std::time::Instant::now();
+    let cpu = super::cpu::thread_seconds();
     let mut out = run_one(r);
     out.seconds = Some(started.elapsed().as_secs_f64());
+    out.cpu_seconds = cpu.zip(super::cpu::thread_seconds()).map(|(a, b)| b - a);
     out
 }
 
@@ -138,6 +143,7 @@ fn run_one(r: &Resolved) -> Output {
         beads_per_ring: r.spec.tube.beads_per_ring,
         shoulder_rings: r.spec.tube.shoulder_rings,
         seconds: None,
+        cpu_seconds: None,
     };
     let net = match model_build::build(&r.spec) {
         Ok(n) => n,

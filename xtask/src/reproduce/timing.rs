@@ -18,6 +18,8 @@ pub struct Group {
     pub dissipative: usize,
     /// Measured wall seconds of the runs (one core each), when every run has them.
     pub seconds: Option<f64>,
+    /// Measured CPU seconds of the runs, when every run has them.
+    pub cpu_seconds: Option<f64>,
 }
 
 /// A context's name, its requests' groups and keys.
@@ -59,6 +61,7 @@ pub fn groups(
                         variant: d.variant.to_string(),
                         figure: figure.to_string(),
                         seconds: outputs.map(|_| 0.0),
+                        cpu_seconds: outputs.map(|_| 0.0),
                         ..Default::default()
                     });
                     out.len() - 1
@@ -83,32 +86,66 @@ pub fn groups(
 /// A Markdown table of the groups with totals.
 pub fn table(groups: &[Group], cores: usize) -> String {
     let mut md = String::from(
-        "| variant | figure | runs | of them dissipative | planned 10⁹ bead-steps | run seconds |\n|---|---|---|---|---|---|\n",
+        "| variant | figure | runs | of them dissipative | planned 10⁹ bead-steps | CPU seconds | wall seconds (one core each) |\n|---|---|---|---|---|---|---|\n",
     );
-    let (mut runs, mut work, mut secs) = (0, 0.0, Some(0.0));
+    let shown = |s: Option<f64>| s.map_or("n/a".into(), |s| format!("{s:.0}"));
+    let (mut runs, mut work, mut secs, mut cpu) = (0, 0.0, Some(0.0), Some(0.0));
     for g in groups {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {} | {} |",
             g.variant,
             g.figure,
             g.runs,
             g.dissipative,
             g.bead_steps / 1e9,
-            g.seconds.map_or("n/a".into(), |s| format!("{s:.0}"))
+            shown(g.cpu_seconds),
+            shown(g.seconds)
         );
         runs += g.runs;
         work += g.bead_steps;
         secs = secs.zip(g.seconds).map(|(a, b)| a + b);
+        cpu = cpu.zip(g.cpu_seconds).map(|(a, b)| a + b);
     }
     let _ = writeln!(
         md,
-        "| **all** | | {runs} | | {:.2} | {} |",
+        "| **all** | | {runs} | | {:.2} | {} | {} |",
         work / 1e9,
-        secs.map_or("n/a".into(), |s| format!(
-            "{s:.0} (≈ {:.1} min of wall time on {cores} cores)",
-            s / 60.0 / cores as f64
-        ))
+        shown(cpu),
+        shown(secs)
+    );
+    if let Some(c) = cpu {
+        let _ = writeln!(
+            md,
+            "\nOn {cores} otherwise idle cores these runs take ΣCPU / {cores} ≈ **{:.1} min** (one run per core; the machine's other load does not enter the CPU seconds).",
+            c / 60.0 / cores as f64
+        );
+    }
+    md
+}
+
+/// A Markdown table of the micelle runs (run one after the other, each on every core).
+pub fn micelle_table(runs: &[(String, usize, u64, f64, Option<f64>)]) -> String {
+    if runs.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "| micelle run | monomers | steps | CPU seconds | wall seconds |\n|---|---|---|---|---|\n",
+    );
+    let (mut wall, mut cpu) = (0.0, Some(0.0));
+    for (name, monomers, steps, seconds, cpu_seconds) in runs {
+        let _ = writeln!(
+            md,
+            "| {name} | {monomers} | {steps} | {} | {seconds:.0} |",
+            cpu_seconds.map_or("n/a".into(), |c| format!("{c:.0}"))
+        );
+        wall += seconds;
+        cpu = cpu.zip(*cpu_seconds).map(|(a, b)| a + b);
+    }
+    let _ = writeln!(
+        md,
+        "| **all** | | | {} | {wall:.0} |",
+        cpu.map_or("n/a".into(), |c| format!("{c:.0}"))
     );
     md
 }
