@@ -83,12 +83,44 @@ fn check_structure(dir: &Path) -> String {
         std::fs::read_to_string(dir.join("variants/kelvin-voigt/figures/phase_diagram_fig3_8.csv"))
             .expect("a variant's fig 3.8 csv");
     assert!(variant_phase.lines().count() > 1);
+    // where the time went: every Hydra run is in the table, with its CPU seconds
+    let timing = std::fs::read_to_string(dir.join("timing.md")).expect("timing.md");
+    let total = timing
+        .lines()
+        .find(|l| l.starts_with("| **all** | |"))
+        .expect("timing.md has a total row");
+    let runs: usize = total
+        .split('|')
+        .nth(3)
+        .and_then(|c| c.trim().parse().ok())
+        .expect("a run count");
+    let cached = std::fs::read_dir(dir.join("cache"))
+        .expect("cache")
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| !e.file_name().to_string_lossy().starts_with("micelle-"))
+        })
+        .count();
+    assert_eq!(runs, cached, "timing.md counts every Hydra run once");
+    assert!(
+        timing.contains("otherwise idle cores") && timing.contains("| **all** | | | "),
+        "timing.md has the idle-machine estimate and the micelle total"
+    );
     report
 }
 
 #[test]
 fn quick_reproduction_has_every_figure_and_shards_merge_to_the_same_report() {
     let whole = tmp("whole");
+    xtask(&["--quick", "--plan", "--out", s(&whole)]);
+    assert!(
+        !whole.join("cache").exists()
+            || std::fs::read_dir(whole.join("cache"))
+                .expect("cache")
+                .count()
+                == 0,
+        "--plan runs nothing"
+    );
     xtask(&["--quick", "--out", s(&whole)]);
     let report = check_structure(&whole);
     // a rerun with nothing changed only redraws (every run is cached)

@@ -14,6 +14,9 @@ pub struct Manifest {
     pub gravity_readings: Vec<String>,
     /// The grid of fig. 3.8 under the gravity readings after the first (a comparison: coarser).
     pub other_readings: Cells,
+    /// A run that blows up at the automatic step is run once more at this stability fraction
+    /// (0: never); the report lists such runs.
+    pub retry_stability_fraction: f64,
     pub no_gravity: Vec<String>,
     pub quick: Quick,
     pub fig2_3: Fig23,

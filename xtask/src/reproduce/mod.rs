@@ -163,7 +163,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 .collect(),
             None => all,
         };
-        ran = runs::run_missing(&cache, &todo, args.quiet)?;
+        ran = runs::run_missing(&cache, &todo, args.quiet, manifest.retry_stability_fraction)?;
         if let Some((k, n)) = args.shard {
             // the few long micelle runs go to the first shard
             if k == 1 {
@@ -196,11 +196,23 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut outputs = BTreeMap::new();
     let mut missing = 0;
     let mut failed = Vec::new();
+    let mut retried = Vec::new();
     for key in resolved.keys() {
         match runs::cached(&cache, key) {
             Some(o) => {
                 if let Some(e) = &o.error {
                     failed.push(format!("{:?}: {e}", o.sets));
+                }
+                if let Some((f, first)) = &o.retried {
+                    retried.push(format!(
+                        "{:?} at stability_fraction {f}{}; first: {first}",
+                        o.sets,
+                        if o.error.is_some() {
+                            " (failed again)"
+                        } else {
+                            ""
+                        }
+                    ));
                 }
                 outputs.insert(key.clone(), o);
             }
@@ -258,7 +270,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
         }
         variants::section(&args.out, &outcomes)?
     };
-    report::write(&ctx, &docs, &claims, &failed, &variants_md, &time_md)?;
+    report::write(
+        &ctx,
+        &docs,
+        &claims,
+        (&failed, &retried),
+        &variants_md,
+        &time_md,
+    )?;
     let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();
     println!(
         "reproduce: {} runs ({ran} run now), {} figures, claims {} reproduced / {} partly / {} not; report {} ({:.1} s)",

@@ -64,7 +64,7 @@ pub fn write(
     ctx: &Ctx,
     docs: &[FigureDoc],
     claims: &[Row],
-    failed: &[String],
+    (failed, retried): (&[String], &[String]),
     variants: &str,
     time: &str,
 ) -> Result<(), String> {
@@ -104,6 +104,16 @@ pub fn write(
             failed.len()
         );
         for f in failed {
+            let _ = writeln!(md, "- {f}");
+        }
+    }
+    if !retried.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n**Runs rerun at a smaller step ({}):** they blew up at the automatic step (the floor's stiffness at their impact speeds is not in the step's bound; `retry_stability_fraction` in `data/reproduce/reproduce.toml`); the figures use the rerun.\n",
+            retried.len()
+        );
+        for f in retried {
             let _ = writeln!(md, "- {f}");
         }
     }

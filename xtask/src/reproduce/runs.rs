@@ -53,6 +53,10 @@ pub struct Output {
     /// CPU seconds of the run's thread (the same work, whatever else the machine ran).
     #[serde(default)]
     pub cpu_seconds: Option<f64>,
+    /// The stability fraction of a rerun after a blow-up at the automatic step, and the first
+    /// run's error (`RunOptions`: `retry_stability_fraction`).
+    #[serde(default)]
+    pub retried: Option<(f64, String)>,
 }
 
 /// The cache key of a request: FNV-1a of what is run (the built network, without the spec
@@ -122,10 +126,23 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String
 }
 
 /// Runs one resolved request (a failure is kept as an error, not propagated).
-fn execute(r: &Resolved) -> Output {
+fn execute(r: &Resolved, retry: f64) -> Output {
     let started = std::time::Instant::now();
     let cpu = super::cpu::thread_seconds();
     let mut out = run_one(r);
+    let auto_step = r.spec.integrator.time_step == 0.0;
+    if auto_step && retry > 0.0 && retry < r.spec.integrator.stability_fraction && blew_up(&out) {
+        let mut smaller = r.spec.clone();
+        smaller.integrator.stability_fraction = retry;
+        let again = Resolved {
+            key: r.key.clone(),
+            request: r.request.clone(),
+            spec: smaller,
+        };
+        let first = out.error.clone().unwrap_or_default();
+        out = run_one(&again);
+        out.retried = Some((retry, first));
+    }
     out.seconds = Some(started.elapsed().as_secs_f64());
     out.cpu_seconds = cpu.zip(super::cpu::thread_seconds()).map(|(a, b)| b - a);
     out
@@ -144,6 +161,7 @@ fn run_one(r: &Resolved) -> Output {
         shoulder_rings: r.spec.tube.shoulder_rings,
         seconds: None,
         cpu_seconds: None,
+        retried: None,
     };
     let net = match model_build::build(&r.spec) {
         Ok(n) => n,
@@ -227,13 +245,34 @@ pub fn cached(dir: &Path, key: &str) -> Option<Output> {
     serde_json::from_str(&text).ok()
 }
 
+fn blew_up(out: &Output) -> bool {
+    out.error
+        .as_deref()
+        .is_some_and(|e| e.starts_with("blow-up"))
+}
+
 /// Runs what is not cached yet (in parallel, with a progress bar) and writes each result to
 /// the cache as soon as it is done, so an interrupted reproduction resumes where it stopped.
-pub fn run_missing(cache: &Path, todo: &[&Resolved], quiet: bool) -> Result<usize, String> {
+/// A cached blow-up that was not rerun at `retry` (> 0) counts as not cached.
+pub fn run_missing(
+    cache: &Path,
+    todo: &[&Resolved],
+    quiet: bool,
+    retry: f64,
+) -> Result<usize, String> {
     std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
     let missing: Vec<&&Resolved> = todo
         .iter()
-        .filter(|r| cached(cache, &r.key).is_none())
+        .filter(|r| match cached(cache, &r.key) {
+            None => true,
+            Some(o) => {
+                retry > 0.0
+                    && o.retried.is_none()
+                    && blew_up(&o)
+                    && r.spec.integrator.time_step == 0.0
+                    && retry < r.spec.integrator.stability_fraction
+            }
+        })
         .collect();
     if missing.is_empty() {
         return Ok(0);
@@ -250,7 +289,7 @@ pub fn run_missing(cache: &Path, todo: &[&Resolved], quiet: bool) -> Result<usiz
     let written: Result<Vec<()>, String> = missing
         .par_iter()
         .map(|r| {
-            let out = execute(r);
+            let out = execute(r, retry);
             let text = serde_json::to_string(&out).map_err(|e| e.to_string())?;
             let path = cache_path(cache, &r.key);
             let tmp = path.with_extension("part");

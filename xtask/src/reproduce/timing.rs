@@ -73,11 +73,15 @@ pub fn groups(
                 g.bead_steps += w;
                 g.dissipative += usize::from(dissipative);
             }
-            let measured = outputs.and_then(|o| o.get(key)).and_then(|o| o.seconds);
-            g.seconds = match (g.seconds, measured) {
-                (Some(s), Some(m)) => Some(s + m),
-                _ => None,
-            };
+            let out = outputs.and_then(|o| o.get(key));
+            g.seconds = g
+                .seconds
+                .zip(out.and_then(|o| o.seconds))
+                .map(|(a, b)| a + b);
+            g.cpu_seconds = g
+                .cpu_seconds
+                .zip(out.and_then(|o| o.cpu_seconds))
+                .map(|(a, b)| a + b);
         }
     }
     out
