@@ -6,8 +6,9 @@ use std::path::Path;
 
 /// Magic bytes at the start of every network file.
 pub const MAGIC: [u8; 8] = *b"SMSLTNET";
-/// The format version this code writes and reads (2: the network carries its [`crate::Damping`]).
-pub const FORMAT_VERSION: u32 = 2;
+/// The format version this code writes and reads (2: the network carries its
+/// [`crate::Damping`]; 3: the header carries the payload's length and CRC-32).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Why a network file could not be read or written.
 #[derive(Debug, thiserror::Error)]
@@ -32,7 +33,8 @@ pub enum NetworkFileError {
     },
     /// The file has a format version this code does not read.
     #[error(
-        "{path}: network format version {found} is not supported (this build reads version {supported})"
+        "{path}: network format version {found} is not supported (this build reads version {supported}); {}",
+        if found < supported { "rebuild the network from its spec with `somersault build`" } else { "it was written by a newer build of somersault: run it with that build" }
     )]
     Version {
         /// The file.
@@ -42,12 +44,30 @@ pub enum NetworkFileError {
         /// Version this build reads.
         supported: u32,
     },
-    /// The body is truncated or corrupted.
-    #[error("{path}: network body is truncated or corrupted ({detail})")]
+    /// The file is damaged: its length or checksum does not match (a flipped bit, a cut-off
+    /// copy).
+    #[error("{path}: the network file is damaged ({detail}); rebuild it from its spec")]
+    Damaged {
+        /// The file.
+        path: String,
+        /// Which check failed.
+        detail: String,
+    },
+    /// The payload is intact but does not decode as a network.
+    #[error("{path}: network body does not decode ({detail})")]
     Corrupt {
         /// The file.
         path: String,
         /// Decoder message.
+        detail: String,
+    },
+    /// The payload decodes but its contents are not a network that can run (a file built
+    /// wrong or edited).
+    #[error("{path}: invalid network: {detail}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The field and what is allowed.
         detail: String,
     },
 }
@@ -57,7 +77,8 @@ pub fn to_bytes(network: &Network) -> Vec<u8> {
     frame::encode(&MAGIC, FORMAT_VERSION, network)
 }
 
-/// Decodes a network from bytes; `path` names the source in errors.
+/// Decodes a network from bytes and validates it ([`Network::check`]); `path` names the source
+/// in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
     let network: Network = frame::decode(bytes, &MAGIC, FORMAT_VERSION).map_err(|e| match e {
         FrameError::Magic(found) => NetworkFileError::NotANetwork {
@@ -70,6 +91,10 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
             found,
             supported: FORMAT_VERSION,
         },
+        FrameError::Damaged(detail) => NetworkFileError::Damaged {
+            path: path.into(),
+            detail,
+        },
         FrameError::Body(detail) => NetworkFileError::Corrupt {
             path: path.into(),
             detail,
@@ -77,7 +102,7 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
     })?;
     network
         .check()
-        .map_err(|detail| NetworkFileError::Corrupt {
+        .map_err(|detail| NetworkFileError::Invalid {
             path: path.into(),
             detail,
         })?;

@@ -9,6 +9,7 @@
 //! Architecture invariant: this crate knows nothing about specs (TOML) or how the network was
 //! built, nor about integration algorithms.
 
+pub mod check;
 pub mod file;
 pub mod frame;
 pub mod micelle;
@@ -255,87 +256,5 @@ impl Network {
     /// Bead indices of the basal tip (the last ring).
     pub fn basal_ring(&self) -> std::ops::Range<usize> {
         self.ring_beads(self.rings - 1)
-    }
-
-    /// Checks internal consistency (array lengths, indices, finite numbers).
-    pub fn check(&self) -> Result<(), String> {
-        let n = self.rings as usize * self.beads_per_ring as usize;
-        let lens = [
-            ("positions", self.positions.len()),
-            ("masses", self.masses.len()),
-            ("drag", self.drag.len()),
-            ("anchored", self.anchored.len()),
-            ("external_force", self.external_force.len()),
-        ];
-        for (name, len) in lens {
-            if len != n {
-                return Err(format!(
-                    "{name} has {len} entries, expected rings × beads_per_ring = {n}"
-                ));
-            }
-        }
-        for (s_idx, s) in self.springs.iter().enumerate() {
-            if s.i as usize >= n || s.j as usize >= n || s.i == s.j {
-                return Err(format!(
-                    "spring {s_idx} joins beads {} and {} of {n}",
-                    s.i, s.j
-                ));
-            }
-            if !(s.stiffness.is_finite()
-                && s.stiffness >= 0.0
-                && s.rest_length.is_finite()
-                && s.rest_length > 0.0)
-            {
-                return Err(format!(
-                    "spring {s_idx} has stiffness {} and rest length {}",
-                    s.stiffness, s.rest_length
-                ));
-            }
-        }
-        let d = &self.damping;
-        if !(d.dashpots.is_empty() || d.dashpots.len() == self.springs.len()) {
-            return Err(format!(
-                "damping.dashpots has {} entries, expected none or one per spring ({})",
-                d.dashpots.len(),
-                self.springs.len()
-            ));
-        }
-        if !(d.axial_drag.is_empty() || d.axial_drag.len() == n) {
-            return Err(format!(
-                "damping.axial_drag has {} entries, expected none or one per bead ({n})",
-                d.axial_drag.len()
-            ));
-        }
-        if d.dashpots
-            .iter()
-            .chain(d.axial_drag.iter().flatten())
-            .any(|c| !(c.is_finite() && *c >= 0.0))
-        {
-            return Err(
-                "a dashpot or anisotropic drag coefficient is not a finite number >= 0".into(),
-            );
-        }
-        if self.masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
-            return Err("a bead mass is not a finite positive number".into());
-        }
-        if self.drag.iter().any(|g| !(g.is_finite() && *g >= 0.0)) {
-            return Err("a drag coefficient is not a finite number >= 0".into());
-        }
-        if self
-            .positions
-            .iter()
-            .chain(self.external_force.iter())
-            .flatten()
-            .any(|x| !x.is_finite())
-        {
-            return Err("a position or external force is not finite".into());
-        }
-        if !(self.plan.time_step.is_finite() && self.plan.time_step > 0.0) {
-            return Err(format!(
-                "time step {} is not a finite positive number",
-                self.plan.time_step
-            ));
-        }
-        Ok(())
     }
 }

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 /// File magic of a micelle system file.
 pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
-/// Format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// Format version (2: the header carries the payload's length and CRC-32).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Monomer type A.
 pub const TYPE_A: u8 = 0;

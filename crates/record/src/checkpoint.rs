@@ -1,6 +1,8 @@
 //! Checkpoint files: a framed postcard [`trajectory::Checkpoint`] (`network::frame`, magic
-//! `SMSLTCKP`). Written atomically (temporary name, then rename), so a crash while writing
-//! leaves the previous checkpoint intact.
+//! `SMSLTCKP`) or [`MicelleCheckpoint`] (`SMSLTMCK`). Written atomically (temporary name, then
+//! rename), so a crash while writing leaves the previous checkpoint intact. Read back, the
+//! frame's length and checksum are checked (damage is reported as damage), then the decoded
+//! contents are validated (what passes resumes without a panic).
 
 use crate::RecordError;
 use network::frame::{self, FrameError};
@@ -10,10 +12,12 @@ use trajectory::micelle::MicelleCheckpoint;
 
 /// Magic bytes of a checkpoint file.
 pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
-/// Format version of Hydra checkpoints (2: the network carries its damping).
-pub const VERSION: u32 = 2;
-/// Format version of micelle checkpoints.
-pub const MICELLE_VERSION: u32 = 1;
+/// Format version of Hydra checkpoints (2: the network carries its damping; 3: the header
+/// carries the payload's length and CRC-32).
+pub const VERSION: u32 = 3;
+/// Format version of micelle checkpoints (2: the header carries the payload's length and
+/// CRC-32).
+pub const MICELLE_VERSION: u32 = 2;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
@@ -43,17 +47,67 @@ pub fn is_micelle(path: &Path) -> bool {
     std::fs::read(path).is_ok_and(|b| frame::has_magic(&b, &MICELLE_MAGIC))
 }
 
-/// Reads a micelle checkpoint, refusing other files, other versions and truncated ones.
+/// Reads a micelle checkpoint, refusing other files, other versions, damaged ones and ones
+/// whose contents do not make a state of their system.
 pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
     let cp: MicelleCheckpoint = read_framed(path, &MICELLE_MAGIC, MICELLE_VERSION)?;
-    let n = cp.system.x.len();
-    if cp.frame.x.len() != n || cp.frame.v.len() != n || cp.frame.zone.len() != n {
-        return Err(RecordError::Checkpoint {
-            path: path.display().to_string(),
-            detail: "state does not match the system".into(),
-        });
-    }
+    check_micelle(&cp).map_err(|detail| invalid(path, detail))?;
     Ok(cp)
+}
+
+fn invalid(path: &Path, detail: String) -> RecordError {
+    RecordError::Checkpoint {
+        path: path.display().to_string(),
+        detail: format!("invalid checkpoint: {detail}"),
+    }
+}
+
+/// The contents of a decoded micelle checkpoint, beyond its system's own check.
+pub fn check_micelle(cp: &MicelleCheckpoint) -> Result<(), String> {
+    let sys = &cp.system;
+    sys.check().map_err(|e| format!("system.{e}"))?;
+    let n = sys.x.len();
+    let f = &cp.frame;
+    for (name, len) in [
+        ("frame.x", f.x.len()),
+        ("frame.v", f.v.len()),
+        ("frame.zone", f.zone.len()),
+        ("list_reference", cp.list_reference.len()),
+    ] {
+        if len != n {
+            return Err(format!("{name}: {len} entries, expected one per monomer ({n})"));
+        }
+    }
+    network::check::check_positions("frame.x", &f.x, sys.box_lengths)?;
+    network::check::check_positions("list_reference", &cp.list_reference, sys.box_lengths)?;
+    if let Some((i, v)) = f.v.iter().enumerate().find(|(_, v)| v.iter().any(|c| !c.is_finite())) {
+        return Err(format!("frame.v[{i}]: {v:?} is not finite"));
+    }
+    if let Some(i) = f.zone.iter().position(|z| *z > 2) {
+        return Err(format!(
+            "frame.zone[{i}]: {}; allowed: 0 (bulk), 1 (bottom wall) or 2 (top wall)",
+            f.zone[i]
+        ));
+    }
+    // no bound on the step: `--steps` may run past the plan
+    if !(f.time.is_finite() && f.time >= 0.0) {
+        return Err(format!("frame.time: {} is not a finite time >= 0", f.time));
+    }
+    let b = &cp.block;
+    let layers = b.count.len();
+    if !(layers == 0 || layers == sys.plan.layers) || b.vx.len() != layers || b.temperature.len() != layers {
+        return Err(format!(
+            "block: {} / {} / {} layer sums (count / vx / temperature), expected none or one per layer ({})",
+            b.count.len(),
+            b.vx.len(),
+            b.temperature.len(),
+            sys.plan.layers
+        ));
+    }
+    if b.count.iter().chain(&b.vx).chain(&b.temperature).any(|x| !x.is_finite()) {
+        return Err("block: a layer sum is not finite".into());
+    }
+    Ok(())
 }
 
 fn read_framed<T: serde::de::DeserializeOwned>(
@@ -66,31 +120,59 @@ fn read_framed<T: serde::de::DeserializeOwned>(
         path: shown.clone(),
         source,
     })?;
-    frame::decode(&bytes, magic, version).map_err(|e| RecordError::Checkpoint {
-        path: shown,
-        detail: match e {
-            FrameError::Magic(_) => "not a somersault checkpoint of this kind (bad magic)".into(),
-            FrameError::Version(v) => {
-                format!("checkpoint format version {v} is not supported ({version})")
-            }
-            FrameError::Body(detail) => format!("truncated or corrupted: {detail}"),
+    frame::decode(&bytes, magic, version).map_err(|e| match e {
+        FrameError::Damaged(detail) => RecordError::Damaged {
+            path: shown,
+            detail: format!("checkpoint: {detail}"),
+        },
+        e => RecordError::Checkpoint {
+            path: shown,
+            detail: match e {
+                FrameError::Magic(_) => {
+                    "not a somersault checkpoint of this kind (bad magic)".into()
+                }
+                FrameError::Version(v) if v < version => format!(
+                    "checkpoint format version {v} was written by an older build; this build reads version {version} and cannot resume it (rerun from the spec, or resume with the build that wrote it)"
+                ),
+                FrameError::Version(v) => format!(
+                    "checkpoint format version {v} was written by a newer build (this build reads {version}); resume it with that build"
+                ),
+                FrameError::Body(detail) | FrameError::Damaged(detail) => {
+                    format!("the checkpoint does not decode: {detail}")
+                }
+            },
         },
     })
 }
 
-/// Reads a checkpoint, refusing other files, other versions and truncated ones.
+/// Reads a checkpoint, refusing other files, other versions, damaged ones and ones whose
+/// contents do not make a state of their network.
 pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
-    let shown = path.display().to_string();
-    let bad = |detail: String| RecordError::Checkpoint {
-        path: shown.clone(),
-        detail,
-    };
     let cp: Checkpoint = read_framed(path, &MAGIC, VERSION)?;
-    cp.network
-        .check()
-        .map_err(|e| bad(format!("network: {e}")))?;
-    if cp.x.len() != cp.network.bead_count() || cp.v.len() != cp.x.len() {
-        return Err(bad("state does not match the network".into()));
-    }
+    check(&cp).map_err(|detail| invalid(path, detail))?;
     Ok(cp)
+}
+
+/// The contents of a decoded Hydra checkpoint: its network's own check, then the state.
+pub fn check(cp: &Checkpoint) -> Result<(), String> {
+    cp.network.check().map_err(|e| format!("network.{e}"))?;
+    let n = cp.network.bead_count();
+    for (name, v) in [("x", &cp.x), ("v", &cp.v), ("f_prev", &cp.f_prev)] {
+        if v.len() != n {
+            return Err(format!("{name}: {} entries, expected one per bead ({n})", v.len()));
+        }
+        if let Some((i, p)) = v.iter().enumerate().find(|(_, p)| p.iter().any(|c| !c.is_finite())) {
+            return Err(format!("{name}[{i}]: {p:?} is not finite"));
+        }
+    }
+    // no bound on the step: `--steps` may run past the plan
+    if !cp.time.is_finite() {
+        return Err(format!("time: {} is not finite", cp.time));
+    }
+    if let Some(s) = cp.slow_since
+        && s > cp.step
+    {
+        return Err(format!("slow_since: {s} is after the checkpoint's step {}", cp.step));
+    }
+    Ok(())
 }

@@ -71,6 +71,14 @@ pub enum RecordError {
         /// What is wrong.
         detail: String,
     },
+    /// The file is damaged: a checksum or length in it does not match what it holds.
+    #[error("{path}: the file is damaged: {detail}")]
+    Damaged {
+        /// The file.
+        path: String,
+        /// Which check failed, and where.
+        detail: String,
+    },
     /// The file is not an MCAP file at all.
     #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap {

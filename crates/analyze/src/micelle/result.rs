@@ -122,12 +122,24 @@ pub fn system_of(rec: &Recording, file: &str) -> Result<MicelleSystem, MicelleAn
         .attachments
         .get("system.bin")
         .ok_or_else(|| err("no system.bin attachment: not a micelle recording".into()))?;
-    network::frame::decode(
+    let sys: MicelleSystem = network::frame::decode(
         bytes,
         &network::micelle::MAGIC,
         network::micelle::FORMAT_VERSION,
     )
-    .map_err(|e| err(format!("system.bin: {e:?}")))
+    .map_err(|e| {
+        err(match e {
+            network::frame::FrameError::Damaged(d) => format!("system.bin is damaged ({d})"),
+            network::frame::FrameError::Version(v) => format!(
+                "system.bin has format version {v}; this build reads {} (analyse the recording with the build that wrote it)",
+                network::micelle::FORMAT_VERSION
+            ),
+            other => format!("system.bin: {other:?}"),
+        })
+    })?;
+    sys.check()
+        .map_err(|e| err(format!("system.bin: invalid system: {e}")))?;
+    Ok(sys)
 }
 
 fn chain_summary(
