@@ -6,9 +6,46 @@ fn opt(v: Option<f64>, unit: &str) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.4} {unit}"))
 }
 
-/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers.
-pub fn analyze(file: &Path, out: &Path, csv: Option<&Path>) -> Result<(), String> {
+/// Refuses a damaged recording unless `readable_prefix` is `Some(true)` (then says what is
+/// analysed); `None`: the command has no such opt-in.
+pub fn refuse_damaged(
+    rec: &record::reader::Recording,
+    file: &Path,
+    readable_prefix: Option<bool>,
+) -> Result<(), String> {
+    let Some(d) = &rec.damaged else {
+        return Ok(());
+    };
+    if readable_prefix == Some(true) {
+        println!(
+            "note: {} is damaged ({}); analysing what was read before the damage (--readable-prefix)",
+            file.display(),
+            d.detail
+        );
+        return Ok(());
+    }
+    Err(format!(
+        "{}: the file is damaged: {}; not used{}",
+        file.display(),
+        d.detail,
+        if readable_prefix.is_some() {
+            " (pass --readable-prefix to analyse what comes before the damage)"
+        } else {
+            ""
+        }
+    ))
+}
+
+/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers. A
+/// damaged file is refused unless `readable_prefix`.
+pub fn analyze(
+    file: &Path,
+    out: &Path,
+    csv: Option<&Path>,
+    readable_prefix: bool,
+) -> Result<(), String> {
     let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    refuse_damaged(&rec, file, Some(readable_prefix))?;
     let source = file.display().to_string();
     let result = analyze::run::analyze(&rec, &source).map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;

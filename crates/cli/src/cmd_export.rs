@@ -28,11 +28,13 @@ pub fn lammps(
         None => (sys.x.clone(), sys.v.clone()),
         Some(p) => {
             let rec = record::reader::read(p).map_err(|e| e.to_string())?;
+            // the last state before a damage is not the run's last state
+            crate::cmd_analyze::refuse_damaged(&rec, p, None)?;
             let f = rec
                 .micelle_states
                 .last()
                 .ok_or_else(|| format!("{}: no micelle state recorded", p.display()))?;
-            if f.x.len() != sys.x.len() {
+            if f.x.len() != sys.x.len() || f.v.len() != f.x.len() {
                 return Err(format!(
                     "{}: {} monomers, the spec builds {}",
                     p.display(),

@@ -2,11 +2,16 @@
 
 use std::path::Path;
 
-/// Prints channels, counts, time span, metadata and whether the file was finished.
+/// Prints channels, counts, time span, metadata and whether the file was finished. A damaged
+/// file is listed up to its damage, then reported as an error (non-zero exit).
 pub fn inspect(file: &Path) -> Result<(), String> {
     let rec = record::reader::read(file).map_err(|e| e.to_string())?;
     println!("file: {}", file.display());
     match (&rec.damage, rec.finished) {
+        _ if rec.damaged.is_some() => {
+            let d = rec.damaged.as_ref().map_or("", |d| d.detail.as_str());
+            println!("state: damaged (not finished; what is listed below was read before the damage): {d}");
+        }
         (None, true) => println!("state: finished"),
         (Some(d), _) => println!("state: recovered (not finished): {d}"),
         (None, false) => println!("state: recovered (not finished): no summary or end magic"),
@@ -52,5 +57,12 @@ pub fn inspect(file: &Path) -> Result<(), String> {
     for (name, data) in &rec.attachments {
         println!("  {name} ({} bytes)", data.len());
     }
-    Ok(())
+    match &rec.damaged {
+        Some(d) => Err(format!(
+            "{}: the file is damaged: {}",
+            file.display(),
+            d.detail
+        )),
+        None => Ok(()),
+    }
 }

@@ -155,16 +155,18 @@ pub fn run(
     Ok(())
 }
 
-/// Measures a recorded micelle run: averaged layer profiles and chain statistics.
-pub fn analyze(file: &Path, out: &Path) -> Result<(), String> {
+/// Measures a recorded micelle run: averaged layer profiles and chain statistics. A damaged
+/// file is refused unless `readable_prefix`.
+pub fn analyze(file: &Path, out: &Path, readable_prefix: bool) -> Result<(), String> {
     let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    crate::cmd_analyze::refuse_damaged(&rec, file, Some(readable_prefix))?;
     let result = analyze::micelle::result::analyse_recording(&rec, &file.display().to_string())
         .map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
     std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
     println!("{}", result.summary());
     if let Some(why) = &rec.damage {
-        println!("note: the file is damaged or cut off; read up to the damage: {why}");
+        println!("note: the file is damaged or cut off; read up to there: {why}");
     }
     println!("result: {}", out.display());
     Ok(())

@@ -80,6 +80,10 @@ enum Command {
         /// Also write observables.csv and bending.csv into this folder.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Analyse a damaged file (a CRC or length that does not match) up to its first
+        /// damage instead of refusing it; the result records the damage.
+        #[arg(long)]
+        readable_prefix: bool,
     },
     /// Write the same model as input files for another engine.
     Export {
@@ -146,6 +150,9 @@ enum MicelleCommand {
         /// Where to write the result (JSON).
         #[arg(long)]
         out: PathBuf,
+        /// Analyse a damaged file up to its first damage instead of refusing it.
+        #[arg(long)]
+        readable_prefix: bool,
     },
 }
 
@@ -262,10 +269,19 @@ fn main() -> ExitCode {
             MicelleCommand::Resume { checkpoint, output } => {
                 cmd_micelle::run(None, Some(&checkpoint), &output.args())
             }
-            MicelleCommand::Analyze { file, out } => cmd_micelle::analyze(&file, &out),
+            MicelleCommand::Analyze {
+                file,
+                out,
+                readable_prefix,
+            } => cmd_micelle::analyze(&file, &out, readable_prefix),
         },
         Command::Inspect { file } => cmd_inspect::inspect(&file),
-        Command::Analyze { file, out, csv } => cmd_analyze::analyze(&file, &out, csv.as_deref()),
+        Command::Analyze {
+            file,
+            out,
+            csv,
+            readable_prefix,
+        } => cmd_analyze::analyze(&file, &out, csv.as_deref(), readable_prefix),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

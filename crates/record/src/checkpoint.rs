@@ -21,7 +21,7 @@ pub const MICELLE_VERSION: u32 = 2;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
-    frame::write_atomic(path, &frame::encode(&MAGIC, VERSION, cp)).map_err(|source| {
+    frame::write_atomic(path, &to_bytes(cp)).map_err(|source| {
         RecordError::Io {
             path: path.display().to_string(),
             source,
@@ -34,7 +34,7 @@ pub const MICELLE_MAGIC: [u8; 8] = *b"SMSLTMCK";
 
 /// Writes a micelle checkpoint to `path` atomically.
 pub fn write_micelle(cp: &MicelleCheckpoint, path: &Path) -> Result<(), RecordError> {
-    frame::write_atomic(path, &frame::encode(&MICELLE_MAGIC, MICELLE_VERSION, cp)).map_err(
+    frame::write_atomic(path, &micelle_to_bytes(cp)).map_err(
         |source| RecordError::Io {
             path: path.display().to_string(),
             source,
@@ -50,14 +50,30 @@ pub fn is_micelle(path: &Path) -> bool {
 /// Reads a micelle checkpoint, refusing other files, other versions, damaged ones and ones
 /// whose contents do not make a state of their system.
 pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
-    let cp: MicelleCheckpoint = read_framed(path, &MICELLE_MAGIC, MICELLE_VERSION)?;
-    check_micelle(&cp).map_err(|detail| invalid(path, detail))?;
+    let (bytes, shown) = read_bytes(path)?;
+    micelle_from_bytes(&bytes, &shown)
+}
+
+/// [`read_micelle`] on bytes; `shown` names the source in errors.
+pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint, RecordError> {
+    let cp: MicelleCheckpoint = decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?;
+    check_micelle(&cp).map_err(|detail| invalid(shown, detail))?;
     Ok(cp)
 }
 
-fn invalid(path: &Path, detail: String) -> RecordError {
+/// The bytes of a micelle checkpoint file, as [`write_micelle`] writes them.
+pub fn micelle_to_bytes(cp: &MicelleCheckpoint) -> Vec<u8> {
+    frame::encode(&MICELLE_MAGIC, MICELLE_VERSION, cp)
+}
+
+/// The bytes of a Hydra checkpoint file, as [`write`] writes them.
+pub fn to_bytes(cp: &Checkpoint) -> Vec<u8> {
+    frame::encode(&MAGIC, VERSION, cp)
+}
+
+fn invalid(shown: &str, detail: String) -> RecordError {
     RecordError::Checkpoint {
-        path: path.display().to_string(),
+        path: shown.to_string(),
         detail: format!("invalid checkpoint: {detail}"),
     }
 }
@@ -110,17 +126,23 @@ pub fn check_micelle(cp: &MicelleCheckpoint) -> Result<(), String> {
     Ok(())
 }
 
-fn read_framed<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    magic: &[u8; 8],
-    version: u32,
-) -> Result<T, RecordError> {
+fn read_bytes(path: &Path) -> Result<(Vec<u8>, String), RecordError> {
     let shown = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
         path: shown.clone(),
         source,
     })?;
-    frame::decode(&bytes, magic, version).map_err(|e| match e {
+    Ok((bytes, shown))
+}
+
+fn decode_framed<T: serde::de::DeserializeOwned>(
+    bytes: &[u8],
+    shown: &str,
+    magic: &[u8; 8],
+    version: u32,
+) -> Result<T, RecordError> {
+    let shown = shown.to_string();
+    frame::decode(bytes, magic, version).map_err(|e| match e {
         FrameError::Damaged(detail) => RecordError::Damaged {
             path: shown,
             detail: format!("checkpoint: {detail}"),
@@ -148,8 +170,14 @@ fn read_framed<T: serde::de::DeserializeOwned>(
 /// Reads a checkpoint, refusing other files, other versions, damaged ones and ones whose
 /// contents do not make a state of their network.
 pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
-    let cp: Checkpoint = read_framed(path, &MAGIC, VERSION)?;
-    check(&cp).map_err(|detail| invalid(path, detail))?;
+    let (bytes, shown) = read_bytes(path)?;
+    from_bytes(&bytes, &shown)
+}
+
+/// [`read`] on bytes; `shown` names the source in errors.
+pub fn from_bytes(bytes: &[u8], shown: &str) -> Result<Checkpoint, RecordError> {
+    let cp: Checkpoint = decode_framed(bytes, shown, &MAGIC, VERSION)?;
+    check(&cp).map_err(|detail| invalid(shown, detail))?;
     Ok(cp)
 }
 

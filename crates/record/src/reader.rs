@@ -1,4 +1,9 @@
-//! Reading a recorded run back, finished or cut off.
+//! Reading a recorded run back, finished, cut off or damaged.
+//!
+//! [`crate::guard::scan`] checks every length and CRC first. A cut-off file (a killed run)
+//! is read up to its last complete record and reported as not finished; a damaged one (a CRC
+//! or length that does not match) is read up to its first damage, reported with
+//! [`Recording::damaged`], and never counts as finished.
 
 use crate::{RecordError, STATUS_METADATA, TOPIC_OBSERVABLES, TOPIC_STATE};
 use std::collections::BTreeMap;
@@ -41,9 +46,29 @@ pub struct Recording {
     pub finished: bool,
     /// Where reading stopped early in a damaged or cut-off file.
     pub damage: Option<String>,
+    /// Set when the file is damaged (a checksum or length that does not match), not merely
+    /// cut off: where, and what. What was read before the damage is in the other fields.
+    pub damaged: Option<Damage>,
+}
+
+/// Where a damaged file is damaged.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Damage {
+    /// Byte offset of the damaged record, when known (the `mcap` crate's own errors, after
+    /// every check of [`crate::guard::scan`] passed, do not say where).
+    pub offset: Option<usize>,
+    /// Index of the damaged chunk, when it is a chunk (0 = the file's first chunk).
+    pub chunk: Option<usize>,
+    /// What is wrong.
+    pub detail: String,
 }
 
 impl Recording {
+    /// True when the file is damaged (see [`Recording::damaged`]).
+    pub fn is_damaged(&self) -> bool {
+        self.damaged.is_some()
+    }
+
     /// The `status` metadata, present only in a finished run.
     pub fn status(&self) -> Option<&BTreeMap<String, String>> {
         self.metadata.get(STATUS_METADATA)
@@ -70,8 +95,8 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
     let mut rec = Recording::default();
     // Refuse chunks that declare absurd sizes before the mcap crate allocates for them: a
     // corrupted length field must end the readable part, not the process.
-    let (usable, refused) = crate::guard::sane_prefix(bytes);
-    let bytes = &bytes[..usable];
+    let scan = crate::guard::scan(bytes);
+    let bytes = &bytes[..scan.usable];
     let mcap_err = |source| RecordError::Mcap {
         path: shown.to_string(),
         source,
@@ -93,13 +118,21 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
             Ok(mcap::records::Record::Footer(_)) => rec.finished = true,
             Ok(_) => {}
             Err(e) => {
-                rec.damage = Some(format!("records readable up to damage: {e}"));
+                let detail = format!("records readable up to damage: {e}");
+                rec.damage = Some(detail.clone());
+                rec.damaged.get_or_insert(Damage {
+                    offset: None,
+                    chunk: None,
+                    detail,
+                });
                 break;
             }
         }
     }
-    rec.finished =
-        rec.finished && rec.damage.is_none() && mcap::Summary::read(bytes).ok().flatten().is_some();
+    rec.finished = rec.finished
+        && scan.complete
+        && rec.damage.is_none()
+        && mcap::Summary::read(bytes).ok().flatten().is_some();
     // Pass 2: messages, chunk by chunk, until the end or the damage.
     let stream =
         mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
@@ -109,8 +142,13 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
         let message = match message {
             Ok(m) => m,
             Err(e) => {
-                rec.damage
-                    .get_or_insert_with(|| format!("messages readable up to damage: {e}"));
+                let detail = format!("messages readable up to damage: {e}");
+                rec.damage.get_or_insert_with(|| detail.clone());
+                rec.damaged.get_or_insert(Damage {
+                    offset: None,
+                    chunk: None,
+                    detail,
+                });
                 break;
             }
         };
@@ -158,10 +196,17 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
         }
     }
     rec.channels = channels.into_values().collect();
-    if let Some(why) = refused {
-        rec.damage = Some(why);
+    if let Some(stop) = scan.stop {
+        if stop.kind == crate::guard::StopKind::Damaged {
+            rec.damaged = Some(Damage {
+                offset: Some(stop.offset),
+                chunk: stop.chunk,
+                detail: stop.detail.clone(),
+            });
+        }
+        rec.damage = Some(stop.detail);
     }
-    if rec.damage.is_some() {
+    if rec.damage.is_some() || rec.damaged.is_some() {
         rec.finished = false;
     }
     Ok(rec)

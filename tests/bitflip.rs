@@ -1,0 +1,723 @@
+//! The bit-flip campaign over every binary format we read: network files, Hydra and micelle
+//! checkpoints, finished MCAP recordings.
+//!
+//! Two campaigns per framed format:
+//! - *damage*: single-bit flips of a valid file (seeded; a third in the first 64 bytes, where
+//!   the header is, the rest anywhere), each fed to the reader. Every flip must be refused,
+//!   none may panic, and none may be accepted with contents that differ from the original's
+//!   (a flip is accepted only if the decoded value is identical).
+//! - *edited*: a payload bit flipped and the file resealed with a correct checksum, as an
+//!   editor or a wrong writer would leave it. What the validation accepts must then run (a few
+//!   steps of `run`/`resume`, the geometry check and the analysis) without a panic.
+//!
+//! For MCAP the damage campaign also compares what the reader returns with the original
+//! recording. The counts are printed (`--nocapture`); the by-hand campaign of ≥ 10⁵ flips per
+//! format is the ignored test [`by_hand_campaign`] (`docs/reliability.md`).
+
+use network::Network;
+use std::collections::BTreeMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use trajectory::Checkpoint;
+use trajectory::micelle::MicelleCheckpoint;
+
+/// splitmix64: a seeded, portable stream of flip positions.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// (byte, bit) of one flip in a file of `len` bytes.
+    fn flip(&mut self, len: usize) -> (usize, u8) {
+        let r = self.next();
+        let span = if r % 3 == 0 { len.min(64) } else { len };
+        (((r >> 8) % span as u64) as usize, ((r >> 2) % 8) as u8)
+    }
+}
+
+/// How a reader took one flipped file.
+#[derive(Debug, Clone, PartialEq)]
+enum Outcome {
+    /// Refused as damaged (checksum, length, or a magic a few bits off).
+    Damaged,
+    /// Refused as a file of another kind.
+    Magic,
+    /// Refused for its version.
+    Version,
+    /// Refused: the payload does not decode.
+    Body,
+    /// Refused by the validation of the decoded contents.
+    Invalid,
+    /// Accepted, and the decoded contents equal the original's.
+    Identical,
+    /// Accepted with contents that differ (the failure this campaign looks for in damage; the
+    /// expected result of an edit the validation allows).
+    Changed,
+    /// Refused with another error (named).
+    Other(String),
+}
+
+#[derive(Debug, Default, Clone)]
+struct Tally {
+    flips: usize,
+    by: BTreeMap<String, usize>,
+    panics: usize,
+    /// The first few panic messages and the flips that caused them.
+    panic_examples: Vec<String>,
+}
+
+impl Tally {
+    fn count(&self, name: &str) -> usize {
+        self.by.get(name).copied().unwrap_or(0)
+    }
+}
+
+static PANICS: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+thread_local! {
+    /// Set while this thread feeds flipped files to a reader: its panics are counted, not
+    /// printed.
+    static IN_CAMPAIGN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Installs (once) a panic hook that keeps the messages of panics inside a campaign and
+/// passes every other panic (a failed assertion) to the default hook.
+fn quiet_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if IN_CAMPAIGN.with(|c| c.get()) {
+                if let Ok(mut v) = PANICS.lock()
+                    && v.len() < 16
+                {
+                    v.push(info.to_string());
+                }
+            } else {
+                default(info);
+            }
+        }));
+    });
+}
+
+/// `f` with this thread's panics counted rather than printed.
+fn counted<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    IN_CAMPAIGN.with(|c| c.set(true));
+    let r = catch_unwind(AssertUnwindSafe(f));
+    IN_CAMPAIGN.with(|c| c.set(false));
+    r
+}
+
+fn name(o: &Outcome) -> String {
+    match o {
+        Outcome::Other(_) => "other".into(),
+        o => format!("{o:?}").to_lowercase(),
+    }
+}
+
+/// Flips `n` single bits of `bytes` (seeded) and feeds each result to `read`.
+fn campaign(bytes: &[u8], n: usize, seed: u64, read: &dyn Fn(&[u8]) -> Outcome) -> Tally {
+    let mut rng = Rng(seed);
+    let mut t = Tally::default();
+    let mut flipped = bytes.to_vec();
+    for _ in 0..n {
+        let (at, bit) = rng.flip(bytes.len());
+        flipped[at] ^= 1 << bit;
+        t.flips += 1;
+        match counted(|| read(&flipped)) {
+            Ok(o) => {
+                if let Outcome::Other(why) = &o
+                    && t.count("other") < 3
+                {
+                    println!("  other at byte {at} bit {bit}: {why}");
+                }
+                *t.by.entry(name(&o)).or_default() += 1;
+            }
+            Err(_) => {
+                t.panics += 1;
+                if t.panic_examples.len() < 5 {
+                    let msg = PANICS.lock().map(|v| v.last().cloned()).ok().flatten();
+                    t.panic_examples
+                        .push(format!("byte {at} bit {bit}: {}", msg.unwrap_or_default()));
+                }
+            }
+        }
+        flipped[at] ^= 1 << bit;
+    }
+    t
+}
+
+/// Flips `n` single bits of the payload of a framed file and reseals it (length and CRC-32
+/// recomputed), then feeds each to `read`.
+fn edited_campaign(
+    bytes: &[u8],
+    magic: &[u8; 8],
+    version: u32,
+    n: usize,
+    seed: u64,
+    read: &dyn Fn(&[u8]) -> Outcome,
+) -> Tally {
+    let mut payload = bytes[network::frame::HEADER_LEN..].to_vec();
+    let mut rng = Rng(seed);
+    let mut t = Tally::default();
+    for _ in 0..n {
+        let r = rng.next();
+        let (at, bit) = ((r >> 8) as usize % payload.len(), (r % 8) as u8);
+        payload[at] ^= 1 << bit;
+        let sealed = network::frame::seal(magic, version, &payload);
+        t.flips += 1;
+        match counted(|| read(&sealed)) {
+            Ok(o) => *t.by.entry(name(&o)).or_default() += 1,
+            Err(_) => {
+                t.panics += 1;
+                if t.panic_examples.len() < 5 {
+                    let msg = PANICS.lock().map(|v| v.last().cloned()).ok().flatten();
+                    t.panic_examples.push(format!(
+                        "payload byte {at} bit {bit}: {}",
+                        msg.unwrap_or_default()
+                    ));
+                }
+            }
+        }
+        payload[at] ^= 1 << bit;
+    }
+    t
+}
+
+fn report(what: &str, t: &Tally) {
+    println!(
+        "{what}: {} flips, {:?}, panics {}{}",
+        t.flips,
+        t.by,
+        t.panics,
+        if t.panic_examples.is_empty() {
+            String::new()
+        } else {
+            format!(" e.g. {:?}", t.panic_examples)
+        }
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// the files
+
+fn small_network() -> Network {
+    workspace_tests::default_network(&[
+        "tube.rings=6",
+        "tube.shoulder_rings=2",
+        "tube.beads_per_ring=6",
+        "integrator.duration=3",
+        "output.state_interval=0.5",
+    ])
+}
+
+fn hydra_checkpoint(net: &Network) -> Checkpoint {
+    let n = net.bead_count();
+    Checkpoint {
+        network: net.clone(),
+        step: 10,
+        time: 10.0 * net.plan.time_step,
+        x: net.positions.clone(),
+        v: vec![[0.0; 3]; n],
+        f_prev: vec![[0.0; 3]; n],
+        slow_since: None,
+    }
+}
+
+fn micelle_checkpoint() -> (spec::micelle::MicelleSpec, MicelleCheckpoint) {
+    let spec = workspace_tests::small_micelle_spec(&[
+        "equilibration.steps=40",
+        "equilibration.warmup_steps=10",
+        "shear.steps=40",
+        "analysis.discard_steps=0",
+    ]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let start = runner::micelle::initial_state(&sys);
+    let cp = MicelleCheckpoint {
+        frame: trajectory::micelle::MicelleFrame {
+            step: 0,
+            time: 0.0,
+            x: start.x.clone(),
+            v: start.v.clone(),
+            zone: start.zone.clone(),
+        },
+        block: Default::default(),
+        list_reference: start.x.clone(),
+        list_builds: 0,
+        system: sys,
+    };
+    (spec, cp)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("somersault-bitflip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir.join(name)
+}
+
+fn finished_recording(net: &Network) -> Vec<u8> {
+    let path = tmp("run.mcap");
+    workspace_tests::record_run(net, &path);
+    std::fs::read(&path).expect("recorded")
+}
+
+// ---------------------------------------------------------------------------------------------
+// readers, classified
+
+fn read_network(bytes: &[u8], original: &Network) -> Outcome {
+    use network::file::NetworkFileError as E;
+    match network::file::from_bytes(bytes, "flipped.net") {
+        Ok(net) if &net == original => Outcome::Identical,
+        Ok(_) => Outcome::Changed,
+        Err(E::Damaged { .. }) => Outcome::Damaged,
+        Err(E::NotANetwork { .. }) => Outcome::Magic,
+        Err(E::Version { .. }) => Outcome::Version,
+        Err(E::Corrupt { .. }) => Outcome::Body,
+        Err(E::Invalid { .. }) => Outcome::Invalid,
+        Err(e) => Outcome::Other(e.to_string()),
+    }
+}
+
+fn checkpoint_outcome<T: PartialEq>(
+    r: Result<T, record::RecordError>,
+    original: &T,
+) -> (Outcome, Option<T>) {
+    use record::RecordError as E;
+    match r {
+        Ok(cp) if &cp == original => (Outcome::Identical, Some(cp)),
+        Ok(cp) => (Outcome::Changed, Some(cp)),
+        Err(E::Damaged { .. }) => (Outcome::Damaged, None),
+        Err(E::Checkpoint { detail, .. }) => (
+            if detail.contains("invalid checkpoint") {
+                Outcome::Invalid
+            } else if detail.contains("format version") {
+                Outcome::Version
+            } else if detail.contains("does not decode") {
+                Outcome::Body
+            } else if detail.contains("magic") {
+                Outcome::Magic
+            } else {
+                Outcome::Other(detail)
+            },
+            None,
+        ),
+        Err(e) => (Outcome::Other(e.to_string()), None),
+    }
+}
+
+/// What the reader returns, as text, for comparing a flipped file's reading with the
+/// original's (floats print exactly).
+fn digest(rec: &record::reader::Recording) -> String {
+    format!(
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}|{:?}",
+        rec.metadata,
+        rec.attachments,
+        rec.states,
+        rec.observables,
+        rec.micelle_states,
+        rec.micelle_observables,
+        rec.channels,
+        rec.finished,
+        rec.damage
+    )
+}
+
+fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
+    match record::reader::read_bytes(bytes, "flipped.mcap") {
+        Ok(rec) if rec.damaged.is_some() => {
+            assert!(!rec.finished, "a damaged file reads as finished");
+            Outcome::Damaged
+        }
+        Ok(rec) if digest(&rec) == original => Outcome::Identical,
+        Ok(_) => Outcome::Changed,
+        Err(record::RecordError::NotMcap { .. }) => Outcome::Magic,
+        Err(e) => Outcome::Other(e.to_string()),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// what an accepted edit must survive
+
+fn exercise_network(net: &Network) {
+    let mut sink = trajectory::MemorySink::default();
+    let options = runner::RunOptions {
+        steps: Some(30),
+        ..Default::default()
+    };
+    let _ = runner::run(net, &mut sink, &options, &mut |_, _| {});
+    let _ = analyze::geometry::check(net, &net.positions);
+    let mut rec = record::reader::Recording {
+        observables: sink.observables,
+        states: sink.states,
+        ..Default::default()
+    };
+    rec.attachments.insert(
+        record::hydra::NETWORK_ATTACHMENT.to_string(),
+        network::file::to_bytes(net),
+    );
+    let _ = analyze::run::analyze(&rec, "edited");
+}
+
+fn exercise_checkpoint(cp: &Checkpoint) {
+    let mut sink = trajectory::MemorySink::default();
+    let options = runner::RunOptions {
+        steps: Some(cp.step.saturating_add(30)),
+        ..Default::default()
+    };
+    let _ = runner::resume(cp, &mut sink, &options, &mut |_, _| {});
+    let _ = analyze::geometry::check(&cp.network, &cp.x);
+}
+
+fn exercise_micelle(cp: &MicelleCheckpoint) {
+    // `micelle resume` takes the spec from the checkpoint; one that no longer parses is refused
+    let Ok(spec) = spec::micelle::MicelleSpec::from_toml(&cp.system.spec_toml, "edited", &[])
+    else {
+        return;
+    };
+    let mut sink = trajectory::micelle::MicelleMemory::default();
+    let options = runner::micelle::MicelleOptions {
+        common: runner::RunOptions {
+            steps: Some(cp.frame.step.saturating_add(3)),
+            ..Default::default()
+        },
+        checkpoint: None,
+    };
+    let _ = runner::micelle::resume(cp, &spec, &mut sink, &options, &mut |_, _| {});
+}
+
+// ---------------------------------------------------------------------------------------------
+// the campaigns
+
+struct Files {
+    net: Network,
+    net_bytes: Vec<u8>,
+    cp: Checkpoint,
+    cp_bytes: Vec<u8>,
+    mcp: MicelleCheckpoint,
+    mcp_bytes: Vec<u8>,
+    mcap: Vec<u8>,
+    mcap_digest: String,
+}
+
+fn files() -> Files {
+    let net = small_network();
+    let cp = hydra_checkpoint(&net);
+    let (_, mcp) = micelle_checkpoint();
+    let mcap = finished_recording(&net);
+    let rec = record::reader::read_bytes(&mcap, "run.mcap").expect("read");
+    assert!(rec.finished && rec.damaged.is_none());
+    Files {
+        net_bytes: network::file::to_bytes(&net),
+        cp_bytes: record::checkpoint::to_bytes(&cp),
+        mcp_bytes: record::checkpoint::micelle_to_bytes(&mcp),
+        mcap_digest: digest(&rec),
+        net,
+        cp,
+        mcp,
+        mcap,
+    }
+}
+
+/// Runs the damage campaign (`n` flips per format) and the edited campaign (`edits` per framed
+/// format); asserts 0 panics and 0 silent changes, and that every damage flip is refused.
+fn run_campaigns(n: usize, edits: usize) {
+    quiet_panics();
+    let f = files();
+    println!(
+        "files: network {} B, Hydra checkpoint {} B, micelle checkpoint {} B, MCAP {} B",
+        f.net_bytes.len(),
+        f.cp_bytes.len(),
+        f.mcp_bytes.len(),
+        f.mcap.len()
+    );
+    let damage = [
+        (
+            "network",
+            campaign(&f.net_bytes, n, 1, &|b| read_network(b, &f.net)),
+        ),
+        (
+            "Hydra checkpoint",
+            campaign(&f.cp_bytes, n, 2, &|b| {
+                checkpoint_outcome(record::checkpoint::from_bytes(b, "flipped.ckpt"), &f.cp).0
+            }),
+        ),
+        (
+            "micelle checkpoint",
+            campaign(&f.mcp_bytes, n, 3, &|b| {
+                checkpoint_outcome(
+                    record::checkpoint::micelle_from_bytes(b, "flipped.ckpt"),
+                    &f.mcp,
+                )
+                .0
+            }),
+        ),
+        (
+            "MCAP",
+            campaign(&f.mcap, n, 4, &|b| read_mcap(b, &f.mcap_digest)),
+        ),
+    ];
+    for (what, t) in &damage {
+        report(&format!("damage, {what}"), t);
+        assert_eq!(t.panics, 0, "{what}: {:?}", t.panic_examples);
+        assert_eq!(t.count("changed"), 0, "{what}: a flip changed the contents unreported");
+        // no single flip of a framed file passes: the CRC-32 catches every one in the payload,
+        // the length and CRC fields fail their comparison, a flipped magic or version is
+        // recognised as ours; in MCAP the first 8 bytes (the magic) read as "not MCAP"
+        let refused = t.count("damaged") + t.count("magic");
+        assert_eq!(refused + t.count("identical"), t.flips, "{what}: {:?}", t.by);
+        if *what != "MCAP" {
+            assert_eq!(t.count("damaged"), t.flips, "{what}: {:?}", t.by);
+        }
+    }
+    if edits == 0 {
+        return;
+    }
+    let edited = [
+        (
+            "network",
+            edited_campaign(
+                &f.net_bytes,
+                &network::file::MAGIC,
+                network::file::FORMAT_VERSION,
+                edits,
+                5,
+                &|b| {
+                    let o = read_network(b, &f.net);
+                    if o == Outcome::Changed
+                        && let Ok(net) = network::file::from_bytes(b, "edited")
+                    {
+                        exercise_network(&net);
+                    }
+                    o
+                },
+            ),
+        ),
+        (
+            "Hydra checkpoint",
+            edited_campaign(
+                &f.cp_bytes,
+                &record::checkpoint::MAGIC,
+                record::checkpoint::VERSION,
+                edits,
+                6,
+                &|b| {
+                    let (o, cp) =
+                        checkpoint_outcome(record::checkpoint::from_bytes(b, "edited"), &f.cp);
+                    if let Some(cp) = cp {
+                        exercise_checkpoint(&cp);
+                    }
+                    o
+                },
+            ),
+        ),
+        (
+            "micelle checkpoint",
+            edited_campaign(
+                &f.mcp_bytes,
+                &record::checkpoint::MICELLE_MAGIC,
+                record::checkpoint::MICELLE_VERSION,
+                edits,
+                7,
+                &|b| {
+                    let (o, cp) = checkpoint_outcome(
+                        record::checkpoint::micelle_from_bytes(b, "edited"),
+                        &f.mcp,
+                    );
+                    if let Some(cp) = cp {
+                        exercise_micelle(&cp);
+                    }
+                    o
+                },
+            ),
+        ),
+    ];
+    for (what, t) in &edited {
+        report(&format!("edited, {what}"), t);
+        assert_eq!(t.panics, 0, "{what}: {:?}", t.panic_examples);
+        assert_eq!(t.count("damaged"), 0, "{what}: a resealed file was called damaged");
+    }
+}
+
+#[test]
+fn every_single_bit_flip_of_every_binary_format_is_refused_and_nothing_panics() {
+    run_campaigns(300, 150);
+}
+
+/// The by-hand campaign: `BITFLIPS` flips per format (default 100 000) and a tenth of that in
+/// edited files. `nice -n 19 cargo test --release -p workspace-tests --test bitflip --
+/// --ignored --nocapture`.
+#[test]
+#[ignore = "by hand: about 10^5 flips per format"]
+fn by_hand_campaign() {
+    let n = std::env::var("BITFLIPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
+    let edits = std::env::var("BITFLIP_EDITS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(n / 10);
+    let t0 = std::time::Instant::now();
+    run_campaigns(n, edits);
+    println!("wall time {:.1} s", t0.elapsed().as_secs_f64());
+}
+
+// ---------------------------------------------------------------------------------------------
+// one test per failure seen on main (each written against the API main has, so that it can be
+// run there: it panics or fails its assertion on main)
+
+/// The byte and bit where `a` and `b` differ last (past the header, whose checksum also
+/// differs), when they differ by a single bit there.
+fn payload_flip(a: &[u8], b: &[u8]) -> (usize, u8) {
+    assert_eq!(a.len(), b.len());
+    let at = (0..a.len()).rev().find(|&k| a[k] != b[k]).expect("they differ");
+    let x = a[at] ^ b[at];
+    assert_eq!(x.count_ones(), 1, "more than one bit differs");
+    (at, x.trailing_zeros() as u8)
+}
+
+#[test]
+fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
+    let net = small_network();
+    let bpr = net.beads_per_ring as usize;
+    let last_ring = net.rings as usize - 1;
+    // an axial spring whose first bead, one bit flipped, lands in the last ring: the geometry
+    // check then looks up the ring after the last (an index out of bounds on main)
+    let (k, bead) = net
+        .springs
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.family == network::Family::Axial && s.i < 128)
+        .find_map(|(k, s)| {
+            (0..7)
+                .map(|b| s.i ^ (1 << b))
+                .find(|&i| i as usize / bpr == last_ring && i != s.j)
+                .map(|i| (k, i))
+        })
+        .expect("such a spring");
+    let mut edited = net.clone();
+    edited.springs[k].i = bead;
+    let bytes = network::file::to_bytes(&net);
+    let (at, bit) = payload_flip(&bytes, &network::file::to_bytes(&edited));
+    let mut flipped = bytes.clone();
+    flipped[at] ^= 1 << bit;
+    match network::file::from_bytes(&flipped, "flipped.net") {
+        Err(e) => assert!(e.to_string().contains("damaged"), "{e}"),
+        Ok(read) => {
+            // main: accepted, and the check that every run's summary makes panics
+            let _ = analyze::geometry::check(&read, &read.positions);
+            panic!("a flipped spring endpoint was accepted");
+        }
+    }
+    // the same edit written with a valid checksum is refused by the validation
+    let err = network::file::from_bytes(&network::file::to_bytes(&edited), "edited.net")
+        .map(|n| analyze::geometry::check(&n, &n.positions))
+        .expect_err("an axial spring out of the last ring");
+    assert!(
+        err.to_string().contains(&format!("springs[{k}]")),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
+    let (spec, cp) = micelle_checkpoint();
+    let encode = |cp: &MicelleCheckpoint| {
+        network::frame::encode(
+            &record::checkpoint::MICELLE_MAGIC,
+            record::checkpoint::MICELLE_VERSION,
+            cp,
+        )
+    };
+    // type 0 → 2 or 1 → 3: a type the pair tables do not have (a bin index out of bounds in
+    // the neighbour list's counting sort on main)
+    let k = cp.system.types.len() / 2;
+    let mut edited = cp.clone();
+    edited.system.types[k] ^= 2;
+    let bytes = encode(&cp);
+    let (at, bit) = payload_flip(&bytes, &encode(&edited));
+    let resume = |bytes: &[u8], name: &str| {
+        let path = tmp(name);
+        std::fs::write(&path, bytes).expect("write");
+        record::checkpoint::read_micelle(&path).map(|cp| {
+            // main: accepted, and building the neighbour list panics
+            let state = integrate::langevin::MicelleState {
+                x: cp.frame.x.clone(),
+                v: cp.frame.v.clone(),
+                zone: cp.frame.zone.clone(),
+                step: cp.frame.step,
+                time: cp.frame.time,
+            };
+            let _ = runner::micelle::assemble(
+                &cp.system,
+                &spec,
+                state,
+                Some((&cp.list_reference, cp.list_builds)),
+            );
+        })
+    };
+    let mut flipped = bytes.clone();
+    flipped[at] ^= 1 << bit;
+    let err = resume(&flipped, "flipped-type.ckpt").expect_err("a flipped type was accepted");
+    assert!(err.to_string().contains("damaged"), "{err}");
+    let err = resume(&encode(&edited), "edited-type.ckpt").expect_err("an edited type");
+    assert!(err.to_string().contains(&format!("types[{k}]")), "{err}");
+}
+
+/// Byte ranges of the top-level chunk records of an MCAP file.
+fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut at = 8;
+    while at + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().expect("8 bytes")) as usize;
+        if bytes[at] == 0x06 {
+            out.push(at..at + 9 + len);
+        }
+        at += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
+    let net = small_network();
+    let bytes = finished_recording(&net);
+    let original = record::reader::read_bytes(&bytes, "run.mcap").expect("read");
+    assert!(original.finished);
+    let result = |rec: &record::reader::Recording| {
+        analyze::run::analyze(rec, "run.mcap")
+            .ok()
+            .and_then(|r| serde_json::to_string(&r).ok())
+    };
+    let expected = result(&original);
+    // one bit of every byte of the first chunk (its header, its CRC, its compressed records)
+    let chunk = chunks(&bytes).into_iter().next().expect("a chunk");
+    let (mut silent, mut unreported) = (Vec::new(), Vec::new());
+    let mut flipped = bytes.clone();
+    for at in chunk {
+        flipped[at] ^= 0x10;
+        let rec = record::reader::read_bytes(&flipped, "flipped.mcap");
+        flipped[at] ^= 0x10;
+        let Ok(rec) = rec else { continue };
+        // main: no damage reported, the file reads as finished, and the analysis differs
+        if rec.damage.is_none() && rec.finished {
+            unreported.push(at);
+            if result(&rec) != expected {
+                silent.push(at);
+            }
+        }
+    }
+    assert!(
+        silent.is_empty(),
+        "flips at these bytes changed the analysis without a word: {silent:?}"
+    );
+    assert!(unreported.is_empty(), "flips at these bytes were not reported: {unreported:?}");
+}
