@@ -263,8 +263,9 @@ fn tmp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn finished_recording(net: &Network) -> Vec<u8> {
-    let path = tmp("run.mcap");
+/// A finished recording of `net`, written to `name` (one name per test: they run in parallel).
+fn finished_recording(net: &Network, name: &str) -> Vec<u8> {
+    let path = tmp(name);
     workspace_tests::record_run(net, &path);
     std::fs::read(&path).expect("recorded")
 }
@@ -338,6 +339,7 @@ fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
         }
         Ok(rec) if digest(&rec) == original => Outcome::Identical,
         Ok(_) => Outcome::Changed,
+        Err(record::RecordError::Damaged { .. }) => Outcome::Damaged,
         Err(record::RecordError::NotMcap { .. }) => Outcome::Magic,
         Err(e) => Outcome::Other(e.to_string()),
     }
@@ -411,7 +413,7 @@ fn files() -> Files {
     let net = small_network();
     let cp = hydra_checkpoint(&net);
     let (_, mcp) = micelle_checkpoint();
-    let mcap = finished_recording(&net);
+    let mcap = finished_recording(&net, "campaign.mcap");
     let rec = record::reader::read_bytes(&mcap, "run.mcap").expect("read");
     assert!(rec.finished && rec.damaged.is_none());
     Files {
@@ -468,14 +470,12 @@ fn run_campaigns(n: usize, edits: usize) {
         report(&format!("damage, {what}"), t);
         assert_eq!(t.panics, 0, "{what}: {:?}", t.panic_examples);
         assert_eq!(t.count("changed"), 0, "{what}: a flip changed the contents unreported");
-        // no single flip of a framed file passes: the CRC-32 catches every one in the payload,
+        // no single flip passes: in a framed file the CRC-32 catches every one in the payload,
         // the length and CRC fields fail their comparison, a flipped magic or version is
-        // recognised as ours; in MCAP the first 8 bytes (the magic) read as "not MCAP"
-        let refused = t.count("damaged") + t.count("magic");
-        assert_eq!(refused + t.count("identical"), t.flips, "{what}: {:?}", t.by);
-        if *what != "MCAP" {
-            assert_eq!(t.count("damaged"), t.flips, "{what}: {:?}", t.by);
-        }
+        // recognised as ours; in MCAP the CRCs cover every byte but the magic (recognised as
+        // ours when a bit or two off) and the fields of DataEnd and the footer, whose damage
+        // breaks the structure checks
+        assert_eq!(t.count("damaged"), t.flips, "{what}: {:?}", t.by);
     }
     if edits == 0 {
         return;
@@ -689,7 +689,7 @@ fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
 #[test]
 fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let net = small_network();
-    let bytes = finished_recording(&net);
+    let bytes = finished_recording(&net, "chunks.mcap");
     let original = record::reader::read_bytes(&bytes, "run.mcap").expect("read");
     assert!(original.finished);
     let result = |rec: &record::reader::Recording| {
@@ -717,7 +717,52 @@ fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     }
     assert!(
         silent.is_empty(),
-        "flips at these bytes changed the analysis without a word: {silent:?}"
+        "{} flips changed the analysis without a word, at bytes {:?} ...",
+        silent.len(),
+        &silent[..silent.len().min(12)]
     );
-    assert!(unreported.is_empty(), "flips at these bytes were not reported: {unreported:?}");
+    assert!(
+        unreported.is_empty(),
+        "{} flips were not reported, at bytes {:?} ...",
+        unreported.len(),
+        &unreported[..unreported.len().min(12)]
+    );
+}
+
+#[test]
+fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_still_analyse() {
+    // the layout before the checksum: magic, version, then the same postcard payload
+    let unsealed = |sealed: &[u8], version: u32| {
+        let mut b = sealed[..8].to_vec();
+        b.extend_from_slice(&version.to_le_bytes());
+        b.extend_from_slice(&sealed[network::frame::HEADER_LEN..]);
+        b
+    };
+    let net = small_network();
+    let old = unsealed(&network::file::to_bytes(&net), 2);
+    let err = network::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
+    assert!(
+        err.to_string().contains("version 2") && err.to_string().contains("rebuild"),
+        "{err}"
+    );
+    // a recording of an older build carries such a network; its attachment CRC covers it
+    assert_eq!(
+        network::file::from_attachment(&old, "old.mcap").expect("attached"),
+        net
+    );
+    let cp = hydra_checkpoint(&net);
+    let path = tmp("old.ckpt");
+    std::fs::write(&path, unsealed(&record::checkpoint::to_bytes(&cp), 2)).expect("write");
+    let err = record::checkpoint::read(&path).expect_err("a version 2 checkpoint");
+    assert!(err.to_string().contains("cannot resume"), "{err}");
+    let (_, mcp) = micelle_checkpoint();
+    let mut rec = record::reader::Recording::default();
+    rec.attachments.insert(
+        "system.bin".into(),
+        unsealed(&mcp.system.to_bytes(), network::micelle::UNSEALED_VERSION),
+    );
+    assert_eq!(
+        analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),
+        mcp.system
+    );
 }

@@ -26,7 +26,7 @@ pub fn network_of(rec: &Recording, source: &str) -> Result<Network, AnalyzeError
         .attachments
         .get(record::hydra::NETWORK_ATTACHMENT)
         .ok_or_else(|| AnalyzeError::NoNetwork(source.into(), record::hydra::NETWORK_ATTACHMENT))?;
-    network::file::from_bytes(bytes, source)
+    network::file::from_attachment(bytes, source)
         .map_err(|e| AnalyzeError::Network(source.into(), e.to_string()))
 }
 

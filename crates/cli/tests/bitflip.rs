@@ -51,8 +51,8 @@ fn flips(len: usize, n: usize, seed: u64) -> Vec<(usize, u8)> {
         .collect()
 }
 
-/// Runs `verb` on `n` flipped copies of `file`; each must fail with "damaged" (or, for a
-/// flipped MCAP magic, "not an MCAP file") in its message, without a panic or a signal.
+/// Runs `verb` on `n` flipped copies of `file`; each must fail with "damaged" in its message,
+/// without a panic or a signal.
 fn through(file: &Path, n: usize, seed: u64, verb: &dyn Fn(&Path) -> Vec<std::ffi::OsString>) {
     let bytes = std::fs::read(file).expect("fixture");
     let dir = tmp();
@@ -73,10 +73,7 @@ fn through(file: &Path, n: usize, seed: u64, verb: &dyn Fn(&Path) -> Vec<std::ff
         assert_ne!(out.status.code(), Some(101), "panicked: {what}");
         assert!(!err.contains("panicked"), "panicked: {what}");
         assert!(!out.status.success(), "accepted: {what}");
-        assert!(
-            err.contains("damaged") || err.contains("not an MCAP file"),
-            "not reported as damage: {what}"
-        );
+        assert!(err.contains("damaged"), "not reported as damage: {what}");
         let _ = std::fs::remove_file(&path);
     }
 }

@@ -109,6 +109,32 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
     Ok(network)
 }
 
+/// The network format before the header carried a length and checksum.
+pub const UNSEALED_VERSION: u32 = 2;
+
+/// Decodes the network attached to a recording: the current format, or version 2, which
+/// recordings made before the checksum carry (the recording's attachment CRC, checked by the
+/// reader, covers those bytes). A network *file* of version 2 is refused by [`from_bytes`].
+pub fn from_attachment(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
+    match from_bytes(bytes, path) {
+        Err(NetworkFileError::Version { found, .. }) if found == UNSEALED_VERSION => {
+            let network: Network = frame::decode_unsealed(bytes, &MAGIC, UNSEALED_VERSION)
+                .map_err(|e| NetworkFileError::Corrupt {
+                    path: path.into(),
+                    detail: format!("{e:?}"),
+                })?;
+            network
+                .check()
+                .map_err(|detail| NetworkFileError::Invalid {
+                    path: path.into(),
+                    detail,
+                })?;
+            Ok(network)
+        }
+        other => other,
+    }
+}
+
 /// Writes a network file atomically (to `PATH.part`, then renamed).
 pub fn write(network: &Network, path: &Path) -> Result<(), NetworkFileError> {
     frame::write_atomic(path, &to_bytes(network)).map_err(|source| NetworkFileError::Io {

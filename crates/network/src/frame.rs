@@ -116,6 +116,31 @@ pub fn decode<T: DeserializeOwned>(
     Ok(value)
 }
 
+/// Decodes the layout before the header carried a length and checksum (magic, version, then
+/// the postcard payload), for files embedded where another checksum covers them (a network
+/// attached to an MCAP recording of an older build: the attachment's CRC covers it).
+pub fn decode_unsealed<T: DeserializeOwned>(
+    bytes: &[u8],
+    magic: &[u8; 8],
+    version: u32,
+) -> Result<T, FrameError> {
+    if bytes.len() < 12 || bytes[..8] != magic[..] {
+        return Err(FrameError::Magic(
+            String::from_utf8_lossy(&bytes[..bytes.len().min(8)]).into_owned(),
+        ));
+    }
+    let found = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+    if found != version {
+        return Err(FrameError::Version(found));
+    }
+    let (value, rest): (T, &[u8]) =
+        postcard::take_from_bytes(&bytes[12..]).map_err(|e| FrameError::Body(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(FrameError::Body(format!("{} trailing bytes", rest.len())));
+    }
+    Ok(value)
+}
+
 /// The payload when the length and checksum in the header match it.
 fn check_seal(bytes: &[u8]) -> Result<&[u8], String> {
     let Some(header) = bytes.get(..HEADER_LEN) else {

@@ -9,6 +9,10 @@ pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
 /// Format version (2: the header carries the payload's length and CRC-32).
 pub const FORMAT_VERSION: u32 = 2;
 
+/// The format before the header carried a length and checksum (micelle recordings of older
+/// builds attach it; see [`crate::file::from_attachment`]).
+pub const UNSEALED_VERSION: u32 = 1;
+
 /// Monomer type A.
 pub const TYPE_A: u8 = 0;
 /// Monomer type B.

@@ -88,6 +88,19 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
 /// Reads a run from bytes; `shown` names the source in errors.
 pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
     if !bytes.starts_with(mcap::MAGIC) {
+        // one or two flipped bits in the magic of an otherwise MCAP file: damage, not another
+        // kind of file
+        let off: u32 = bytes
+            .iter()
+            .zip(mcap::MAGIC)
+            .map(|(a, b)| (a ^ b).count_ones())
+            .sum();
+        if bytes.len() >= 2 * mcap::MAGIC.len() && off <= 2 {
+            return Err(RecordError::Damaged {
+                path: shown.to_string(),
+                detail: format!("its MCAP magic is {off} bit(s) off; nothing was read"),
+            });
+        }
         return Err(RecordError::NotMcap {
             path: shown.to_string(),
         });

@@ -122,12 +122,22 @@ pub fn system_of(rec: &Recording, file: &str) -> Result<MicelleSystem, MicelleAn
         .attachments
         .get("system.bin")
         .ok_or_else(|| err("no system.bin attachment: not a micelle recording".into()))?;
-    let sys: MicelleSystem = network::frame::decode(
+    let decoded = match network::frame::decode(
         bytes,
         &network::micelle::MAGIC,
         network::micelle::FORMAT_VERSION,
-    )
-    .map_err(|e| {
+    ) {
+        // recordings of older builds: the attachment's CRC covers the unsealed system
+        Err(network::frame::FrameError::Version(network::micelle::UNSEALED_VERSION)) => {
+            network::frame::decode_unsealed(
+                bytes,
+                &network::micelle::MAGIC,
+                network::micelle::UNSEALED_VERSION,
+            )
+        }
+        other => other,
+    };
+    let sys: MicelleSystem = decoded.map_err(|e| {
         err(match e {
             network::frame::FrameError::Damaged(d) => format!("system.bin is damaged ({d})"),
             network::frame::FrameError::Version(v) => format!(
