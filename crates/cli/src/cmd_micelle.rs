@@ -42,6 +42,7 @@ pub fn run(
     checkpoint: Option<&Path>,
     args: &MicelleArgs,
 ) -> Result<(), String> {
+    crate::limits::check_threads(args.threads)?;
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -64,6 +65,8 @@ pub fn run(
         }
         (None, None) => return Err("nothing to run".into()),
     };
+    let from = cp.as_ref().map_or(0, |c| c.frame.step);
+    crate::limits::start_micelle(&spec, args.steps, from, args.quiet)?;
     let recorder = MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION)
         .map_err(|e| e.to_string())?;
     let mut tee = Tee {

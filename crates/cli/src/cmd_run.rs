@@ -57,6 +57,7 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
         }
     };
     let (steps, quiet) = (args.steps, args.quiet);
+    crate::limits::start_hydra(&net, steps, quiet)?;
     let recorder = match args.out {
         Some(path) => Some(
             Recorder::create(path, &record::hydra::header(&net, spec_text.as_deref()))

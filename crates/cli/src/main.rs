@@ -8,6 +8,7 @@ mod cmd_inspect;
 mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
+mod limits;
 mod source;
 mod summary;
 
@@ -21,6 +22,8 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    #[command(flatten)]
+    limits: limits::Limits,
 }
 
 #[derive(Subcommand)]
@@ -234,6 +237,10 @@ fn quiet_on_broken_pipe() {
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
     let cli = Cli::parse();
+    if let Err(message) = cli.limits.install() {
+        eprintln!("error: {message}");
+        return ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),
         Command::Run {

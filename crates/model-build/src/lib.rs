@@ -32,6 +32,45 @@ pub enum BuildError {
     /// The derived numbers are out of range.
     #[error("{0}")]
     Derived(String),
+    /// A number derived from the spec is out of range; `field` is the input to change.
+    #[error("field `{field}` = {value}: {detail}")]
+    Input {
+        /// Dotted path of the input field that makes the derived number fail.
+        field: String,
+        /// Its value.
+        value: String,
+        /// The derived number, its inputs and what is allowed.
+        detail: String,
+    },
+}
+
+impl BuildError {
+    /// The dotted input field this error is about, if any.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            BuildError::Input { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// Checks a number right after it is derived: finite and at least 0, or an error that names
+/// the input fields it is computed from (the first is the one reported as the field), never
+/// the derived name alone.
+fn derived(name: &str, value: f64, inputs: &[(&str, f64)]) -> Result<(), BuildError> {
+    if value.is_finite() && value >= 0.0 {
+        return Ok(());
+    }
+    let (field, input) = inputs.first().copied().unwrap_or(("-", f64::NAN));
+    let listed: Vec<String> = inputs.iter().map(|(f, v)| format!("{f} = {v}")).collect();
+    Err(BuildError::Input {
+        field: field.to_string(),
+        value: input.to_string(),
+        detail: format!(
+            "{name}, derived from {}, is {value}: allowed inputs for which it is a finite number >= 0",
+            listed.join(", ")
+        ),
+    })
 }
 
 /// The code version recorded in built networks and runs.
@@ -68,22 +107,43 @@ fn damping(spec: &HydraSpec, springs: &[network::Spring], gamma: f64, n: usize) 
 
 /// Builds the network for `spec`.
 pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
-    let units = spec
-        .units
-        .derive()
-        .map_err(|e| BuildError::Units(e.to_string()))?;
+    let units = spec.units.derive().map_err(|e| BuildError::Input {
+        field: format!("units.{}", e.field),
+        value: spec::show(e.value),
+        detail: e.allowed.clone(),
+    })?;
     let geometry = topology::Geometry::from_spec(spec, &units);
     let mut springs = topology::springs(&geometry, spec);
     let (eps_shoulder, eps_body) = pose::strain_split(spec, &geometry);
     let positions = pose::initial_pose(spec, &geometry, eps_shoulder, eps_body)?;
     let target = normalise::target_energy(spec, &units, &geometry);
+    let strain = ("elasticity.strain", spec.elasticity.strain);
+    let young = (
+        "elasticity.reference.young_body_pa",
+        spec.elasticity.reference.young_body_pa,
+    );
+    derived(
+        "the target energy of the normalisation",
+        target,
+        &[young, strain],
+    )?;
     let (k0, pose_energy, pose_energy_shoulder) =
         normalise::apply(&mut springs, &positions, target)?;
+    derived("the body stiffness k0", k0, &[strain, young])?;
 
     let n = geometry.bead_count();
     let bead_mass = spec.tube.bead_mass;
     let masses = vec![bead_mass; n];
     let drag_per_bead = units.drag_sim / n as f64 * spec.environment.drag_scale;
+    derived(
+        "the drag per bead",
+        drag_per_bead,
+        &[
+            ("environment.drag_scale", spec.environment.drag_scale),
+            ("units.viscosity_pa_s", spec.units.viscosity_pa_s),
+            ("units.length_m", spec.units.length_m),
+        ],
+    )?;
     let drag = vec![drag_per_bead; n];
     let damping = damping(spec, &springs, drag_per_bead, n);
     let anchored_beads = (spec.pose.anchored_rings * spec.tube.beads_per_ring) as usize;
@@ -104,6 +164,16 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
     // Weight uses the Hydra's own mass per bead (sim_mass / N), not the inertial bead mass, so
     // that choosing a small inertial mass (the overdamped limit) leaves the weight unchanged.
     let weight_mass = spec.units.sim_mass / n as f64;
+    derived(
+        "the weight per bead",
+        weight_mass * per_bead_g,
+        &[
+            ("environment.gravity_scale", spec.environment.gravity_scale),
+            ("environment.density_excess", delta),
+            ("units.gravity_m_s2", spec.units.gravity_m_s2),
+            ("units.sim_mass", spec.units.sim_mass),
+        ],
+    )?;
     let external_force = vec![[0.0, 0.0, -weight_mass * per_bead_g]; n];
 
     let stability_limit = topology::stability_limit(&springs, &masses);
@@ -132,12 +202,47 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             by_springs
         }
     };
-    if time_step >= stability_limit {
-        return Err(BuildError::Derived(format!(
-            "integrator.time_step = {time_step} is at or above the stability limit {stability_limit:.4} su of the stiffest bead; use a smaller step or time_step = 0 (auto)"
-        )));
+    let max_fraction = spec::hydra::MAX_STABILITY_FRACTION;
+    if spec.integrator.time_step > 0.0 && time_step > max_fraction * stability_limit {
+        // the same measured bound as the auto step's fraction (docs/model.md §5.1)
+        return Err(BuildError::Input {
+            field: "integrator.time_step".into(),
+            value: time_step.to_string(),
+            detail: format!(
+                "allowed a step of at most {max_fraction} x the stability limit 2/omega_max = {stability_limit:.5} su of the stiffest bead, i.e. {:.5} su (the largest fraction a measured sweep shows stable, docs/model.md section 5.1); use a smaller step or time_step = 0 (auto)",
+                max_fraction * stability_limit
+            ),
+        });
     }
+    derived(
+        "the time step",
+        time_step,
+        &[
+            (
+                "integrator.stability_fraction",
+                spec.integrator.stability_fraction,
+            ),
+            ("tube.bead_mass", spec.tube.bead_mass),
+        ],
+    )?;
     let every = |interval: f64| ((interval / time_step).round() as u64).max(1);
+    let planned = (spec.integrator.duration / time_step).ceil() + spec.pose.relax_steps as f64;
+    let limit = spec::budget::Budget::current().steps;
+    if planned > limit as f64 {
+        return Err(BuildError::Input {
+            field: "integrator.duration".into(),
+            value: spec.integrator.duration.to_string(),
+            detail: format!(
+                "allowed a duration for which the run plans at most the step limit of {limit} steps; this one plans {planned:.3e} steps of {time_step:.3e} su (estimated {} at {:.1e} bead-steps/s); shorten the run or raise the limit with --max-steps N",
+                spec::budget::duration(spec::estimate::wall_time(
+                    planned,
+                    n as f64,
+                    spec::budget::HYDRA_BEAD_STEPS_PER_S
+                )),
+                spec::budget::HYDRA_BEAD_STEPS_PER_S
+            ),
+        });
+    }
     let steps = (spec.integrator.duration / time_step).ceil() as u64;
     let plan = RunPlan {
         time_step,

@@ -129,7 +129,8 @@ fn place(spec: &MicelleSpec, n: usize) -> Result<Vec<[f64; 3]>, MicelleBuildErro
     let l = spec.system.box_lengths;
     let d = spec.system.min_separation;
     let mut r = rng(spec.seed, 1);
-    let cells = l.map(|lk| ((lk / d.max(1e-3)).floor() as usize).clamp(1, 4096));
+    // sized with the spec's memory estimate: never more cells than monomers, however small d
+    let cells = spec::estimate::placement_cells(spec);
     let ncell = cells[0] * cells[1] * cells[2];
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); ncell];
     let mut x: Vec<[f64; 3]> = Vec::with_capacity(n);

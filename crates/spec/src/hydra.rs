@@ -205,6 +205,10 @@ pub struct IntegratorSpec {
     pub dashpot_limit: f64,
 }
 
+/// The largest `integrator.stability_fraction` (and explicit step as a fraction of the springs'
+/// limit 2/ω_max) that validation accepts: the measured sweep of `docs/model.md` §5.1.
+pub const MAX_STABILITY_FRACTION: f64 = 0.25;
+
 fn dashpot_limit() -> f64 {
     0.1
 }
@@ -263,7 +267,12 @@ impl HydraSpec {
         let c = Checker::new(file);
         c.require(self.kind == "hydra", "kind", &self.kind, "\"hydra\"")?;
         if let Err(e) = self.units.validate() {
-            return c.require(false, &format!("units.{}", e.field), e.value, e.allowed);
+            return c.require(
+                false,
+                &format!("units.{}", e.field),
+                crate::show(e.value),
+                &e.allowed,
+            );
         }
         let t = &self.tube;
         c.require(
@@ -288,7 +297,9 @@ impl HydraSpec {
             ),
         )?;
         c.positive("tube.radius_m", t.radius_m, self.units.length_m)?;
-        c.positive("tube.bead_mass", t.bead_mass, 1e6)?;
+        // the step scales as √m: below 1e-6 a run needs ~1000x the steps of the default's 0.1,
+        // above 1e4 the drag no longer matters on the run's time scale
+        c.range("tube.bead_mass", t.bead_mass, 1e-6, 1e4)?;
         for (name, w) in [
             ("ring", t.families.ring),
             ("internal", t.families.internal),
@@ -296,28 +307,35 @@ impl HydraSpec {
             ("diagonal", t.families.diagonal),
             ("next_ring", t.families.next_ring),
         ] {
-            c.range(&format!("tube.families.{name}"), w, 0.0, 1e6)?;
+            // relative weights: at 100 a family is already a rigid constraint for the step
+            // (which shrinks as 1/√weight), far beyond what the thesis's equal springs mean
+            c.range(&format!("tube.families.{name}"), w, 0.0, 100.0)?;
         }
         let e = &self.elasticity;
         c.require(
-            e.alpha.is_finite() && e.alpha > 0.0 && e.alpha <= 1000.0,
+            // the thesis studies 1-30; the step shrinks as 1/√α, and at 100 the shoulder is rigid
+            e.alpha.is_finite() && e.alpha > 0.0 && e.alpha <= 100.0,
             "elasticity.alpha",
             e.alpha,
-            "a number in (0, 1000] (alpha <= 0 has no meaning)",
+            "a number in (0, 100] (alpha <= 0 has no meaning; the thesis studies 1-30)",
         )?;
         c.range("elasticity.strain", e.strain, 0.0, 2.0)?;
+        // below 0.1 % the pose stores ~1e-6 of the thesis's energy and k0 (∝ 1/ε²) explodes
         c.require(
-            e.strain > 0.0,
+            e.strain >= 1e-3,
             "elasticity.strain",
             e.strain,
-            "a number in (0, 2] (a stretched start)",
+            "a number in [0.001, 2] (a stretched start)",
         )?;
-        c.positive(
+        // Hydra tissue is 1e2-1e3 Pa and the thesis's extremes are 10 Pa and 10 kPa; 1 MPa is
+        // rubber, and the step shrinks as 1/√Y (a 1 GPa "tissue" plans ~1e10 steps)
+        c.range(
             "elasticity.reference.young_body_pa",
             e.reference.young_body_pa,
-            1e9,
+            1e-2,
+            1e6,
         )?;
-        c.positive("elasticity.reference.alpha", e.reference.alpha, 1000.0)?;
+        c.positive("elasticity.reference.alpha", e.reference.alpha, 100.0)?;
         c.range("elasticity.split_exponent", e.split_exponent, 0.0, 1.0)?;
         c.range("elasticity.retardation_time", e.retardation_time, 0.0, 1e4)?;
         let p = &self.pose;
@@ -336,20 +354,31 @@ impl HydraSpec {
             "an integer in [0, 10000000]",
         )?;
         let env = &self.environment;
-        c.range("environment.drag_scale", env.drag_scale, 0.0, 1e6)?;
+        // 1e4 x water's drag is already tar; the scheme is stable at any drag (docs/model.md §5.1)
+        c.range("environment.drag_scale", env.drag_scale, 0.0, 1e4)?;
         c.range(
             "environment.drag_anisotropy",
             env.drag_anisotropy,
             0.01,
             100.0,
         )?;
-        c.range("environment.gravity_scale", env.gravity_scale, 0.0, 1e6)?;
+        c.range("environment.gravity_scale", env.gravity_scale, 0.0, 1e4)?;
         c.range("environment.density_excess", env.density_excess, 0.0, 10.0)?;
-        c.positive("environment.floor.sigma", env.floor.sigma, 100.0)?;
-        c.range("environment.floor.epsilon", env.floor.epsilon, 0.0, 1e6)?;
+        // the floor's curvature is ~57 ε/σ² at contact: the window keeps it within 1e6 of the
+        // default's (σ 0.2, ε 1) either way, and σ below the 30 su body length
+        c.range("environment.floor.sigma", env.floor.sigma, 1e-3, 10.0)?;
+        c.range("environment.floor.epsilon", env.floor.epsilon, 0.0, 1e4)?;
         let i = &self.integrator;
         c.range("integrator.time_step", i.time_step, 0.0, 10.0)?;
-        c.positive("integrator.stability_fraction", i.stability_fraction, 0.9)?;
+        // Not the linear limit (1 would be 2/ω_max of the springs): the largest fraction a sweep
+        // over the thesis's alphas and strains shows stable, since the floor contact at the
+        // impact speeds a run reaches is stiffer than the springs (docs/model.md §5.1; the sweep
+        // is tests/stability.rs). Explicit steps are held to the same fraction at build.
+        c.positive(
+            "integrator.stability_fraction",
+            i.stability_fraction,
+            MAX_STABILITY_FRACTION,
+        )?;
         c.positive("integrator.duration", i.duration, 1e9)?;
         c.range("integrator.settle_speed", i.settle_speed, 0.0, 1.0)?;
         c.range("integrator.settle_hold", i.settle_hold, 0.0, 1e9)?;
@@ -383,6 +412,13 @@ impl HydraSpec {
             1e6,
         )?;
         c.range("analysis.min_rise_fraction", a.min_rise_fraction, 0.0, 1.0)?;
+        // last: the ranges above keep every count finite, the limits then bound their product
+        let memory = crate::estimate::hydra_memory(self);
+        let value = match memory.driver() {
+            "tube.rings" => t.rings.to_string(),
+            _ => o.observables_interval.to_string(),
+        };
+        c.memory(&memory, value)?;
         Ok(())
     }
 }

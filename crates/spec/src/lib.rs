@@ -12,6 +12,8 @@
 // JSON Schema descriptions, so they are not escaped for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+pub mod budget;
+pub mod estimate;
 pub mod hydra;
 pub mod micelle;
 pub mod overrides;
@@ -82,6 +84,16 @@ impl SpecError {
             SpecError::Shape { field, .. } | SpecError::Range { field, .. } => Some(field),
             _ => None,
         }
+    }
+}
+
+/// A number as a message shows it: plain when it reads well that way, else in exponent form
+/// (`1e300`, not three hundred digits).
+pub fn show(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
+        v.to_string()
+    } else {
+        format!("{v:e}")
     }
 }
 

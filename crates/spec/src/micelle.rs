@@ -283,16 +283,19 @@ impl MicelleSpec {
         c.positive("system.mass", s.mass, 1e6)?;
         c.positive("system.kt", s.kt, 1e6)?;
         let p = &self.potentials;
-        c.range("potentials.like.epsilon", p.like.epsilon, 0.0, 1e9)?;
+        // the thesis varies ε_αα over 1.25e5-5e5; 1e7 is 20x the largest, where the core's
+        // curvature already needs a 5x smaller step than the thesis's
+        c.range("potentials.like.epsilon", p.like.epsilon, 0.0, 1e7)?;
         c.positive("potentials.like.range", p.like.range, 100.0)?;
         c.range("potentials.like.cutoff", p.like.cutoff, 0.5, 20.0)?;
-        c.range("potentials.cross.epsilon", p.cross.epsilon, 0.0, 1e9)?;
+        // printed 113.4 k_BT; 1e5 k_BT bonds are 1000x anything thermal
+        c.range("potentials.cross.epsilon", p.cross.epsilon, 0.0, 1e5)?;
         c.positive("potentials.cross.sigma", p.cross.sigma, 10.0)?;
         c.range(
             "potentials.cross.yukawa_strength",
             p.cross.yukawa_strength,
-            -1e9,
-            1e9,
+            -1e5,
+            1e5,
         )?;
         c.positive("potentials.cross.yukawa_range", p.cross.yukawa_range, 100.0)?;
         c.range(
@@ -406,6 +409,27 @@ impl MicelleSpec {
             o.observables_every,
             "an integer >= 1",
         )?;
+        // last: the ranges above keep every count finite, the limits then bound their product
+        let planned = crate::estimate::micelle_steps(self);
+        let (field, steps) = if sh.steps >= self.equilibration.steps {
+            ("shear.steps", sh.steps)
+        } else {
+            ("equilibration.steps", self.equilibration.steps)
+        };
+        c.steps(field, steps, planned, " equilibration and shear steps")?;
+        let memory = crate::estimate::micelle_memory(self);
+        let value = match memory.driver() {
+            "system.box_lengths" => format!("{:?}", s.box_lengths),
+            "system.min_separation" => s.min_separation.to_string(),
+            "potentials.cross.cutoff" => p.cross.cutoff.to_string(),
+            "potentials.like.cutoff" => p.like.cutoff.to_string(),
+            "potentials.table.intervals_inner" => p
+                .table
+                .as_ref()
+                .map_or(String::new(), |t| t.intervals_inner.to_string()),
+            _ => s.density.to_string(),
+        };
+        c.memory(&memory, value)?;
         Ok(())
     }
 }

@@ -1,0 +1,121 @@
+//! Resource limits on the command line: `--max-memory` and `--max-steps` (the limits every
+//! spec is validated against, `spec::budget`), the `--threads` check, and the estimates printed
+//! when a run starts.
+
+use spec::budget::{self, Budget};
+
+/// The limits every spec is checked against before anything is built (global options).
+#[derive(clap::Args)]
+pub struct Limits {
+    /// Refuse specs whose run needs more memory than this [GiB] (default 4; the estimate is in
+    /// the message and printed when a run starts).
+    #[arg(long, global = true, value_name = "GIB")]
+    max_memory: Option<f64>,
+    /// Refuse specs whose run plans more steps than this (default 1e9, ~3 h of the default
+    /// Hydra).
+    #[arg(long, global = true, value_name = "N")]
+    max_steps: Option<f64>,
+}
+
+impl Limits {
+    /// Makes the limits those of this process.
+    pub fn install(&self) -> Result<(), String> {
+        let mut b = Budget::default();
+        if let Some(g) = self.max_memory {
+            if !(g.is_finite() && g > 0.0 && g <= 1e6) {
+                return Err(format!(
+                    "--max-memory {g}: allowed a number of GiB in (0, 1e6]"
+                ));
+            }
+            b.memory_bytes = (g * (1u64 << 30) as f64) as u64;
+        }
+        if let Some(n) = self.max_steps {
+            if !(n.is_finite() && n >= 1.0 && n <= 1e18) {
+                return Err(format!("--max-steps {n}: allowed a number in [1, 1e18]"));
+            }
+            b.steps = n as u64;
+        }
+        b.install();
+        Ok(())
+    }
+}
+
+/// Checks `--threads`: at least 1 and at most twice the cores (but 4 on any machine), since
+/// the pool's workers poll for work between the short parallel regions of a step, so threads
+/// beyond the cores only take turns on them (5000 threads on 2 cores make no progress).
+pub fn check_threads(threads: Option<usize>) -> Result<(), String> {
+    let Some(n) = threads else { return Ok(()) };
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let most = (2 * cores).max(4);
+    if n == 0 || n > most {
+        return Err(format!(
+            "--threads {n}: allowed 1 to {most} (twice the {cores} cores this machine reports, at least 4): more threads than cores only take turns, and results do not depend on the count"
+        ));
+    }
+    Ok(())
+}
+
+/// Checks `--steps` against the step limit and prints what a Hydra run is expected to need,
+/// before its first step (unless `quiet`).
+pub fn start_hydra(net: &network::Network, steps: Option<u64>, quiet: bool) -> Result<(), String> {
+    check_steps(steps)?;
+    if quiet {
+        return Ok(());
+    }
+    let steps = steps.unwrap_or(net.plan.steps + net.plan.relax_steps);
+    let beads = net.bead_count() as f64;
+    let seconds = spec::estimate::wall_time(steps as f64, beads, budget::HYDRA_BEAD_STEPS_PER_S);
+    // the resolved spec every network carries gives the memory estimate
+    let memory = spec::hydra::HydraSpec::from_toml(&net.spec_toml, "network", &[])
+        .map(|s| {
+            format!(
+                ", memory ~{}",
+                budget::bytes(spec::estimate::hydra_memory(&s).total())
+            )
+        })
+        .unwrap_or_default();
+    eprintln!(
+        "estimate: {steps} steps of {} beads{memory}, ~{} (at {:.1e} bead-steps/s, measured on the default run)",
+        net.bead_count(),
+        budget::duration(seconds),
+        budget::HYDRA_BEAD_STEPS_PER_S
+    );
+    Ok(())
+}
+
+/// Checks `--steps` against the step limit and prints what a micelle run is expected to need,
+/// before its first step (unless `quiet`); `from` is the step it starts at.
+pub fn start_micelle(
+    spec: &spec::micelle::MicelleSpec,
+    steps: Option<u64>,
+    from: u64,
+    quiet: bool,
+) -> Result<(), String> {
+    check_steps(steps)?;
+    if quiet {
+        return Ok(());
+    }
+    let until = steps.unwrap_or(spec.equilibration.steps + spec.shear.steps);
+    let steps = until.saturating_sub(from);
+    let threads = rayon::current_num_threads();
+    let n = spec::estimate::micelle_monomers(spec);
+    let rate = spec::estimate::micelle_rate(threads);
+    let seconds = spec::estimate::wall_time(steps as f64, n, rate);
+    eprintln!(
+        "estimate: {steps} steps of {n:.0} monomers, memory ~{}, ~{} on {threads} thread(s) (at {rate:.2e} monomer-steps/s, docs/performance.md)",
+        budget::bytes(spec::estimate::micelle_memory(spec).total()),
+        budget::duration(seconds)
+    );
+    Ok(())
+}
+
+/// Refuses a `--steps` above the step limit (the spec's plan was checked at validation).
+fn check_steps(steps: Option<u64>) -> Result<(), String> {
+    let limit = Budget::current().steps;
+    match steps {
+        Some(n) if n > limit => Err(format!(
+            "--steps {n}: allowed at most the step limit of {limit} (raise it with --max-steps N)"
+        )),
+        _ => Ok(()),
+    }
+}

@@ -1,0 +1,213 @@
+//! Resource limits: what a spec may ask of the machine, checked at validation.
+//!
+//! Every allocation whose size follows from spec numbers (the micelle placement grid, cell and
+//! neighbour lists, per-particle arrays, the Hydra network, the observables a run keeps in
+//! memory) is estimated from the spec before anything is allocated, and so are the steps a run
+//! plans. A spec above a limit is refused with the estimate in the message, so that a typo in a
+//! box length is an error, not an abort or a week of computing. The limits are the process's
+//! [`Budget`]: [`Budget::default`] unless the command line raised it (`somersault --max-memory
+//! GIB --max-steps N`, see `docs/reliability.md`).
+//!
+//! The estimates are upper estimates of the data the run holds (a few per cent of slack for the
+//! allocator and the code are not counted); [`Estimate`] keeps the parts so that a message can
+//! say what is large.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The default memory limit [bytes]: 4 GiB, half of a small machine's memory; the default
+/// micelle spec needs ~40 MiB and the default Hydra ~20 MiB.
+pub const DEFAULT_MEMORY_BYTES: u64 = 4 << 30;
+/// The default step limit: 10⁹ steps, about 3 h of the default Hydra (at the measured
+/// [`HYDRA_BEAD_STEPS_PER_S`]) and 2 days of the default micelle system on one core.
+pub const DEFAULT_STEPS: u64 = 1_000_000_000;
+
+/// Hydra throughput used for wall-time estimates [bead-steps/s]: the default spec run with
+/// `somersault run data/hydra/default.toml --out …` (recording and observables included),
+/// 397 064 steps of 500 beads in 4.1 s on the 2-core development machine, under load.
+pub const HYDRA_BEAD_STEPS_PER_S: f64 = 4.8e7;
+/// Micelle throughput per thread used for wall-time estimates [monomer-steps/s]: the default
+/// system on one thread in `docs/performance.md` (3.13·10⁶; 5.36·10⁶ on two: each extra
+/// thread adds 0.71 of one, which the estimate applies).
+pub const MICELLE_MONOMER_STEPS_PER_S: f64 = 3.13e6;
+
+static MEMORY: AtomicU64 = AtomicU64::new(DEFAULT_MEMORY_BYTES);
+static STEPS: AtomicU64 = AtomicU64::new(DEFAULT_STEPS);
+
+/// The limits a spec is validated against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Budget {
+    /// Largest estimated memory of a run [bytes].
+    pub memory_bytes: u64,
+    /// Largest number of steps a run may plan.
+    pub steps: u64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Self {
+            memory_bytes: DEFAULT_MEMORY_BYTES,
+            steps: DEFAULT_STEPS,
+        }
+    }
+}
+
+impl Budget {
+    /// The limits of this process (the defaults unless [`Budget::install`] raised them).
+    pub fn current() -> Self {
+        Self {
+            memory_bytes: MEMORY.load(Ordering::Relaxed),
+            steps: STEPS.load(Ordering::Relaxed),
+        }
+    }
+
+    /// Makes these the limits of this process (the command line does this once, before it
+    /// loads anything).
+    pub fn install(self) {
+        MEMORY.store(self.memory_bytes, Ordering::Relaxed);
+        STEPS.store(self.steps, Ordering::Relaxed);
+    }
+}
+
+/// An estimate of a run's memory, by part.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Estimate {
+    /// (what, bytes, the spec field that sizes it), largest first once [`Estimate::sorted`].
+    pub parts: Vec<(String, f64, &'static str)>,
+}
+
+impl Estimate {
+    /// Adds a part of `bytes` (a float: a spec can ask for more than `u64` holds).
+    pub fn add(&mut self, what: impl Into<String>, bytes: f64, field: &'static str) {
+        self.parts.push((what.into(), bytes, field));
+    }
+
+    /// The total [bytes].
+    pub fn total(&self) -> f64 {
+        self.parts.iter().map(|p| p.1).sum()
+    }
+
+    /// The parts, largest first.
+    pub fn sorted(mut self) -> Self {
+        self.parts
+            .sort_by(|a, b| b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal));
+        self
+    }
+
+    /// The field that sizes the largest part.
+    pub fn driver(&self) -> &'static str {
+        self.parts
+            .iter()
+            .max_by(|a, b| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
+            .map_or("-", |p| p.2)
+    }
+}
+
+impl std::fmt::Display for Estimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let sorted = self.clone().sorted();
+        write!(f, "{}", bytes(self.total()))?;
+        let shown: Vec<String> = sorted
+            .parts
+            .iter()
+            .take(3)
+            .map(|(what, b, _)| format!("{what} {}", bytes(*b)))
+            .collect();
+        if !shown.is_empty() {
+            write!(f, " ({})", shown.join(", "))?;
+        }
+        Ok(())
+    }
+}
+
+/// A byte count for people: "12.3 MiB".
+pub fn bytes(b: f64) -> String {
+    const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut v = b;
+    let mut unit = 0;
+    while v >= 1024.0 && unit + 1 < UNITS.len() {
+        v /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{v:.0} B")
+    } else {
+        format!("{v:.1} {}", UNITS[unit])
+    }
+}
+
+/// A wall time for people: "3.2 s", "4.1 min", "2.5 h", "3.1 days".
+pub fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.1} s")
+    } else if seconds < 7200.0 {
+        format!("{:.1} min", seconds / 60.0)
+    } else if seconds < 2.0 * 86400.0 {
+        format!("{:.1} h", seconds / 3600.0)
+    } else {
+        format!("{:.1} days", seconds / 86400.0)
+    }
+}
+
+impl crate::Checker<'_> {
+    /// Fails when `estimate` exceeds the memory limit, naming the field that sizes its largest
+    /// part, the estimate and how to raise the limit.
+    pub fn memory(
+        &self,
+        estimate: &Estimate,
+        value: impl std::fmt::Display,
+    ) -> Result<(), crate::SpecError> {
+        let limit = Budget::current().memory_bytes;
+        let total = estimate.total();
+        self.require(
+            total.is_finite() && total <= limit as f64,
+            estimate.driver(),
+            value,
+            &format!(
+                "a value for which the run fits the memory limit of {} (this spec needs an estimated {estimate}); raise the limit with --max-memory GIB if the machine has it",
+                bytes(limit as f64)
+            ),
+        )
+    }
+
+    /// Fails when a run plans more than the step limit.
+    pub fn steps(
+        &self,
+        field: &str,
+        value: impl std::fmt::Display,
+        planned: f64,
+        why: &str,
+    ) -> Result<(), crate::SpecError> {
+        let limit = Budget::current().steps;
+        self.require(
+            planned.is_finite() && planned <= limit as f64,
+            field,
+            value,
+            &format!(
+                "a value for which the run plans at most the step limit of {limit} steps (this one plans {planned:.3e}{why}); raise the limit with --max-steps N"
+            ),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn byte_counts_read_as_people_write_them() {
+        assert_eq!(bytes(512.0), "512 B");
+        assert_eq!(bytes(1536.0), "1.5 KiB");
+        assert_eq!(bytes(4.0 * 1024.0 * 1024.0 * 1024.0), "4.0 GiB");
+        assert_eq!(bytes(3.0e15), "2.7 PiB");
+    }
+
+    #[test]
+    fn the_estimate_names_its_largest_part() {
+        let mut e = Estimate::default();
+        e.add("a", 10.0, "x.a");
+        e.add("b", 30.0, "x.b");
+        assert_eq!(e.driver(), "x.b");
+        assert_eq!(e.total(), 40.0);
+        assert!(e.to_string().starts_with("40 B (b 30 B, a 10 B)"), "{e}");
+    }
+}
