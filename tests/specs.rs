@@ -48,21 +48,39 @@ fn good_specs_load_and_build() {
     }
 }
 
+/// How a bad fixture fails: its message and field (`Some("-")` when it loads and builds).
+fn failure(path: &Path) -> (String, Option<String>) {
+    let shown = path.display().to_string();
+    if is_micelle(path) {
+        return match MicelleSpec::load(path, &[]) {
+            Err(e) => (e.to_string(), e.field().map(String::from)),
+            Ok(_) => (String::new(), Some("-".into())),
+        };
+    }
+    match HydraSpec::load(path, &[]) {
+        Err(e) => (e.to_string(), e.field().map(String::from)),
+        Ok(spec) => match model_build::build(&spec) {
+            Err(e) => (format!("{shown}: {e}"), e.field().map(String::from)),
+            Ok(_) => (String::new(), Some("-".into())),
+        },
+    }
+}
+
 #[test]
 fn bad_specs_name_file_field_and_allowed_values() {
     for path in fixtures("bad") {
         let field = header(&path, "expect-field");
         let text = header(&path, "expect-text");
-        let loaded = if is_micelle(&path) {
-            MicelleSpec::load(&path, &[]).map(|_| ())
-        } else {
-            HydraSpec::load(&path, &[]).map(|_| ())
+        // (message, field): from loading, or else from building (what depends on the derived
+        // time step, such as the planned steps, is checked there; the CLI prefixes the file)
+        let (message, failed_on) = failure(&path);
+        let message = match failed_on {
+            Some(f) if f == "-" => panic!(
+                "{} loaded and built but should fail on {field}",
+                path.display()
+            ),
+            _ => message,
         };
-        let err = match loaded {
-            Ok(()) => panic!("{} loaded but should fail on {field}", path.display()),
-            Err(e) => e,
-        };
-        let message = err.to_string();
         assert!(
             message.contains(&path.display().to_string()),
             "{}: message does not name the file: {message}",
@@ -70,7 +88,7 @@ fn bad_specs_name_file_field_and_allowed_values() {
         );
         if field != "-" {
             assert_eq!(
-                err.field(),
+                failed_on.as_deref(),
                 Some(field.as_str()),
                 "{}: {message}",
                 path.display()

@@ -146,6 +146,14 @@ pub fn micelle_memory(spec: &MicelleSpec) -> Estimate {
             "potentials.table.intervals_inner",
         );
     }
+    let bulk = spec.system.box_lengths[2] - 2.0 * spec.shear.wall_thickness;
+    let layers = (bulk / spec.shear.layer_thickness).max(1.0);
+    // per layer: counts, momenta, v², the profile sums and their recorded copies
+    e.add(
+        format!("{layers:.0} layers"),
+        layers * 256.0,
+        "shear.layer_thickness",
+    );
     e.add("recorder buffers", RECORDER_BYTES, "-");
     e
 }

@@ -381,7 +381,9 @@ impl MicelleSpec {
                 "a thickness >= 0 leaving at least one layer between the walls (2 × thickness + layer_thickness <= box z = {lz})"
             ),
         )?;
-        c.positive("shear.layer_thickness", sh.layer_thickness, lz)?;
+        // a layer thinner than 0.01 σ holds no monomer on average at the thesis's densities,
+        // and the layer arrays (sized by (box z - walls) / thickness) stay bounded
+        c.range("shear.layer_thickness", sh.layer_thickness, 0.01, lz)?;
         c.require(
             sh.thermostat_every >= 1,
             "shear.thermostat_every",
@@ -421,6 +423,7 @@ impl MicelleSpec {
         let value = match memory.driver() {
             "system.box_lengths" => format!("{:?}", s.box_lengths),
             "system.min_separation" => s.min_separation.to_string(),
+            "shear.layer_thickness" => sh.layer_thickness.to_string(),
             "potentials.cross.cutoff" => p.cross.cutoff.to_string(),
             "potentials.like.cutoff" => p.like.cutoff.to_string(),
             "potentials.table.intervals_inner" => p

@@ -1,0 +1,223 @@
+//! Bounded resources end to end (issue 19): specs that ask for too much memory or too many
+//! steps are refused before anything is allocated, with the estimate in the message, also
+//! under an address-space limit; `--threads` far above the cores is refused at once; a run
+//! prints its estimates before its first step; the limits can be raised.
+
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_somersault")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("somersault-limits-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+/// Runs `somersault ARGS` under `ulimit -v KIB` (address space), so that an allocation the
+/// estimate should have prevented fails instead of swapping the machine.
+fn under_address_limit(kib: u64, args: &[&str]) -> Output {
+    let script = format!("ulimit -v {kib}; exec \"$0\" \"$@\"");
+    Command::new("bash")
+        .arg("-c")
+        .arg(script)
+        .arg(exe())
+        .args(args)
+        .output()
+        .expect("bash")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// 1 GiB of address space: the default micelle system runs in it (~40 MiB of data, thread
+/// stacks and allocator arenas included).
+const ONE_GIB_KIB: u64 = 1 << 20;
+
+#[test]
+fn a_spec_that_asks_for_too_much_memory_is_refused_with_the_estimate_and_does_not_abort() {
+    let dir = tmp("memory");
+    let spec = root().join("tests/fixtures/specs/bad/micelle_too_much_memory.toml");
+    let out_file = dir.join("x.mcap");
+    let out = under_address_limit(
+        ONE_GIB_KIB,
+        &[
+            "micelle",
+            "run",
+            spec.to_str().expect("utf-8"),
+            "--out",
+            out_file.to_str().expect("utf-8"),
+        ],
+    );
+    let err = text(&out.stderr);
+    // exit 1 with the message, not 134 (abort) or a signal
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("system.density")
+            && err.contains("memory limit of 4.0 GiB")
+            && err.contains("needs an estimated 676.6 GiB")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_separation_near_zero_places_the_monomers_in_bounded_memory() {
+    // main asked for 4096³ cells (1.6 TB) here and aborted; the grid now has at most one cell
+    // per monomer, so the run fits 1 GiB of address space
+    let dir = tmp("separation");
+    let out_file = dir.join("x.mcap");
+    let spec = root().join("data/micelle/default.toml");
+    let out = under_address_limit(
+        ONE_GIB_KIB,
+        &[
+            "micelle",
+            "run",
+            spec.to_str().expect("utf-8"),
+            "--set",
+            "system.min_separation=1e-9",
+            "--steps",
+            "2",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+            out_file.to_str().expect("utf-8"),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn threads_far_above_the_cores_are_refused_at_once() {
+    let dir = tmp("threads");
+    let mut child = Command::new(exe())
+        .args(["micelle", "run"])
+        .arg(root().join("data/micelle/default.toml"))
+        .args(["--threads", "5000", "--steps", "100", "--quiet", "--out"])
+        .arg(dir.join("x.mcap"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let start = Instant::now();
+    // main spawned 5000 polling workers on the machine's cores and made no progress
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("poll") {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("--threads 5000 still running after 30 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    assert!(!status.success());
+    assert!(
+        err.contains("--threads 5000: allowed 1 to") && err.contains("cores"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn planned_steps_far_above_the_limit_are_refused_and_the_limit_can_be_raised() {
+    let spec = root().join("tests/fixtures/specs/bad/planned_steps_above_limit.toml");
+    let out = Command::new(exe())
+        .arg("validate")
+        .arg(&spec)
+        .output()
+        .expect("validate");
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("integrator.duration")
+            && err.contains("step limit of 1000000000")
+            && err.contains("plans 1.985e11 steps"),
+        "{err}"
+    );
+    // the documented flag raises it (validate builds the network, it runs nothing)
+    let out = Command::new(exe())
+        .args(["--max-steps", "1e12", "validate"])
+        .arg(&spec)
+        .output()
+        .expect("validate");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // and so does --max-memory for the memory limit
+    let default = root().join("data/hydra/default.toml");
+    let huge = [
+        "validate",
+        "--set",
+        "integrator.duration=1e9",
+        "--max-steps",
+        "1e12",
+    ];
+    let out = Command::new(exe())
+        .args(huge)
+        .arg(&default)
+        .output()
+        .expect("validate");
+    let err = text(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains("output.observables_interval")
+            && err.contains("memory limit"),
+        "{err}"
+    );
+    let out = Command::new(exe())
+        .args(huge)
+        .args(["--max-memory", "1000"])
+        .arg(&default)
+        .output()
+        .expect("validate");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+#[test]
+fn a_run_prints_its_estimates_before_the_first_step() {
+    let out = Command::new(exe())
+        .args(["run", "--steps", "100"])
+        .arg(root().join("data/hydra/default.toml"))
+        .output()
+        .expect("run");
+    let err = text(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("estimate: 100 steps of 500 beads, memory ~")
+            && first.contains("bead-steps/s"),
+        "{err}"
+    );
+    let dir = tmp("estimate");
+    let out = Command::new(exe())
+        .args(["micelle", "run"])
+        .arg(root().join("data/micelle/default.toml"))
+        .args(["--steps", "2", "--threads", "1", "--out"])
+        .arg(dir.join("x.mcap"))
+        .output()
+        .expect("micelle run");
+    let err = text(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("estimate: 2 steps of 12960 monomers, memory ~")
+            && err.contains("on 1 thread(s)"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
