@@ -202,14 +202,27 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             by_springs
         }
     };
-    let max_fraction = spec::hydra::MAX_STABILITY_FRACTION;
-    if spec.integrator.time_step > 0.0 && time_step > max_fraction * stability_limit {
-        // the same measured bound as the auto step's fraction (docs/model.md §5.1)
+    // Elastic springs: the same measured bound as the auto step's fraction (docs/model.md
+    // §5.1: the floor impacts, not the springs, set it). With dashpots the impacts are damped
+    // and the sweep does not apply: the variants' fixed steps (docs/model.md §10) run at up to
+    // 0.47 of the limit, so there only the linear bound 2/omega_max holds.
+    let (max_fraction, why) = if spec.elasticity.retardation_time > 0.0 {
+        (
+            1.0,
+            "the linear bound: with dashpots the measured sweep does not apply",
+        )
+    } else {
+        (
+            spec::hydra::MAX_STABILITY_FRACTION,
+            "the largest fraction a measured sweep shows stable, docs/model.md section 5.1",
+        )
+    };
+    if spec.integrator.time_step > 0.0 && time_step >= max_fraction * stability_limit {
         return Err(BuildError::Input {
             field: "integrator.time_step".into(),
             value: time_step.to_string(),
             detail: format!(
-                "allowed a step of at most {max_fraction} x the stability limit 2/omega_max = {stability_limit:.5} su of the stiffest bead, i.e. {:.5} su (the largest fraction a measured sweep shows stable, docs/model.md section 5.1); use a smaller step or time_step = 0 (auto)",
+                "allowed a step of at most {max_fraction} x the stability limit 2/omega_max = {stability_limit:.5} su of the stiffest bead, i.e. {:.5} su ({why}); use a smaller step or time_step = 0 (auto)",
                 max_fraction * stability_limit
             ),
         });
