@@ -89,3 +89,42 @@ fn the_refused_steps_do_blow_up_so_the_bound_is_not_vacuous() {
         assert!(err.contains("blow-up"), "dt {dt}: {err}");
     }
 }
+
+#[test]
+fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
+    // One free bead on a spring to an anchored one, at hω = 1.9 (inside 2/ω_max) with drag
+    // h·γ/m from 0 to 100: the damped Verlet step of section 5 stays bounded, so the drag
+    // needs no term in the step check (docs/model.md §5.1).
+    use integrate::force::{Force, ForceSet};
+    use integrate::springs::HarmonicSprings;
+    use integrate::verlet::{DampedVerlet, Variant};
+    let (k, m, rest) = (1.0, 1.0, 1.0);
+    let dt = 1.9 / (k / m).sqrt();
+    for hc in [0.0, 0.1, 1.0, 10.0, 100.0] {
+        let gamma = hc * m / dt;
+        let mut springs = HarmonicSprings::new();
+        springs.add(0, 1, k, rest, 0);
+        let forces: Vec<Box<dyn Force>> = vec![Box::new(springs)];
+        let integrator = DampedVerlet::new(
+            dt,
+            vec![m, m],
+            vec![0.0, gamma],
+            vec![true, false],
+            Variant::Corrected,
+        );
+        let start = [[0.0; 3], [rest + 0.1, 0.0, 0.0]];
+        let mut sim = integrate::Simulation::new(
+            integrate::State::at_rest(start.to_vec()),
+            integrator,
+            ForceSet::new(forces),
+            1e3,
+        );
+        let mut largest: f64 = 0.0;
+        for _ in 0..10_000 {
+            sim.step().unwrap_or_else(|e| panic!("h c = {hc}: {e}"));
+            largest = largest.max((sim.state.x[1][0] - rest).abs());
+        }
+        // |λ| < 1: the stretch never grows past a small multiple of the initial 0.1
+        assert!(largest < 0.5, "h c = {hc}: stretch reached {largest}");
+    }
+}
