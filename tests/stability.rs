@@ -98,7 +98,7 @@ fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
     use integrate::force::{Force, ForceSet};
     use integrate::springs::HarmonicSprings;
     use integrate::verlet::{DampedVerlet, Variant};
-    let (k, m, rest) = (1.0, 1.0, 1.0);
+    let (k, m, rest): (f64, f64, f64) = (1.0, 1.0, 1.0);
     let dt = 1.9 / (k / m).sqrt();
     for hc in [0.0, 0.1, 1.0, 10.0, 100.0] {
         let gamma = hc * m / dt;
