@@ -4,41 +4,48 @@ use crate::bending::BendingSample;
 use std::fmt::Write;
 use trajectory::Observables;
 
+/// The header line of the observables series (with its newline).
+pub const OBSERVABLES_HEADER: &str = "step,time,time_ms,kinetic,potential,potential_shoulder,potential_basal,potential_gravity,potential_floor,tip_height,tip_x,tip_y,junction_force,junction_force_axial,shoulder_vx,shoulder_vy,shoulder_vz,basal_vx,basal_vy,basal_vz,momentum_difference_x,drag_power\n";
+
 /// Header and rows of the observables series.
 pub fn observables(series: &[Observables]) -> String {
-    let mut out = String::from(
-        "step,time,time_ms,kinetic,potential,potential_shoulder,potential_basal,potential_gravity,potential_floor,tip_height,tip_x,tip_y,junction_force,junction_force_axial,shoulder_vx,shoulder_vy,shoulder_vz,basal_vx,basal_vy,basal_vz,momentum_difference_x,drag_power\n",
-    );
+    let mut out = String::from(OBSERVABLES_HEADER);
     for s in series {
-        let row = [
-            s.time,
-            s.time_ms,
-            s.kinetic,
-            s.potential,
-            s.potential_shoulder,
-            s.potential_basal,
-            s.potential_gravity,
-            s.potential_floor,
-            s.tip_height,
-            s.tip_x,
-            s.tip_y,
-            s.junction_force,
-            s.junction_force_axial,
-            s.shoulder_velocity[0],
-            s.shoulder_velocity[1],
-            s.shoulder_velocity[2],
-            s.basal_velocity[0],
-            s.basal_velocity[1],
-            s.basal_velocity[2],
-            s.momentum_difference_x,
-            s.drag_power,
-        ];
-        let _ = write!(out, "{}", s.step);
-        for v in row {
-            let _ = write!(out, ",{v}");
-        }
-        out.push('\n');
+        out.push_str(&observables_row(s));
     }
+    out
+}
+
+/// One row of the observables series (with its newline), for writers that stream.
+pub fn observables_row(s: &Observables) -> String {
+    let row = [
+        s.time,
+        s.time_ms,
+        s.kinetic,
+        s.potential,
+        s.potential_shoulder,
+        s.potential_basal,
+        s.potential_gravity,
+        s.potential_floor,
+        s.tip_height,
+        s.tip_x,
+        s.tip_y,
+        s.junction_force,
+        s.junction_force_axial,
+        s.shoulder_velocity[0],
+        s.shoulder_velocity[1],
+        s.shoulder_velocity[2],
+        s.basal_velocity[0],
+        s.basal_velocity[1],
+        s.basal_velocity[2],
+        s.momentum_difference_x,
+        s.drag_power,
+    ];
+    let mut out = s.step.to_string();
+    for v in row {
+        let _ = write!(out, ",{v}");
+    }
+    out.push('\n');
     out
 }
 

@@ -1,32 +1,71 @@
 //! `somersault analyze`: a recorded run → versioned JSON result (+ CSV series).
 
+use crate::outputs::{self, Output};
+use crate::staged::{self, Staged};
 use std::path::Path;
 
 fn opt(v: Option<f64>, unit: &str) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.4} {unit}"))
 }
 
-/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers.
-pub fn analyze(file: &Path, out: &Path, csv: Option<&Path>) -> Result<(), String> {
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
-    let source = file.display().to_string();
-    let result = analyze::run::analyze(&rec, &source).map_err(|e| e.to_string())?;
-    let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-    std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers. Every
+/// output is checked and created (as `NAME.part`) before the file is read.
+pub fn analyze(file: &Path, out: &Path, csv: Option<&Path>, force: bool) -> Result<(), String> {
+    let series = csv.map(|dir| (dir.join("observables.csv"), dir.join("bending.csv")));
+    let mut planned = vec![Output::staged(out, "--out")];
+    if let Some((a, b)) = &series {
+        planned.push(Output::staged(a, "--csv"));
+        planned.push(Output::staged(b, "--csv"));
+    }
+    outputs::check(&[file], &planned, force)?;
     if let Some(dir) = csv {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let write = |name: &str, text: String| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
-        };
-        write(
-            "observables.csv",
-            analyze::csv::observables(&rec.observables),
-        )?;
-        write(
-            "bending.csv",
-            analyze::csv::bending(&result.bending.samples),
-        )?;
+    }
+    let json_out = Staged::create(out)?;
+    let csv_out = match &series {
+        Some((a, b)) => {
+            let first = Staged::create(a);
+            let second = Staged::create(b);
+            match (first, second) {
+                (Ok(x), Ok(y)) => Some((x, y)),
+                (x, y) => {
+                    json_out.discard();
+                    let mut why = None;
+                    for r in [x, y] {
+                        match r {
+                            Ok(s) => s.discard(),
+                            Err(e) => why = why.or(Some(e)),
+                        }
+                    }
+                    return Err(why.unwrap_or_default());
+                }
+            }
+        }
+        None => None,
+    };
+    let analysed = record::reader::read(file)
+        .map_err(|e| e.to_string())
+        .and_then(|rec| {
+            let result = analyze::run::analyze(&rec, &file.display().to_string())
+                .map_err(|e| e.to_string())?;
+            let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+            Ok((rec, result, json))
+        });
+    let (rec, result, json) = match analysed {
+        Ok(a) => a,
+        Err(e) => {
+            json_out.discard();
+            if let Some((x, y)) = csv_out {
+                x.discard();
+                y.discard();
+            }
+            return Err(e);
+        }
+    };
+    staged::write_whole(json_out, &(json + "\n"))?;
+    if let Some((x, y)) = csv_out {
+        staged::write_whole(x, &analyze::csv::observables(&rec.observables))?;
+        staged::write_whole(y, &analyze::csv::bending(&result.bending.samples))?;
     }
     let r = &result;
     if !r.recording.finished {

@@ -1,10 +1,12 @@
 //! `somersault build` and `somersault validate`.
 
+use crate::outputs::{self, Output};
 use crate::source;
 use std::path::Path;
 
 /// Builds a spec into a network file and prints what was built.
-pub fn build(spec: &Path, out: &Path, sets: &[String]) -> Result<(), String> {
+pub fn build(spec: &Path, out: &Path, sets: &[String], force: bool) -> Result<(), String> {
+    outputs::check(&[spec], &[Output::staged(out, "--out")], force)?;
     let (_, net) = source::build_spec(spec, sets)?;
     network::file::write(&net, out).map_err(|e| e.to_string())?;
     let r = &net.report;

@@ -1,7 +1,29 @@
 //! `somersault export lammps SPEC --out DIR`: the same model as LAMMPS input files.
 
+use crate::outputs::{self, Output};
 use spec::micelle::MicelleSpec;
 use std::path::Path;
+
+/// The files a micelle export writes into its folder.
+const MICELLE_FILES: [&str; 5] = [
+    "micelle.data",
+    "micelle.table",
+    "in.micelle",
+    "in.shear",
+    "in.forces",
+];
+/// The files a Hydra export writes into its folder.
+const HYDRA_FILES: [&str; 2] = ["hydra.data", "in.hydra"];
+
+/// Refuses to write the export's files over its inputs, special files or (without `--force`)
+/// existing files.
+fn check_outputs(dir: &Path, names: &[&str], inputs: &[&Path], force: bool) -> Result<(), String> {
+    let planned: Vec<Output> = names
+        .iter()
+        .map(|n| Output::plain(&dir.join(n), "--out"))
+        .collect();
+    outputs::check(inputs, &planned, force)
+}
 
 /// Writes LAMMPS files for a spec into `dir`; `state` takes positions and velocities from the
 /// last state of a recorded run instead of the built start.
@@ -11,15 +33,25 @@ pub fn lammps(
     dir: &Path,
     state: Option<&Path>,
     steps: u64,
+    force: bool,
 ) -> Result<(), String> {
     let text = spec::read_text(spec_path).map_err(|e| e.to_string())?;
     let kind = text
         .parse::<toml::Table>()
         .ok()
         .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)));
+    let inputs: Vec<&Path> = std::iter::once(spec_path).chain(state).collect();
     if kind.as_deref() != Some("micelle") {
+        if let Some(p) = state {
+            return Err(format!(
+                "--state {}: not supported for Hydra exports: the LAMMPS script starts the network from its built pose at rest (`velocity all set 0 0 0`), and a recorded state would need the run's elapsed time and remaining steps as well; export without --state",
+                p.display()
+            ));
+        }
+        check_outputs(dir, &HYDRA_FILES, &inputs, force)?;
         return hydra(spec_path, sets, dir, steps);
     }
+    check_outputs(dir, &MICELLE_FILES, &inputs, force)?;
     let steps = if steps == 0 { 10_000 } else { steps };
     let spec = MicelleSpec::load(spec_path, sets).map_err(|e| e.to_string())?;
     let sys =

@@ -1,5 +1,7 @@
 //! `somersault micelle run | resume | analyze`: the wormlike-micelle model of chapter 5.
 
+use crate::outputs::{self, Output};
+use crate::staged::{self, Staged};
 use record::micelle::MicelleRecorder;
 use spec::micelle::MicelleSpec;
 use std::path::Path;
@@ -14,6 +16,8 @@ pub struct MicelleArgs<'a> {
     pub checkpoint_every: Option<u64>,
     pub threads: Option<usize>,
     pub quiet: bool,
+    /// Replace existing outputs and discard leftover `.part` files.
+    pub force: bool,
 }
 
 /// The recorder plus the last observables, for the summary.
@@ -64,6 +68,21 @@ pub fn run(
         }
         (None, None) => return Err("nothing to run".into()),
     };
+    let every = args
+        .checkpoint_every
+        .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
+    let checkpoint_path = every.map(|_| args.out.with_extension("ckpt"));
+    let input = spec_path.map(|(p, _)| p).or(checkpoint).unwrap_or(args.out);
+    let mut planned = vec![Output::staged(args.out, "--out")];
+    planned.extend(
+        checkpoint_path
+            .as_deref()
+            .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
+    );
+    outputs::check(&[input], &planned, args.force)?;
+    if let Some(p) = &checkpoint_path {
+        staged::probe(p)?;
+    }
     let recorder = MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION)
         .map_err(|e| e.to_string())?;
     let mut tee = Tee {
@@ -75,9 +94,6 @@ pub fn run(
         signal_hook::flag::register(signal, stop.clone())
             .map_err(|e| format!("cannot install the signal handler: {e}"))?;
     }
-    let every = args
-        .checkpoint_every
-        .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
     let checkpoint_fn: Option<(u64, Arc<runner::micelle::MicelleCheckpointFn>)> = every.map(|n| {
         let path = args.out.with_extension("ckpt");
         let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
@@ -124,13 +140,28 @@ pub fn run(
         Err(e @ runner::RunError::Interrupted { step, .. }) => {
             ("interrupted", *step, e.to_string())
         }
-        Err(e) => ("failed", 0, e.to_string()),
+        Err(e @ runner::RunError::Sink { step, .. }) => ("failed", *step, e.to_string()),
     };
     let Tee { recorder, last } = tee;
-    let written = recorder
-        .finish(outcome_name, steps, &message)
-        .map_err(|e| e.to_string())?;
-    outcome.map_err(|e| format!("{e} (trajectory up to this point: {})", written.display()))?;
+    // an error finishing the file never hides the run's own error (which carries the OS
+    // cause of a failed write)
+    let written = recorder.finish(outcome_name, steps, &message);
+    let written = match (outcome, written) {
+        (Ok(_), Ok(w)) => w,
+        (Ok(_), Err(e)) => return Err(e.to_string()),
+        (Err(e), Ok(w)) => {
+            return Err(format!(
+                "{e} (trajectory up to this point: {})",
+                w.display()
+            ));
+        }
+        (Err(e), Err(f)) => {
+            return Err(format!(
+                "{e}; also: {f} (the unfinished trajectory is kept as {})",
+                record::writer::Recorder::partial_path(args.out).display()
+            ));
+        }
+    };
     let n = sys.x.len() as f64;
     let done = (steps - first) as f64;
     println!(
@@ -156,12 +187,26 @@ pub fn run(
 }
 
 /// Measures a recorded micelle run: averaged layer profiles and chain statistics.
-pub fn analyze(file: &Path, out: &Path) -> Result<(), String> {
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
-    let result = analyze::micelle::result::analyse_recording(&rec, &file.display().to_string())
-        .map_err(|e| e.to_string())?;
-    let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-    std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+pub fn analyze(file: &Path, out: &Path, force: bool) -> Result<(), String> {
+    outputs::check(&[file], &[Output::staged(out, "--out")], force)?;
+    let json_out = Staged::create(out)?;
+    let analysed = record::reader::read(file)
+        .map_err(|e| e.to_string())
+        .and_then(|rec| {
+            let result =
+                analyze::micelle::result::analyse_recording(&rec, &file.display().to_string())
+                    .map_err(|e| e.to_string())?;
+            let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+            Ok((rec, result, json))
+        });
+    let (rec, result, json) = match analysed {
+        Ok(a) => a,
+        Err(e) => {
+            json_out.discard();
+            return Err(e);
+        }
+    };
+    staged::write_whole(json_out, &(json + "\n"))?;
     println!("{}", result.summary());
     if let Some(why) = &rec.damage {
         println!("note: the file is damaged or cut off; read up to the damage: {why}");

@@ -1,13 +1,19 @@
-//! `somersault run`: spec or network → MCAP trajectory, with a printed summary.
+//! `somersault run`: spec or network → MCAP trajectory, with a printed summary. Every output
+//! (trajectory, CSV, checkpoint) is checked and created before the first step; the CSV is
+//! streamed like the trajectory and ends with the run's status.
 
+use crate::outputs::{self, Output};
+use crate::staged::{self, Staged};
 use crate::{source, summary};
 use record::writer::{Recorder, RunStatus};
 use std::path::Path;
 use trajectory::{MemorySink, Observables, Sink, StateFrame};
 
-/// The recorder (if any) plus an in-memory copy of the observables for the summary.
+/// The recorder (if any), the CSV (if any) plus an in-memory copy of the observables for the
+/// summary.
 struct Tee {
     recorder: Option<Recorder>,
+    csv: Option<Staged>,
     memory: MemorySink,
 }
 
@@ -18,6 +24,13 @@ impl Sink for Tee {
     }
     fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
         let _ = self.memory.observables(sample);
+        if let Some(csv) = &mut self.csv {
+            csv.write(&analyze::csv::observables_row(sample))
+                .map_err(|source| record::RecordError::Io {
+                    path: csv.partial().display().to_string(),
+                    source,
+                })?;
+        }
         self.recorder
             .as_mut()
             .map_or(Ok(()), |r| r.observables(sample))
@@ -42,10 +55,68 @@ pub struct RunArgs<'a> {
     pub csv: Option<&'a Path>,
     pub checkpoint_every: Option<u64>,
     pub quiet: bool,
+    /// Replace existing outputs and discard leftover `.part` files.
+    pub force: bool,
+}
+
+/// Checks every output against the input and each other, then creates them (checkpoint probe,
+/// CSV, trajectory) so that a path that cannot be written fails before the first step.
+fn open_outputs(
+    input: &Path,
+    args: &RunArgs,
+    header: impl FnOnce() -> record::writer::RunHeader,
+) -> Result<(Option<Recorder>, Option<Staged>), String> {
+    let checkpoint = match (args.checkpoint_every, args.out) {
+        (Some(_), Some(out)) => Some(out.with_extension("ckpt")),
+        (Some(_), None) => {
+            return Err(
+                "--checkpoint-every needs --out (the checkpoint is written next to it)".into(),
+            );
+        }
+        _ => None,
+    };
+    let mut planned = Vec::new();
+    planned.extend(args.out.map(|p| Output::staged(p, "--out")));
+    planned.extend(args.csv.map(|p| Output::staged(p, "--csv")));
+    planned.extend(
+        checkpoint
+            .as_deref()
+            .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
+    );
+    outputs::check(&[input], &planned, args.force)?;
+    if let Some(path) = &checkpoint {
+        staged::probe(path)?;
+    }
+    let mut csv = args.csv.map(Staged::create).transpose()?;
+    if let Some(c) = &mut csv
+        && let Err(e) = c.write(analyze::csv::OBSERVABLES_HEADER)
+    {
+        let shown = c.partial().display().to_string();
+        if let Some(c) = csv {
+            c.discard();
+        }
+        return Err(format!("{shown}: {e}"));
+    }
+    let recorder = match args.out {
+        Some(path) => match Recorder::create(path, &header()) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                if let Some(c) = csv {
+                    c.discard();
+                }
+                return Err(e.to_string());
+            }
+        },
+        None => None,
+    };
+    Ok((recorder, csv))
 }
 
 /// Runs (or resumes) and records.
 pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
+    let input = match source {
+        Source::Input(input, _) | Source::Checkpoint(input) => input,
+    };
     let (net, spec_text, checkpoint) = match source {
         Source::Input(input, sets) => {
             let (net, text) = source::network_from(input, sets)?;
@@ -57,15 +128,12 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
         }
     };
     let (steps, quiet) = (args.steps, args.quiet);
-    let recorder = match args.out {
-        Some(path) => Some(
-            Recorder::create(path, &record::hydra::header(&net, spec_text.as_deref()))
-                .map_err(|e| e.to_string())?,
-        ),
-        None => None,
-    };
+    let (recorder, csv) = open_outputs(input, args, || {
+        record::hydra::header(&net, spec_text.as_deref())
+    })?;
     let mut tee = Tee {
         recorder,
+        csv,
         memory: MemorySink::default(),
     };
     // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
@@ -83,11 +151,6 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
                         record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
                     });
                 Some((every, save))
-            }
-            (Some(_), None) => {
-                return Err(
-                    "--checkpoint-every needs --out (the checkpoint is written next to it)".into(),
-                );
             }
             _ => None,
         };
@@ -128,20 +191,65 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
             steps: *step,
             message: e.to_string(),
         },
-        Err(e) => RunStatus {
+        Err(e @ runner::RunError::Sink { step, .. }) => RunStatus {
             outcome: "failed".into(),
-            steps: 0,
+            steps: *step,
             message: e.to_string(),
         },
     };
-    let written = match tee.recorder.take() {
-        Some(r) => Some(r.finish(&status).map_err(|e| e.to_string())?),
-        None => None,
+    // Both files are finished whatever happened, each with the status; an error finishing one
+    // never hides the run's own error (a failed write's OS cause is in that one).
+    let written = tee.recorder.take().map(|r| r.finish(&status));
+    let csv_written = tee.csv.take().map(|mut c| {
+        let line = format!(
+            "# status: {} after {} steps{}\n",
+            status.outcome,
+            status.steps,
+            if status.message.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", status.message.replace('\n', " "))
+            }
+        );
+        match c.write(&line) {
+            Ok(()) => c.finish(),
+            Err(e) => Err(format!(
+                "{}: {e} (what was written before is kept there)",
+                c.partial().display()
+            )),
+        }
+    });
+    let mut problems = Vec::new();
+    let mut kept = Vec::new();
+    match &written {
+        Some(Ok(p)) => kept.push(format!("trajectory up to this point: {}", p.display())),
+        Some(Err(e)) => problems.push(format!(
+            "{e} (the unfinished trajectory is kept as {})",
+            args.out
+                .map(|p| Recorder::partial_path(p).display().to_string())
+                .unwrap_or_default()
+        )),
+        None => {}
+    }
+    match &csv_written {
+        Some(Ok(p)) => kept.push(format!("CSV up to this point: {}", p.display())),
+        Some(Err(e)) => problems.push(e.clone()),
+        None => {}
+    }
+    let outcome = match outcome {
+        Ok(o) if problems.is_empty() => o,
+        Ok(_) => return Err(problems.join("; ")),
+        Err(e) => {
+            let mut message = e.to_string();
+            if !kept.is_empty() {
+                message += &format!(" ({})", kept.join(", "));
+            }
+            for p in problems {
+                message += &format!("; also: {p}");
+            }
+            return Err(message);
+        }
     };
-    let outcome = outcome.map_err(|e| match &written {
-        Some(p) => format!("{e} (trajectory up to this point: {})", p.display()),
-        None => e.to_string(),
-    })?;
     summary::print(
         &net,
         &tee.memory.observables,
@@ -149,11 +257,7 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
         elapsed,
         outcome.steps,
     );
-    if let Some(path) = args.csv {
-        summary::write_csv(path, &tee.memory.observables)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    if let Some(p) = written {
+    if let Some(Ok(p)) = written {
         println!("trajectory: {}", p.display());
     }
     Ok(())

@@ -8,7 +8,9 @@ mod cmd_inspect;
 mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
+mod outputs;
 mod source;
+mod staged;
 mod summary;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,10 @@ enum Command {
         /// Override a spec field: --set elasticity.alpha=1 (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Run a spec or a built network and record the trajectory (MCAP).
     Run {
@@ -80,6 +86,10 @@ enum Command {
         /// Also write observables.csv and bending.csv into this folder.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Write the same model as input files for another engine.
     Export {
@@ -117,6 +127,10 @@ enum ExportCommand {
         /// Steps of the LAMMPS run script (0: the Hydra spec's whole run; micelles: 10000).
         #[arg(long, default_value_t = 0)]
         steps: u64,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -146,6 +160,10 @@ enum MicelleCommand {
         /// Where to write the result (JSON).
         #[arg(long)]
         out: PathBuf,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -167,6 +185,10 @@ struct MicelleOutput {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+    /// default both are refused: nothing already on disk is overwritten).
+    #[arg(long)]
+    force: bool,
 }
 
 impl MicelleOutput {
@@ -177,6 +199,7 @@ impl MicelleOutput {
             checkpoint_every: self.checkpoint_every,
             threads: self.threads,
             quiet: self.quiet,
+            force: self.force,
         }
     }
 }
@@ -199,6 +222,10 @@ struct RunOutput {
     /// Print only the final summary.
     #[arg(long)]
     quiet: bool,
+    /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+    /// default both are refused: nothing already on disk is overwritten).
+    #[arg(long)]
+    force: bool,
 }
 
 impl RunOutput {
@@ -209,6 +236,7 @@ impl RunOutput {
             csv: self.csv.as_deref(),
             checkpoint_every: self.checkpoint_every,
             quiet: self.quiet,
+            force: self.force,
         }
     }
 }
@@ -235,7 +263,12 @@ fn main() -> ExitCode {
     quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),
+        Command::Build {
+            spec,
+            out,
+            sets,
+            force,
+        } => cmd_build::build(&spec, &out, &sets, force),
         Command::Run {
             input,
             sets,
@@ -253,7 +286,8 @@ fn main() -> ExitCode {
                 sets,
                 state,
                 steps,
-            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps),
+                force,
+            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps, force),
         },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
@@ -262,10 +296,17 @@ fn main() -> ExitCode {
             MicelleCommand::Resume { checkpoint, output } => {
                 cmd_micelle::run(None, Some(&checkpoint), &output.args())
             }
-            MicelleCommand::Analyze { file, out } => cmd_micelle::analyze(&file, &out),
+            MicelleCommand::Analyze { file, out, force } => {
+                cmd_micelle::analyze(&file, &out, force)
+            }
         },
         Command::Inspect { file } => cmd_inspect::inspect(&file),
-        Command::Analyze { file, out, csv } => cmd_analyze::analyze(&file, &out, csv.as_deref()),
+        Command::Analyze {
+            file,
+            out,
+            csv,
+            force,
+        } => cmd_analyze::analyze(&file, &out, csv.as_deref(), force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -69,8 +69,3 @@ pub fn print(
         v.straight_height
     );
 }
-
-/// Writes observables as CSV, one row per sample.
-pub fn write_csv(path: &std::path::Path, series: &[Observables]) -> std::io::Result<()> {
-    std::fs::write(path, analyze::csv::observables(series))
-}

@@ -1,6 +1,13 @@
 //! One MCAP file being written: created as `PATH.part` with its metadata and attachments,
 //! messages appended to channels, then finished with a `status` record and renamed to `PATH`.
 //! Shared by the Hydra and micelle recorders.
+//!
+//! The `.part` file is created exclusively and locked (an advisory `flock`) for as long as it is
+//! open, so a second writer given the same name fails at once instead of sharing the file, and
+//! a tool that would discard a stale `.part` can tell whether a run still holds it
+//! ([`McapFile::is_held`]). After the first failed write the `mcap` crate answers every later
+//! call with a generic "attempted another write after a write method failed"; this file keeps
+//! the first error's OS cause (no space, file too large, quota) and reports that instead.
 
 use crate::{RecordError, STATUS_METADATA, log_time_ns};
 use mcap::records::{MessageHeader, Metadata};
@@ -18,6 +25,8 @@ pub struct McapFile {
     partial: PathBuf,
     path: PathBuf,
     time_unit_s: f64,
+    /// The OS cause of the first failed write (kind and text), repeated by every later error.
+    first_failure: std::cell::RefCell<Option<(std::io::ErrorKind, String)>>,
 }
 
 impl McapFile {
@@ -38,10 +47,7 @@ impl McapFile {
     ) -> Result<Self, RecordError> {
         let partial = Self::partial_path(path);
         let shown = partial.display().to_string();
-        let file = File::create(&partial).map_err(|source| RecordError::Io {
-            path: shown.clone(),
-            source,
-        })?;
+        let file = create_exclusive(&partial)?;
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))
@@ -58,6 +64,7 @@ impl McapFile {
             partial,
             path: path.to_path_buf(),
             time_unit_s,
+            first_failure: std::cell::RefCell::new(None),
         };
         for (name, map) in metadata {
             this.writer
@@ -87,12 +94,30 @@ impl McapFile {
         &self.partial
     }
 
-    /// An error about this file.
+    /// An error about this file. The first I/O failure is remembered; the `mcap` crate's
+    /// later "attempted another write after a write method failed" is replaced by it.
     pub fn err(&self, source: mcap::McapError) -> RecordError {
-        RecordError::Mcap {
-            path: self.partial.display().to_string(),
-            source,
+        let path = self.partial.display().to_string();
+        let mut first = self.first_failure.borrow_mut();
+        match (source, first.as_ref()) {
+            (mcap::McapError::AttemptedWriteAfterFailure, Some((kind, text))) => RecordError::Io {
+                path,
+                source: std::io::Error::new(*kind, format!("an earlier write failed: {text}")),
+            },
+            (mcap::McapError::Io(e), None) => {
+                *first = Some((e.kind(), e.to_string()));
+                RecordError::Io { path, source: e }
+            }
+            (mcap::McapError::Io(e), Some(_)) => RecordError::Io { path, source: e },
+            (source, _) => RecordError::Mcap { path, source },
         }
+    }
+
+    /// True when `partial` exists and an open [`McapFile`] (of this or another process)
+    /// still holds its lock, i.e. a run is writing it now.
+    pub fn is_held(partial: &Path) -> bool {
+        File::open(partial)
+            .is_ok_and(|f| matches!(f.try_lock(), Err(std::fs::TryLockError::WouldBlock)))
     }
 
     /// Adds a schema and a channel on `topic`; returns the channel id.
@@ -173,4 +198,31 @@ impl McapFile {
         })?;
         Ok(path)
     }
+}
+
+/// Creates `partial` only if it does not exist yet, and locks it for as long as it is open.
+fn create_exclusive(partial: &Path) -> Result<File, RecordError> {
+    let shown = partial.display().to_string();
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(partial)
+        .map_err(|source| match source.kind() {
+            std::io::ErrorKind::AlreadyExists => RecordError::Io {
+                path: shown.clone(),
+                source: std::io::Error::new(
+                    source.kind(),
+                    "already exists: another run may be writing it now, or a run that was \
+                     killed left it; it is not overwritten",
+                ),
+            },
+            _ => RecordError::Io {
+                path: shown.clone(),
+                source,
+            },
+        })?;
+    // the lock only tells a later tool that this run still holds the file; a file system
+    // without locks (some network mounts) is no reason to refuse the run
+    let _ = file.try_lock();
+    Ok(file)
 }

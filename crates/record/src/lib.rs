@@ -91,6 +91,30 @@ pub enum RecordError {
     },
 }
 
+/// Refuses an observables message that `serde_json` wrote with a `null` where a number was
+/// (it writes NaN and ±∞ that way), naming the field: our reader, the JSON Schema and the
+/// analysis expect numbers, so such a message would make the file unreadable by ourselves.
+/// The runners stop a run as a blow-up before a non-finite observable gets here; this is the
+/// recorder's own guarantee. Observables hold numbers and fixed phase names only, so the
+/// token `null` cannot occur inside a string.
+pub(crate) fn finite_json(json: &[u8]) -> Result<(), String> {
+    let Some(at) = json.windows(4).position(|w| w == b"null") else {
+        return Ok(());
+    };
+    let before = &json[..at];
+    let key = before
+        .iter()
+        .rposition(|&c| c == b'"')
+        .and_then(|end| {
+            let start = before[..end].iter().rposition(|&c| c == b'"')?;
+            std::str::from_utf8(&before[start + 1..end]).ok()
+        })
+        .unwrap_or("?");
+    Err(format!(
+        "observable `{key}` is not a finite number (NaN or infinite); not written, since it would make the file unreadable"
+    ))
+}
+
 /// Physical log time in nanoseconds for a simulation time and time unit \[s\].
 pub fn log_time_ns(time_su: f64, time_unit_s: f64) -> u64 {
     let ns = time_su * time_unit_s * 1e9;

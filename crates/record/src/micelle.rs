@@ -227,6 +227,8 @@ impl MicelleSink for MicelleRecorder {
         self.scratch.clear();
         serde_json::to_writer(&mut self.scratch, sample)
             .map_err(|e| self.decode_err(TOPIC_OBSERVABLES, 1, e.to_string()))?;
+        crate::finite_json(&self.scratch)
+            .map_err(|detail| self.decode_err(TOPIC_OBSERVABLES, 1, detail))?;
         self.emit(1, sample.time)
     }
 

@@ -136,6 +136,12 @@ impl Sink for Recorder {
             index: self.observables_seq as usize,
             detail: e.to_string(),
         })?;
+        crate::finite_json(&self.scratch).map_err(|detail| RecordError::Decode {
+            path: self.file.partial().display().to_string(),
+            topic: TOPIC_OBSERVABLES.into(),
+            index: self.observables_seq as usize,
+            detail,
+        })?;
         let seq = self.observables_seq;
         self.observables_seq += 1;
         self.write(self.observables_channel, seq, sample.time)

@@ -231,8 +231,20 @@ fn drive<S: Sink>(
         let step = sim.state.step;
         let (state_every, observables_every, scene_every) = plan.cadence(step);
         if force_all || step.is_multiple_of(observables_every) {
-            sink.observables(&observer.sample(sim, &net.units))
-                .map_err(sink_err(step))?;
+            let sample = observer.sample(sim, &net.units);
+            // a finite state whose energies or forces overflow f64 is a blow-up too: nothing
+            // measured from it means anything, and the recording stays readable
+            if let Some((name, value)) = sample.first_non_finite() {
+                return Err(RunError::BlowUp(BlowUp {
+                    step,
+                    time: sim.state.time,
+                    bead: 0,
+                    cause: format!(
+                        "the observable {name} is {value} (not a finite number) while every position and velocity is finite: energies or forces overflow f64, so the stiffnesses or units are far outside any physical range"
+                    ),
+                }));
+            }
+            sink.observables(&sample).map_err(sink_err(step))?;
         }
         if force_all || step.is_multiple_of(scene_every) {
             sink.scene(sim.state.time, &sim.state.x)

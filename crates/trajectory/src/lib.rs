@@ -73,6 +73,41 @@ pub struct Observables {
     pub dashpot_power: f64,
 }
 
+impl Observables {
+    /// The first observable that is not a finite number, with its value: a state that is
+    /// finite can still overflow f64 in its energies or forces (stiffnesses far out of range).
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let [svx, svy, svz] = self.shoulder_velocity;
+        let [bvx, bvy, bvz] = self.basal_velocity;
+        [
+            ("time", self.time),
+            ("time_ms", self.time_ms),
+            ("kinetic", self.kinetic),
+            ("potential", self.potential),
+            ("potential_shoulder", self.potential_shoulder),
+            ("potential_basal", self.potential_basal),
+            ("potential_gravity", self.potential_gravity),
+            ("potential_floor", self.potential_floor),
+            ("tip_height", self.tip_height),
+            ("tip_x", self.tip_x),
+            ("tip_y", self.tip_y),
+            ("junction_force", self.junction_force),
+            ("junction_force_axial", self.junction_force_axial),
+            ("shoulder_velocity[0]", svx),
+            ("shoulder_velocity[1]", svy),
+            ("shoulder_velocity[2]", svz),
+            ("basal_velocity[0]", bvx),
+            ("basal_velocity[1]", bvy),
+            ("basal_velocity[2]", bvz),
+            ("momentum_difference_x", self.momentum_difference_x),
+            ("drag_power", self.drag_power),
+            ("dashpot_power", self.dashpot_power),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+    }
+}
+
 /// Everything needed to continue a run exactly: the network, the state, the integrator's
 /// remembered force F_{n−1} (the printed scheme uses it) and the settling counter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

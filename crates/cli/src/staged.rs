@@ -1,0 +1,116 @@
+//! A text output (CSV, JSON) written like the MCAP file: created exclusively as `NAME.part`
+//! before the work starts (so an unwritable path is reported before the first step), appended
+//! to as results come, and renamed to `NAME` only by [`Staged::finish`]. The first write error
+//! is kept with its OS cause (no space, file too large, permission, quota); later writes are
+//! skipped rather than reported as a second, vaguer error.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// A file being written under its temporary name.
+pub struct Staged {
+    out: BufWriter<File>,
+    partial: PathBuf,
+    path: PathBuf,
+    failed: Option<std::io::Error>,
+}
+
+impl Staged {
+    /// Creates `PATH.part`, failing if it exists (another run may be writing it).
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let partial = record::writer::Recorder::partial_path(path);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&partial)
+            .map_err(|e| match e.kind() {
+                std::io::ErrorKind::AlreadyExists => format!(
+                    "{}: already exists: another run may be writing it now; it is not overwritten",
+                    partial.display()
+                ),
+                _ => format!("{}: cannot create: {e}", partial.display()),
+            })?;
+        let _ = file.try_lock();
+        Ok(Self {
+            out: BufWriter::new(file),
+            partial,
+            path: path.to_path_buf(),
+            failed: None,
+        })
+    }
+
+    /// The temporary name.
+    pub fn partial(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Appends `text`; the first failure is kept and returned, with the file's name.
+    pub fn write(&mut self, text: &str) -> Result<(), std::io::Error> {
+        if let Some(e) = &self.failed {
+            return Err(std::io::Error::new(
+                e.kind(),
+                format!("an earlier write failed: {e}"),
+            ));
+        }
+        self.out.write_all(text.as_bytes()).map_err(|e| {
+            let copy = std::io::Error::new(e.kind(), e.to_string());
+            self.failed = Some(e);
+            copy
+        })
+    }
+
+    /// Flushes, syncs and renames `PATH.part` to `PATH`; returns `PATH`. After a failed write
+    /// the `.part` is left as it is (it holds what was written before the failure) and the
+    /// first error is returned.
+    pub fn finish(mut self) -> Result<PathBuf, String> {
+        let shown = self.partial.display().to_string();
+        if let Some(e) = self.failed.take() {
+            return Err(format!(
+                "{shown}: {e} (what was written before is kept there)"
+            ));
+        }
+        self.out
+            .flush()
+            .map_err(|e| format!("{shown}: {e} (what was written before is kept there)"))?;
+        let file = self
+            .out
+            .into_inner()
+            .map_err(|e| format!("{shown}: {}", e.error()))?;
+        file.sync_all().map_err(|e| format!("{shown}: {e}"))?;
+        std::fs::rename(&self.partial, &self.path)
+            .map_err(|e| format!("{}: cannot rename to {}: {e}", shown, self.path.display()))?;
+        Ok(self.path)
+    }
+
+    /// Deletes the temporary file this process created, when the work failed before anything
+    /// worth keeping was written (e.g. an analysis that could not read its input).
+    pub fn discard(self) {
+        let partial = self.partial.clone();
+        drop(self);
+        let _ = std::fs::remove_file(partial);
+    }
+}
+
+/// Writes `text` to `PATH.part` and renames it (for outputs made in one piece).
+pub fn write_whole(staged: Staged, text: &str) -> Result<PathBuf, String> {
+    let mut staged = staged;
+    if let Err(e) = staged.write(text) {
+        let shown = staged.partial().display().to_string();
+        return Err(format!("{shown}: {e}"));
+    }
+    staged.finish()
+}
+
+/// Checks that the checkpoint written next to the trajectory can be created, before the first
+/// step: creates its temporary name exclusively, then removes it (the checkpoint itself is
+/// written atomically each time by `record::checkpoint`).
+pub fn probe(path: &Path) -> Result<(), String> {
+    let partial = record::writer::Recorder::partial_path(path);
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&partial)
+        .map_err(|e| format!("{} (checkpoint): cannot create: {e}", partial.display()))?;
+    std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))
+}
