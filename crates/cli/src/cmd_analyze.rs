@@ -4,6 +4,20 @@ use crate::outputs::{self, Output};
 use crate::staged::{self, Staged};
 use std::path::Path;
 
+/// The run's recorded status when it did not complete, to explain why there is little to
+/// analyse (a run that blew up at step 0 recorded no observables).
+fn recorded_status(rec: &record::reader::Recording) -> String {
+    match rec.status() {
+        Some(s) if s.get("outcome").is_some_and(|o| o != "completed") => format!(
+            " (the run's recorded status: {} after {} steps: {})",
+            s.get("outcome").map_or("?", String::as_str),
+            s.get("steps").map_or("?", String::as_str),
+            s.get("message").map_or("", String::as_str)
+        ),
+        _ => String::new(),
+    }
+}
+
 fn opt(v: Option<f64>, unit: &str) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.4} {unit}"))
 }
@@ -47,7 +61,7 @@ pub fn analyze(file: &Path, out: &Path, csv: Option<&Path>, force: bool) -> Resu
         .map_err(|e| e.to_string())
         .and_then(|rec| {
             let result = analyze::run::analyze(&rec, &file.display().to_string())
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| format!("{e}{}", recorded_status(&rec)))?;
             let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
             Ok((rec, result, json))
         });

@@ -117,6 +117,14 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
     let input = match source {
         Source::Input(input, _) | Source::Checkpoint(input) => input,
     };
+    // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
+    // Installed first, so that no signal between creating the outputs and the first step
+    // leaves them unfinished.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, stop.clone())
+            .map_err(|e| format!("cannot install the signal handler: {e}"))?;
+    }
     let (net, spec_text, checkpoint) = match source {
         Source::Input(input, sets) => {
             let (net, text) = source::network_from(input, sets)?;
@@ -136,12 +144,6 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
         csv,
         memory: MemorySink::default(),
     };
-    // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, stop.clone())
-            .map_err(|e| format!("cannot install the signal handler: {e}"))?;
-    }
     let checkpoint_fn: Option<(u64, std::sync::Arc<runner::CheckpointFn>)> =
         match (args.checkpoint_every, args.out) {
             (Some(every), Some(out)) => {

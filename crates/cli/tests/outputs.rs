@@ -168,7 +168,10 @@ fn devices_fifos_and_directories_are_never_written_even_with_force() {
     assert!(made.success());
     let folder = dir.join("folder.mcap");
     std::fs::create_dir(&folder).unwrap();
-    let null = PathBuf::from("/dev/null");
+    // a device through a symlink in the temp folder: a program that replaced the output
+    // would replace the link, never the device itself
+    let null = dir.join("null.mcap");
+    std::os::unix::fs::symlink("/dev/null", &null).expect("symlink");
     let spec = default_spec();
     for (out, kind) in [
         (&null, "a device"),
@@ -272,6 +275,13 @@ fn two_runs_on_one_out_never_share_a_file() {
     let lost = lost.wait_with_output().expect("wait");
     refused(&lost, &["same.mcap.part", "another run"]);
     // the other one goes on, and finishes its own file cleanly when stopped
+    while std::fs::metadata(part(&out)).map_or(0, |m| m.len()) < 300_000 {
+        assert!(
+            begun.elapsed() < Duration::from_secs(60),
+            "the winner wrote too little"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let killed = Command::new("kill")
         .args(["-TERM", &won.id().to_string()])
         .status()
@@ -478,5 +488,73 @@ fn export_lammps_state_is_refused_for_hydra_and_must_be_a_recording() {
         ]);
         refused(&o, &[&state.display().to_string()]);
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs `input` (a spec with `sets`, or a network file) for a few steps, expecting the
+/// overflowing observable to stop it as a blow-up at step 0; the files stay readable by
+/// `inspect`, and `analyze` refuses them naming the blow-up.
+fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]) {
+    let (out, csv) = (dir.join("inf.mcap"), dir.join("inf.csv"));
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"run", &input];
+    for s in sets {
+        args.push(&"--set");
+        args.push(s);
+    }
+    args.extend([
+        &"--steps" as &dyn AsRef<std::ffi::OsStr>,
+        &"300",
+        &"--quiet",
+        &"--out",
+        &out,
+        &"--csv",
+        &csv,
+    ]);
+    refused(
+        &somersault(&args),
+        &["blow-up at step 0", "is inf (not a finite number)"],
+    );
+    let rec = record::reader::read(&out).expect("our reader reads what we wrote");
+    assert!(rec.finished && rec.damage.is_none());
+    assert_eq!(
+        rec.status()
+            .and_then(|s| s.get("outcome"))
+            .map(String::as_str),
+        Some("blow-up")
+    );
+    let shown = Command::new(exe())
+        .arg("inspect")
+        .arg(&out)
+        .output()
+        .expect("inspect");
+    assert!(shown.status.success(), "{}", stderr(&shown));
+    assert!(String::from_utf8_lossy(&shown.stdout).contains("status: blow-up after 0 steps"));
+    let o = somersault(&[&"analyze", &out, &"--out", &dir.join("inf.json")]);
+    refused(&o, &["blow-up after 0 steps"]);
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert!(
+        text.lines()
+            .last()
+            .is_some_and(|l| l.starts_with("# status: blow-up after 0 steps"))
+    );
+    for p in [&out, &csv] {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+#[test]
+fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() {
+    let dir = tmp("non-finite");
+    // through the spec: a stiffness unit far out of range
+    overflowing_run_is_a_readable_blow_up(&dir, &default_spec(), &["units.sim_stiffness=1e200"]);
+    // through a network file, which no spec range check sees: every spring 1e200 times stiffer
+    let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
+    let mut net = model_build::build(&spec).expect("build");
+    for s in &mut net.springs {
+        s.stiffness *= 1e200;
+    }
+    let file = dir.join("stiff.net");
+    network::file::write(&net, &file).expect("write network");
+    overflowing_run_is_a_readable_blow_up(&dir, &file, &[]);
     let _ = std::fs::remove_dir_all(&dir);
 }
