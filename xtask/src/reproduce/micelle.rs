@@ -164,6 +164,14 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     std::fs::create_dir_all(&runs).map_err(|e| format!("{}: {e}", runs.display()))?;
     let path = runs.join(format!("{name}.mcap"));
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    // runs/ is this tool's cache: a `.part` a killed reproduction left is redone from the
+    // start, so it is deleted here (the recorder never overwrites one); one that another
+    // reproduction is writing now is left alone and the recorder's exclusive create refuses
+    let partial = record::writer::Recorder::partial_path(&path);
+    if partial.exists() && !record::file::McapFile::is_held(&partial) {
+        std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+        eprintln!("  deleted {} (left by a killed run)", partial.display());
+    }
     let started = std::time::Instant::now();
     let mut recorder =
         record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
