@@ -124,3 +124,16 @@ pub fn log_time_ns(time_su: f64, time_unit_s: f64) -> u64 {
         0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_null_in_an_observables_message_is_refused_naming_the_field() {
+        let sample =
+            serde_json::json!({"step": 3, "kinetic": 1.5, "junction_force": f64::INFINITY});
+        let json = serde_json::to_vec(&sample).expect("json");
+        let err = super::finite_json(&json).expect_err("null refused");
+        assert!(err.contains("`junction_force`"), "{err}");
+        assert!(super::finite_json(br#"{"step":3,"kinetic":1.5}"#).is_ok());
+    }
+}

@@ -311,6 +311,7 @@ fn drive<S: MicelleSink>(
     if sim.state.step == 0 {
         sink.state(&frame(&sim)).map_err(sink_err(0))?;
         let o = observe(&mut sim, sys, &c, &l, &mut block);
+        finite(&o)?;
         sink.observables(&o).map_err(sink_err(0))?;
     }
     // the first step after `step` at which the loop below observes, writes, reports, checks
@@ -355,6 +356,7 @@ fn drive<S: MicelleSink>(
         }
         if step.is_multiple_of(c.observables) {
             let o = observe(&mut sim, sys, &c, &l, &mut block);
+            finite(&o)?;
             sink.observables(&o).map_err(sink_err(step))?;
         }
         if c.scene > 0 && step.is_multiple_of(c.scene) {
@@ -495,5 +497,21 @@ fn observe(
         layer_vx,
         layer_temperature,
         layer_density,
+    }
+}
+
+/// A sample with a non-finite observable (a finite state whose pair energy overflows, say)
+/// stops the run as a blow-up at its step, before it is recorded: the recording stays readable.
+fn finite(o: &MicelleObservables) -> Result<(), RunError> {
+    match o.first_non_finite() {
+        None => Ok(()),
+        Some((name, value)) => Err(RunError::BlowUp(integrate::BlowUp {
+            step: o.step,
+            time: o.time,
+            bead: 0,
+            cause: format!(
+                "the observable {name} is {value} (not a finite number): the energies overflow f64 or a layer average has no samples"
+            ),
+        })),
     }
 }

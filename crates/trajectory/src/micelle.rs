@@ -56,6 +56,37 @@ pub struct MicelleObservables {
     pub layer_density: Vec<f64>,
 }
 
+impl MicelleObservables {
+    /// The first observable that is not a finite number (a layer entry named with its
+    /// index), with its value.
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        let scalars = [
+            ("time", self.time),
+            ("temperature", self.temperature),
+            ("potential_per_monomer", self.potential_per_monomer),
+            ("mean_chain_length", self.mean_chain_length),
+            ("two_bonded_fraction", self.two_bonded_fraction),
+            ("branched_fraction", self.branched_fraction),
+        ];
+        let layers = [
+            ("layer_z", &self.layer_z),
+            ("layer_vx", &self.layer_vx),
+            ("layer_temperature", &self.layer_temperature),
+            ("layer_density", &self.layer_density),
+        ];
+        scalars
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|(name, v)| (name.to_string(), v))
+            .or_else(|| {
+                layers.into_iter().find_map(|(name, values)| {
+                    let k = values.iter().position(|v| !v.is_finite())?;
+                    Some((format!("{name}[{k}]"), values[k]))
+                })
+            })
+    }
+}
+
 /// Everything needed to continue a micelle run bit-identically: the system (with its spec and
 /// seed; the noise is a function of seed, step and monomer) and the state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
