@@ -9,7 +9,9 @@ mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
 mod limits;
+mod outputs;
 mod source;
+mod staged;
 mod summary;
 
 use clap::{Parser, Subcommand};
@@ -38,6 +40,10 @@ enum Command {
         /// Override a spec field: --set elasticity.alpha=1 (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Run a spec or a built network and record the trajectory (MCAP).
     Run {
@@ -87,6 +93,10 @@ enum Command {
         /// damage instead of refusing it; the result records the damage.
         #[arg(long)]
         readable_prefix: bool,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Write the same model as input files for another engine.
     Export {
@@ -124,6 +134,10 @@ enum ExportCommand {
         /// Steps of the LAMMPS run script (0: the Hydra spec's whole run; micelles: 10000).
         #[arg(long, default_value_t = 0)]
         steps: u64,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -156,6 +170,10 @@ enum MicelleCommand {
         /// Analyse a damaged file up to its first damage instead of refusing it.
         #[arg(long)]
         readable_prefix: bool,
+        /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+        /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -177,6 +195,10 @@ struct MicelleOutput {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+    /// default both are refused: nothing already on disk is overwritten).
+    #[arg(long)]
+    force: bool,
 }
 
 impl MicelleOutput {
@@ -187,6 +209,7 @@ impl MicelleOutput {
             checkpoint_every: self.checkpoint_every,
             threads: self.threads,
             quiet: self.quiet,
+            force: self.force,
         }
     }
 }
@@ -209,6 +232,10 @@ struct RunOutput {
     /// Print only the final summary.
     #[arg(long)]
     quiet: bool,
+    /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
+    /// default both are refused: nothing already on disk is overwritten).
+    #[arg(long)]
+    force: bool,
 }
 
 impl RunOutput {
@@ -219,6 +246,7 @@ impl RunOutput {
             csv: self.csv.as_deref(),
             checkpoint_every: self.checkpoint_every,
             quiet: self.quiet,
+            force: self.force,
         }
     }
 }
@@ -249,7 +277,12 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let result = match cli.command {
-        Command::Build { spec, out, sets } => cmd_build::build(&spec, &out, &sets),
+        Command::Build {
+            spec,
+            out,
+            sets,
+            force,
+        } => cmd_build::build(&spec, &out, &sets, force),
         Command::Run {
             input,
             sets,
@@ -267,7 +300,8 @@ fn main() -> ExitCode {
                 sets,
                 state,
                 steps,
-            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps),
+                force,
+            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps, force),
         },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
@@ -280,7 +314,8 @@ fn main() -> ExitCode {
                 file,
                 out,
                 readable_prefix,
-            } => cmd_micelle::analyze(&file, &out, readable_prefix),
+                force,
+            } => cmd_micelle::analyze(&file, &out, readable_prefix, force),
         },
         Command::Inspect { file } => cmd_inspect::inspect(&file),
         Command::Analyze {
@@ -288,7 +323,8 @@ fn main() -> ExitCode {
             out,
             csv,
             readable_prefix,
-        } => cmd_analyze::analyze(&file, &out, csv.as_deref(), readable_prefix),
+            force,
+        } => cmd_analyze::analyze(&file, &out, csv.as_deref(), readable_prefix, force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
