@@ -545,8 +545,18 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
 #[test]
 fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() {
     let dir = tmp("non-finite");
-    // through the spec: a stiffness unit far out of range
-    overflowing_run_is_a_readable_blow_up(&dir, &default_spec(), &["units.sim_stiffness=1e200"]);
+    // through the spec, validation refuses the stiffness unit before anything runs
+    let o = somersault(&[
+        &"run",
+        &default_spec(),
+        &"--set",
+        &"units.sim_stiffness=1e200",
+        &"--quiet",
+        &"--out",
+        &dir.join("refused.mcap"),
+    ]);
+    refused(&o, &["units.sim_stiffness"]);
+    assert!(!dir.join("refused.mcap").exists() && !part(&dir.join("refused.mcap")).exists());
     // through a network file, which no spec range check sees: every spring 1e200 times stiffer
     let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
     let mut net = model_build::build(&spec).expect("build");
