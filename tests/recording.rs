@@ -197,6 +197,20 @@ fn fuzz_findings_stay_fixed() {
     .expect("fixture");
     let (usable, why) = record::reader::sane_prefix_for_tests(&bytes);
     assert!(usable < bytes.len());
+    // the chunk's CRC no longer matches its records, which is caught first
+    assert!(
+        why.as_deref().is_some_and(|w| w.contains("CRC mismatch")),
+        "{why:?}"
+    );
+    // with the CRC zeroed ("not computed", as other writers may leave it) the walk over the
+    // inner records still refuses the chunk before the decoder allocates for it
+    let chunk = 48;
+    assert_eq!(bytes[chunk], 0x06, "the fixture's first chunk");
+    let mut uncrc = bytes.clone();
+    let crc = chunk + 9 + 24;
+    uncrc[crc..crc + 4].fill(0);
+    let (usable, why) = record::reader::sane_prefix_for_tests(&uncrc);
+    assert!(usable < uncrc.len());
     assert!(
         why.as_deref().is_some_and(|w| w.contains("inner record")),
         "{why:?}"

@@ -78,11 +78,14 @@ fn check(name: &str, sets: &[&str]) {
         .cloned()
         .collect();
     assert_eq!(later_obs, resumed.observables);
-    // a truncated checkpoint is refused with a clear error
+    // a truncated checkpoint is refused as damaged, with the lengths
     let bytes = std::fs::read(&path).expect("bytes");
     std::fs::write(&path, &bytes[..bytes.len() / 2]).expect("cut");
     let err = record::checkpoint::read(&path).expect_err("truncated");
-    assert!(err.to_string().contains("truncated or corrupted"), "{err}");
+    assert!(
+        err.to_string().contains("damaged") && err.to_string().contains("length mismatch"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
