@@ -207,13 +207,15 @@ impl MicelleOutput {
 /// What `run` and `resume` write and for how long.
 #[derive(clap::Args)]
 struct RunOutput {
-    /// Where to write the trajectory (.mcap).
+    /// Where to write the trajectory (.mcap); written as OUT.part until the run ends. An
+    /// existing OUT or OUT.part is refused (see --force).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Stop at this step (default: the spec's duration / time step).
     #[arg(long)]
     steps: Option<u64>,
-    /// Also write the observables as CSV to this file.
+    /// Also write the observables as CSV to this file (as CSV.part until the run ends; the
+    /// last line, `# status: ...`, says how the run ended).
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
