@@ -186,7 +186,8 @@ pub fn check(cp: &Checkpoint) -> Result<(), String> {
     cp.network.check().map_err(|e| format!("network.{e}"))?;
     let n = cp.network.bead_count();
     for (name, v) in [("x", &cp.x), ("v", &cp.v), ("f_prev", &cp.f_prev)] {
-        if v.len() != n {
+        // an empty F_{n−1} is allowed: the integrator then starts from the forces at x
+        if v.len() != n && !(name == "f_prev" && v.is_empty()) {
             return Err(format!("{name}: {} entries, expected one per bead ({n})", v.len()));
         }
         if let Some((i, p)) = v.iter().enumerate().find(|(_, p)| p.iter().any(|c| !c.is_finite())) {
