@@ -7,7 +7,7 @@ use spec::budget::{self, Budget};
 /// The limits every spec is checked against before anything is built (global options).
 #[derive(clap::Args)]
 pub struct Limits {
-    /// Refuse specs whose run needs more memory than this [GiB] (default 4; the estimate is in
+    /// Refuse specs whose run needs more memory than this many GiB (default 4; the estimate is in
     /// the message and printed when a run starts).
     #[arg(long, global = true, value_name = "GIB")]
     max_memory: Option<f64>,

@@ -66,7 +66,7 @@ pub fn micelle_to_bytes(cp: &MicelleCheckpoint) -> Vec<u8> {
     frame::encode(&MICELLE_MAGIC, MICELLE_VERSION, cp)
 }
 
-/// The bytes of a Hydra checkpoint file, as [`write`] writes them.
+/// The bytes of a Hydra checkpoint file, as [`write()`] writes them.
 pub fn to_bytes(cp: &Checkpoint) -> Vec<u8> {
     frame::encode(&MAGIC, VERSION, cp)
 }
