@@ -469,7 +469,11 @@ fn run_campaigns(n: usize, edits: usize) {
     for (what, t) in &damage {
         report(&format!("damage, {what}"), t);
         assert_eq!(t.panics, 0, "{what}: {:?}", t.panic_examples);
-        assert_eq!(t.count("changed"), 0, "{what}: a flip changed the contents unreported");
+        assert_eq!(
+            t.count("changed"),
+            0,
+            "{what}: a flip changed the contents unreported"
+        );
         // no single flip passes: in a framed file the CRC-32 catches every one in the payload,
         // the length and CRC fields fail their comparison, a flipped magic or version is
         // recognised as ours; in MCAP the CRCs cover every byte but the magic (recognised as
@@ -542,7 +546,11 @@ fn run_campaigns(n: usize, edits: usize) {
     for (what, t) in &edited {
         report(&format!("edited, {what}"), t);
         assert_eq!(t.panics, 0, "{what}: {:?}", t.panic_examples);
-        assert_eq!(t.count("damaged"), 0, "{what}: a resealed file was called damaged");
+        assert_eq!(
+            t.count("damaged"),
+            0,
+            "{what}: a resealed file was called damaged"
+        );
     }
 }
 
@@ -578,7 +586,10 @@ fn by_hand_campaign() {
 /// differs), when they differ by a single bit there.
 fn payload_flip(a: &[u8], b: &[u8]) -> (usize, u8) {
     assert_eq!(a.len(), b.len());
-    let at = (0..a.len()).rev().find(|&k| a[k] != b[k]).expect("they differ");
+    let at = (0..a.len())
+        .rev()
+        .find(|&k| a[k] != b[k])
+        .expect("they differ");
     let x = a[at] ^ b[at];
     assert_eq!(x.count_ones(), 1, "more than one bit differs");
     (at, x.trailing_zeros() as u8)
@@ -621,10 +632,7 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
     let err = network::file::from_bytes(&network::file::to_bytes(&edited), "edited.net")
         .map(|n| analyze::geometry::check(&n, &n.positions))
         .expect_err("an axial spring out of the last ring");
-    assert!(
-        err.to_string().contains(&format!("springs[{k}]")),
-        "{err}"
-    );
+    assert!(err.to_string().contains(&format!("springs[{k}]")), "{err}");
 }
 
 #[test]

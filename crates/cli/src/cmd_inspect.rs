@@ -10,7 +10,9 @@ pub fn inspect(file: &Path) -> Result<(), String> {
     match (&rec.damage, rec.finished) {
         _ if rec.damaged.is_some() => {
             let d = rec.damaged.as_ref().map_or("", |d| d.detail.as_str());
-            println!("state: damaged (not finished; what is listed below was read before the damage): {d}");
+            println!(
+                "state: damaged (not finished; what is listed below was read before the damage): {d}"
+            );
         }
         (None, true) => println!("state: finished"),
         (Some(d), _) => println!("state: recovered (not finished): {d}"),

@@ -154,8 +154,16 @@ fn flipped_files_are_refused_as_damaged_by_every_verb_that_reads_them() {
     });
     through(&mckpt, n, 3, &|p| {
         os(&[
-            &"micelle", &"resume", &p, &"--out", &out, &"--steps", &"12", &"--quiet",
-            &"--threads", &"1",
+            &"micelle",
+            &"resume",
+            &p,
+            &"--out",
+            &out,
+            &"--steps",
+            &"12",
+            &"--quiet",
+            &"--threads",
+            &"1",
         ])
     });
     through(&mcap, n, 4, &|p| os(&[&"inspect", &p]));
@@ -165,8 +173,15 @@ fn flipped_files_are_refused_as_damaged_by_every_verb_that_reads_them() {
     });
     through(&mmcap, n, 7, &|p| {
         os(&[
-            &"export", &"lammps", &mspec, &"--out", &lammps, &"--set",
-            &"system.box_lengths=[16.0, 16.0, 16.0]", &"--state", &p,
+            &"export",
+            &"lammps",
+            &mspec,
+            &"--out",
+            &lammps,
+            &"--set",
+            &"system.box_lengths=[16.0, 16.0, 16.0]",
+            &"--state",
+            &p,
         ])
     });
     let _ = std::fs::remove_dir_all(&dir);

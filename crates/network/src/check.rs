@@ -258,7 +258,9 @@ impl crate::micelle::MicelleSystem {
         let n = self.x.len();
         for (name, len) in [("types", self.types.len()), ("v", self.v.len())] {
             if len != n {
-                return Err(format!("{name}: {len} entries, expected one per monomer ({n})"));
+                return Err(format!(
+                    "{name}: {len} entries, expected one per monomer ({n})"
+                ));
             }
         }
         if let Some(k) = self.types.iter().position(|t| *t > crate::micelle::TYPE_B) {
@@ -308,7 +310,12 @@ impl crate::micelle::MicelleSystem {
                 p.warmup_steps, p.equilibration_steps
             ));
         }
-        in_range("plan.warmup_force_cap", p.warmup_force_cap, f64::MIN_POSITIVE, 1e9)?;
+        in_range(
+            "plan.warmup_force_cap",
+            p.warmup_force_cap,
+            f64::MIN_POSITIVE,
+            1e9,
+        )?;
         in_range("plan.warmup_friction", p.warmup_friction, 0.0, 1e4)?;
         finite("plan.top_wall_velocity", p.top_wall_velocity)?;
         let list = self.like.cutoff.max(self.cross.cutoff) + p.skin;
@@ -325,7 +332,12 @@ impl crate::micelle::MicelleSystem {
             ));
         }
         let lz = self.box_lengths[2];
-        in_range("plan.layer_thickness", p.layer_thickness, f64::MIN_POSITIVE, lz)?;
+        in_range(
+            "plan.layer_thickness",
+            p.layer_thickness,
+            f64::MIN_POSITIVE,
+            lz,
+        )?;
         in_range(
             "plan.wall_thickness",
             p.wall_thickness,

@@ -21,11 +21,9 @@ pub const MICELLE_VERSION: u32 = 2;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
-    frame::write_atomic(path, &to_bytes(cp)).map_err(|source| {
-        RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        }
+    frame::write_atomic(path, &to_bytes(cp)).map_err(|source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
     })
 }
 
@@ -34,12 +32,10 @@ pub const MICELLE_MAGIC: [u8; 8] = *b"SMSLTMCK";
 
 /// Writes a micelle checkpoint to `path` atomically.
 pub fn write_micelle(cp: &MicelleCheckpoint, path: &Path) -> Result<(), RecordError> {
-    frame::write_atomic(path, &micelle_to_bytes(cp)).map_err(
-        |source| RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        },
-    )
+    frame::write_atomic(path, &micelle_to_bytes(cp)).map_err(|source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// True when the file at `path` starts like a micelle checkpoint.
@@ -91,12 +87,18 @@ pub fn check_micelle(cp: &MicelleCheckpoint) -> Result<(), String> {
         ("list_reference", cp.list_reference.len()),
     ] {
         if len != n {
-            return Err(format!("{name}: {len} entries, expected one per monomer ({n})"));
+            return Err(format!(
+                "{name}: {len} entries, expected one per monomer ({n})"
+            ));
         }
     }
     network::check::check_positions("frame.x", &f.x, sys.box_lengths)?;
     network::check::check_positions("list_reference", &cp.list_reference, sys.box_lengths)?;
-    if let Some((i, v)) = f.v.iter().enumerate().find(|(_, v)| v.iter().any(|c| !c.is_finite())) {
+    if let Some((i, v)) =
+        f.v.iter()
+            .enumerate()
+            .find(|(_, v)| v.iter().any(|c| !c.is_finite()))
+    {
         return Err(format!("frame.v[{i}]: {v:?} is not finite"));
     }
     if let Some(i) = f.zone.iter().position(|z| *z > 2) {
@@ -111,7 +113,10 @@ pub fn check_micelle(cp: &MicelleCheckpoint) -> Result<(), String> {
     }
     let b = &cp.block;
     let layers = b.count.len();
-    if !(layers == 0 || layers == sys.plan.layers) || b.vx.len() != layers || b.temperature.len() != layers {
+    if !(layers == 0 || layers == sys.plan.layers)
+        || b.vx.len() != layers
+        || b.temperature.len() != layers
+    {
         return Err(format!(
             "block: {} / {} / {} layer sums (count / vx / temperature), expected none or one per layer ({})",
             b.count.len(),
@@ -120,7 +125,12 @@ pub fn check_micelle(cp: &MicelleCheckpoint) -> Result<(), String> {
             sys.plan.layers
         ));
     }
-    if b.count.iter().chain(&b.vx).chain(&b.temperature).any(|x| !x.is_finite()) {
+    if b.count
+        .iter()
+        .chain(&b.vx)
+        .chain(&b.temperature)
+        .any(|x| !x.is_finite())
+    {
         return Err("block: a layer sum is not finite".into());
     }
     Ok(())
@@ -188,9 +198,16 @@ pub fn check(cp: &Checkpoint) -> Result<(), String> {
     for (name, v) in [("x", &cp.x), ("v", &cp.v), ("f_prev", &cp.f_prev)] {
         // an empty F_{n−1} is allowed: the integrator then starts from the forces at x
         if v.len() != n && !(name == "f_prev" && v.is_empty()) {
-            return Err(format!("{name}: {} entries, expected one per bead ({n})", v.len()));
+            return Err(format!(
+                "{name}: {} entries, expected one per bead ({n})",
+                v.len()
+            ));
         }
-        if let Some((i, p)) = v.iter().enumerate().find(|(_, p)| p.iter().any(|c| !c.is_finite())) {
+        if let Some((i, p)) = v
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.iter().any(|c| !c.is_finite()))
+        {
             return Err(format!("{name}[{i}]: {p:?} is not finite"));
         }
     }
@@ -201,7 +218,10 @@ pub fn check(cp: &Checkpoint) -> Result<(), String> {
     if let Some(s) = cp.slow_since
         && s > cp.step
     {
-        return Err(format!("slow_since: {s} is after the checkpoint's step {}", cp.step));
+        return Err(format!(
+            "slow_since: {s} is after the checkpoint's step {}",
+            cp.step
+        ));
     }
     Ok(())
 }

@@ -144,7 +144,12 @@ pub fn scan(bytes: &[u8]) -> Scan {
             }
             DATA_END => {
                 let Some(stored) = u32_at(record, 0) else {
-                    damaged(&mut out, at, None, format!("the data end record at byte {at} is too short"));
+                    damaged(
+                        &mut out,
+                        at,
+                        None,
+                        format!("the data end record at byte {at} is too short"),
+                    );
                     return out;
                 };
                 let computed = crc32fast::hash(&bytes[..at]);
@@ -163,7 +168,12 @@ pub fn scan(bytes: &[u8]) -> Scan {
             }
             FOOTER => {
                 if let Err(why) = check_footer(bytes, at, record, next) {
-                    damaged(&mut out, at, None, format!("the footer at byte {at}: {why}"));
+                    damaged(
+                        &mut out,
+                        at,
+                        None,
+                        format!("the footer at byte {at}: {why}"),
+                    );
                     return out;
                 }
                 if !data_end {
@@ -220,7 +230,11 @@ fn check_footer(bytes: &[u8], at: usize, record: &[u8], next: usize) -> Result<(
     let from = match usize::try_from(start) {
         Ok(0) => at,
         Ok(s) if s <= at => s,
-        _ => return Err(format!("the summary start {start} is not before the footer")),
+        _ => {
+            return Err(format!(
+                "the summary start {start} is not before the footer"
+            ));
+        }
     };
     let computed = crc32fast::hash(&bytes[from..at + 9 + 16]);
     if stored != 0 && stored != computed {
