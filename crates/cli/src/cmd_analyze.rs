@@ -52,6 +52,20 @@ pub fn refuse_damaged(
     ))
 }
 
+/// Reads `file` (refusing damage unless `readable_prefix`), analyses it with `analyse` (given
+/// the recording and its name) and serialises the result: what both models' `analyze` share.
+pub fn read_and_analyse<R: serde::Serialize>(
+    file: &Path,
+    readable_prefix: bool,
+    analyse: impl FnOnce(&record::reader::Recording, &str) -> Result<R, String>,
+) -> Result<(record::reader::Recording, R, String), String> {
+    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    refuse_damaged(&rec, file, Some(readable_prefix))?;
+    let result = analyse(&rec, &file.display().to_string())?;
+    let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+    Ok((rec, result, json))
+}
+
 /// Analyses `file`, writes the JSON result to `out` and prints the headline numbers. Every
 /// output is checked and created (as `NAME.part`) before the file is read. A damaged file is
 /// refused unless `readable_prefix`.
@@ -94,15 +108,9 @@ pub fn analyze(
         }
         None => None,
     };
-    let analysed = record::reader::read(file)
-        .map_err(|e| e.to_string())
-        .and_then(|rec| {
-            refuse_damaged(&rec, file, Some(readable_prefix))?;
-            let result = analyze::run::analyze(&rec, &file.display().to_string())
-                .map_err(|e| format!("{e}{}", recorded_status(&rec)))?;
-            let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-            Ok((rec, result, json))
-        });
+    let analysed = read_and_analyse(file, readable_prefix, |rec, source| {
+        analyze::run::analyze(rec, source).map_err(|e| format!("{e}{}", recorded_status(rec)))
+    });
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {

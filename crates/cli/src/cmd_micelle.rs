@@ -194,16 +194,9 @@ pub fn run(
 pub fn analyze(file: &Path, out: &Path, readable_prefix: bool, force: bool) -> Result<(), String> {
     outputs::check(&[file], &[Output::staged(out, "--out")], force)?;
     let json_out = Staged::create(out)?;
-    let analysed = record::reader::read(file)
-        .map_err(|e| e.to_string())
-        .and_then(|rec| {
-            crate::cmd_analyze::refuse_damaged(&rec, file, Some(readable_prefix))?;
-            let result =
-                analyze::micelle::result::analyse_recording(&rec, &file.display().to_string())
-                    .map_err(|e| e.to_string())?;
-            let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-            Ok((rec, result, json))
-        });
+    let analysed = crate::cmd_analyze::read_and_analyse(file, readable_prefix, |rec, source| {
+        analyze::micelle::result::analyse_recording(rec, source).map_err(|e| e.to_string())
+    });
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {
