@@ -100,6 +100,11 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
             detail,
         },
     })?;
+    checked(network, path)
+}
+
+/// The decoded network if its contents are valid (`Network::check`), else the field at fault.
+fn checked(network: Network, path: &str) -> Result<Network, NetworkFileError> {
     network
         .check()
         .map_err(|detail| NetworkFileError::Invalid {
@@ -123,13 +128,7 @@ pub fn from_attachment(bytes: &[u8], path: &str) -> Result<Network, NetworkFileE
                     path: path.into(),
                     detail: format!("{e:?}"),
                 })?;
-            network
-                .check()
-                .map_err(|detail| NetworkFileError::Invalid {
-                    path: path.into(),
-                    detail,
-                })?;
-            Ok(network)
+            checked(network, path)
         }
         other => other,
     }
