@@ -128,3 +128,121 @@ fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
         assert!(largest < 0.5, "h c = {hc}: stretch reached {largest}");
     }
 }
+
+/// Specs outside the measured sweep that the range check accepts and that blew up at the
+/// auto step 0.25 (`docs/model.md` §5.1, "what the trial adds"): one per class of cause —
+/// strain beyond the thesis's at low α, the thesis's inertia without dashpots, weak drag, a
+/// stiffer floor, a stiffer body, the uniform strain split.
+const BEYOND_THE_SWEEP: [&[&str]; 7] = [
+    &["elasticity.alpha=1", "elasticity.strain=1.1"],
+    &["elasticity.alpha=1", "elasticity.strain=2.0"],
+    &["tube.bead_mass=1"],
+    &["environment.drag_scale=0.1"],
+    &["elasticity.alpha=1", "environment.floor.epsilon=10"],
+    &["elasticity.reference.young_body_pa=20000"],
+    &["elasticity.alpha=1", "elasticity.strain_split=\"uniform\""],
+];
+
+fn checked(sets: &[&str]) -> Result<model_build::trial::Checked, model_build::BuildError> {
+    model_build::trial::build_checked(&default_spec(sets), &mut runner::trial::trial)
+}
+
+#[test]
+fn the_trial_lowers_every_auto_step_that_blows_up_and_the_lowered_one_runs() {
+    let mut failures = Vec::new();
+    for sets in BEYOND_THE_SWEEP {
+        // the class is real: the plain build's step blows up within the trial's 20 su
+        let plain = model_build::build(&default_spec(sets)).expect("builds");
+        let steps = model_build::trial::trial_steps(20.0, &plain);
+        if run_for(&plain, steps).is_ok() {
+            failures.push(format!(
+                "{sets:?}: no longer blows up at 0.25 (update the list)"
+            ));
+            continue;
+        }
+        let c = match checked(sets) {
+            Ok(c) => c,
+            Err(e) => {
+                failures.push(format!("{sets:?}: refused: {e}"));
+                continue;
+            }
+        };
+        assert!(!c.retries.is_empty(), "{sets:?}");
+        assert!(c.net.plan.time_step < plain.plan.time_step, "{sets:?}");
+        assert_eq!(
+            c.spec.integrator.stability_fraction,
+            0.25 * 0.6f64.powi(c.retries.len() as i32),
+            "{sets:?}: the lowered fraction is recorded in the spec"
+        );
+        // twice the trial's length: past it the run goes on from a calmer state
+        let steps = (40.0 / c.net.plan.time_step).ceil() as u64;
+        if let Err(e) = run_for(&c.net, steps) {
+            failures.push(format!("{sets:?}: lowered step still blew up: {e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn an_explicit_step_is_refused_exactly_when_its_run_blows_up_in_the_trial() {
+    // explicit steps just under the auto one (the largest the range check allows): the trial is
+    // the run's own first 20 su, so build refuses, naming the step, exactly the steps whose run
+    // blows up there, and accepts the others
+    let mut refused = 0;
+    for sets in BEYOND_THE_SWEEP {
+        let auto = model_build::build(&default_spec(sets)).expect("builds");
+        let dt = format!("integrator.time_step={}", auto.plan.time_step * 0.999);
+        let sets: Vec<&str> = sets.iter().copied().chain([dt.as_str()]).collect();
+        let plain = model_build::build(&default_spec(&sets)).expect("builds");
+        let blows = run_for(&plain, model_build::trial::trial_steps(20.0, &plain)).is_err();
+        match checked(&sets) {
+            Err(err) => {
+                assert!(
+                    blows,
+                    "{sets:?}: refused but its run does not blow up: {err}"
+                );
+                assert_eq!(err.field(), Some("integrator.time_step"), "{sets:?}: {err}");
+                assert!(err.to_string().contains("blow-up at step"), "{err}");
+                refused += 1;
+            }
+            Ok(_) => assert!(!blows, "{sets:?}: accepted but its run blows up"),
+        }
+    }
+    // the class is real: most of these steps blow up
+    assert!(refused >= 4, "only {refused} refused");
+}
+
+#[test]
+fn the_trial_leaves_the_default_and_the_thesis_grid_untouched() {
+    // no retry, and the same network bytes as the plain build: results do not change
+    for sets in [
+        &[][..],
+        &["elasticity.alpha=1"],
+        &["elasticity.alpha=30", "elasticity.strain=0.2"],
+    ] {
+        let c = checked(sets).expect("passes");
+        assert!(c.retries.is_empty(), "{sets:?}: {:?}", c.retries);
+        let plain = model_build::build(&default_spec(sets)).expect("builds");
+        assert_eq!(
+            network::file::to_bytes(&c.net),
+            network::file::to_bytes(&plain),
+            "{sets:?}"
+        );
+    }
+}
+
+#[test]
+fn the_trial_settings_are_range_checked() {
+    let path = workspace_tests::root().join("data/hydra/default.toml");
+    for (set, field) in [
+        (
+            "integrator.trial_retry_factor=0.95",
+            "integrator.trial_retry_factor",
+        ),
+        ("integrator.trial_duration=-1", "integrator.trial_duration"),
+        ("integrator.trial_retries=100", "integrator.trial_retries"),
+    ] {
+        let err = spec::hydra::HydraSpec::load(&path, &[set.into()]).expect_err(set);
+        assert_eq!(err.field(), Some(field), "{err}");
+    }
+}

@@ -105,7 +105,7 @@ pub fn lammps(
 
 /// The Hydra half: `hydra.data` and `in.hydra` for a spec or a network file.
 fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), String> {
-    let (net, _) = crate::source::network_from(input, sets)?;
+    let (net, _) = crate::source::network_from(input, sets, crate::source::Trial::Check)?;
     lammps::hydra::check(&net).map_err(|e| format!("{}: {e}", input.display()))?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let steps = if steps == 0 { net.plan.steps } else { steps };

@@ -42,8 +42,8 @@ impl Sink for Tee {
 
 /// What to run.
 pub enum Source<'a> {
-    /// A spec or network file, with overrides.
-    Input(&'a Path, &'a [String]),
+    /// A spec or network file, with overrides, and whether its step is checked by trial.
+    Input(&'a Path, &'a [String], source::Trial),
     /// A checkpoint to continue.
     Checkpoint(&'a Path),
 }
@@ -115,7 +115,7 @@ fn open_outputs(
 /// Runs (or resumes) and records.
 pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
     let input = match source {
-        Source::Input(input, _) | Source::Checkpoint(input) => input,
+        Source::Input(input, _, _) | Source::Checkpoint(input) => input,
     };
     // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
     // Installed first, so that no signal between creating the outputs and the first step
@@ -126,8 +126,8 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot install the signal handler: {e}"))?;
     }
     let (net, spec_text, checkpoint) = match source {
-        Source::Input(input, sets) => {
-            let (net, text) = source::network_from(input, sets)?;
+        Source::Input(input, sets, trial) => {
+            let (net, text) = source::network_from(input, sets, trial)?;
             (net, text, None)
         }
         Source::Checkpoint(path) => {

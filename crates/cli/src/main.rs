@@ -52,6 +52,11 @@ enum Command {
         /// Override a spec field (specs only; repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
+        /// Skip the step check by trial (docs/model.md section 5.1) and run even a step that
+        /// blows up in the first su, e.g. to record the blow-up; the spec records
+        /// trial_duration = 0.
+        #[arg(long)]
+        no_trial: bool,
         #[command(flatten)]
         output: RunOutput,
     },
@@ -288,8 +293,12 @@ fn main() -> ExitCode {
         Command::Run {
             input,
             sets,
+            no_trial,
             output,
-        } => cmd_run::run(cmd_run::Source::Input(&input, &sets), &output.args()),
+        } => cmd_run::run(
+            cmd_run::Source::Input(&input, &sets, source::Trial::from_skip(no_trial)),
+            &output.args(),
+        ),
         Command::Resume { checkpoint, output } => {
             cmd_run::run(cmd_run::Source::Checkpoint(&checkpoint), &output.args())
         }

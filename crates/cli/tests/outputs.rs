@@ -373,7 +373,20 @@ fn the_csv_holds_everything_up_to_a_blow_up_with_its_status() {
     let file = dir.join("unstable.net");
     network::file::write(&net, &file).expect("write network");
     let (out, csv) = (dir.join("b.mcap"), dir.join("b.csv"));
-    let o = somersault(&[&"run", &file, &"--quiet", &"--out", &out, &"--csv", &csv]);
+    // without --no-trial the step check refuses it up front, naming the trial
+    let checked = somersault(&[&"run", &file, &"--quiet", &"--out", &out, &"--csv", &csv]);
+    refused(&checked, &["blows up in the trial", "rebuild it"]);
+    assert!(!out.exists() && !csv.exists() && !part(&out).exists());
+    let o = somersault(&[
+        &"run",
+        &file,
+        &"--no-trial",
+        &"--quiet",
+        &"--out",
+        &out,
+        &"--csv",
+        &csv,
+    ]);
     refused(&o, &["blow-up at step", "b.csv"]);
     let last = status_line(&csv);
     assert!(last.starts_with("# status: blow-up after "), "{last}");
@@ -496,7 +509,9 @@ fn export_lammps_state_is_refused_for_hydra_and_must_be_a_recording() {
 /// `inspect`, and `analyze` refuses them naming the blow-up.
 fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]) {
     let (out, csv) = (dir.join("inf.mcap"), dir.join("inf.csv"));
-    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"run", &input];
+    // --no-trial: the build's step check would refuse it before the first step (issue 19), and
+    // this test is about what the run does when it blows up anyway
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"run", &input, &"--no-trial"];
     for s in sets {
         args.push(&"--set");
         args.push(s);

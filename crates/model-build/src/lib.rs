@@ -16,6 +16,7 @@ pub mod micelle;
 pub mod normalise;
 pub mod pose;
 pub mod topology;
+pub mod trial;
 
 use network::{BuildReport, Damping, Floor, ForceIndices, Network, RunPlan};
 use spec::hydra::{ForceIndicesSpec, GravityReading, HydraSpec};

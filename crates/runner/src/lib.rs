@@ -11,6 +11,7 @@
 pub mod micelle;
 pub mod observe;
 pub mod stretch;
+pub mod trial;
 
 use integrate::dissipation::{AxialDrag, Dashpot, Dissipation};
 use integrate::floor::WcaFloor;

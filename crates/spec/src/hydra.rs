@@ -203,6 +203,18 @@ pub struct IntegratorSpec {
     /// pair's creep only when it is small (`docs/model.md` §10).
     #[serde(default = "dashpot_limit")]
     pub dashpot_limit: f64,
+    /// The step check by trial [su]: build integrates the first this-many su of the run (where
+    /// the floor impacts happen) and accepts the step only if it does not blow up; 0 disables
+    /// it (`docs/model.md` §5.1).
+    #[serde(default = "trial_duration")]
+    pub trial_duration: f64,
+    /// With `time_step = 0`: after a trial blow-up, `stability_fraction` is multiplied by this
+    /// and the network rebuilt, at most `trial_retries` times.
+    #[serde(default = "trial_retry_factor")]
+    pub trial_retry_factor: f64,
+    /// How many times a trial blow-up lowers the auto step before build gives up.
+    #[serde(default = "trial_retries")]
+    pub trial_retries: u32,
 }
 
 /// The largest `integrator.stability_fraction` (and explicit step as a fraction of the springs'
@@ -211,6 +223,23 @@ pub const MAX_STABILITY_FRACTION: f64 = 0.25;
 
 fn dashpot_limit() -> f64 {
     0.1
+}
+
+/// The default of `integrator.trial_duration` [su]: four times the latest blow-up of the
+/// measured sweep (4.8 su, `docs/model.md` §5.1). Also the trial given to a network file, which
+/// does not carry its spec's setting.
+pub const DEFAULT_TRIAL_DURATION: f64 = 20.0;
+
+fn trial_duration() -> f64 {
+    DEFAULT_TRIAL_DURATION
+}
+
+fn trial_retry_factor() -> f64 {
+    0.6
+}
+
+fn trial_retries() -> u32 {
+    3
 }
 
 /// Velocity-update variant of eq. 2.17.
@@ -383,6 +412,19 @@ impl HydraSpec {
         c.range("integrator.settle_speed", i.settle_speed, 0.0, 1.0)?;
         c.range("integrator.settle_hold", i.settle_hold, 0.0, 1e9)?;
         c.positive("integrator.dashpot_limit", i.dashpot_limit, 10.0)?;
+        c.range("integrator.trial_duration", i.trial_duration, 0.0, 1e4)?;
+        c.range(
+            "integrator.trial_retry_factor",
+            i.trial_retry_factor,
+            0.1,
+            0.9,
+        )?;
+        c.range(
+            "integrator.trial_retries",
+            f64::from(i.trial_retries),
+            0.0,
+            8.0,
+        )?;
         let o = &self.output;
         c.positive("output.state_interval", o.state_interval, 1e9)?;
         c.positive("output.observables_interval", o.observables_interval, 1e9)?;
