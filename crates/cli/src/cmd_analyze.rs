@@ -122,7 +122,14 @@ pub fn analyze(
             return Err(e);
         }
     };
-    staged::write_whole(json_out, &(json + "\n"))?;
+    if let Err(e) = staged::write_whole(json_out, &(json + "\n")) {
+        // nothing was written to the CSVs yet: leave no empty temporary files behind
+        if let Some((x, y)) = csv_out {
+            x.discard();
+            y.discard();
+        }
+        return Err(e);
+    }
     if let Some((x, y)) = csv_out {
         staged::write_whole(x, &analyze::csv::observables(&rec.observables))?;
         staged::write_whole(y, &analyze::csv::bending(&result.bending.samples))?;

@@ -20,9 +20,30 @@ const HYDRA_FILES: [&str; 2] = ["hydra.data", "in.hydra"];
 fn check_outputs(dir: &Path, names: &[&str], inputs: &[&Path], force: bool) -> Result<(), String> {
     let planned: Vec<Output> = names
         .iter()
-        .map(|n| Output::plain(&dir.join(n), "--out"))
+        .map(|n| Output::staged(&dir.join(n), "--out"))
         .collect();
     outputs::check(inputs, &planned, force)
+}
+
+/// Writes the export's files like every other output: all `NAME.part` files are created
+/// (exclusively) before any is written, then each is written and renamed; a failure leaves no
+/// file under its final name that is not complete.
+fn write_files(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut staged = Vec::with_capacity(files.len());
+    for (name, _) in files {
+        match crate::staged::Staged::create(&dir.join(name)) {
+            Ok(s) => staged.push(s),
+            Err(e) => {
+                staged.into_iter().for_each(crate::staged::Staged::discard);
+                return Err(e);
+            }
+        }
+    }
+    for (s, (_, text)) in staged.into_iter().zip(files) {
+        crate::staged::write_whole(s, text)?;
+    }
+    Ok(())
 }
 
 /// Writes LAMMPS files for a spec into `dir`; `state` takes positions and velocities from the
@@ -77,24 +98,23 @@ pub fn lammps(
             (f.x.clone(), f.v.clone())
         }
     };
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    lammps::write(
+    let every = (steps / 10).max(1);
+    write_files(
         dir,
-        "micelle.data",
-        &lammps::micelle::data_file(&sys, &x, &v),
+        &[
+            ("micelle.data", lammps::micelle::data_file(&sys, &x, &v)),
+            ("micelle.table", lammps::micelle::table_file(&sys)),
+            (
+                "in.micelle",
+                lammps::micelle::input_script(&sys, steps, every, sys.seed),
+            ),
+            (
+                "in.shear",
+                lammps::micelle::shear_script(&sys, steps, every, sys.seed),
+            ),
+            ("in.forces", lammps::micelle::forces_script(&sys)),
+        ],
     )?;
-    lammps::write(dir, "micelle.table", &lammps::micelle::table_file(&sys))?;
-    lammps::write(
-        dir,
-        "in.micelle",
-        &lammps::micelle::input_script(&sys, steps, (steps / 10).max(1), sys.seed),
-    )?;
-    lammps::write(
-        dir,
-        "in.shear",
-        &lammps::micelle::shear_script(&sys, steps, (steps / 10).max(1), sys.seed),
-    )?;
-    lammps::write(dir, "in.forces", &lammps::micelle::forces_script(&sys))?;
     println!(
         "wrote {}/{{micelle.data, micelle.table, in.micelle, in.shear, in.forces}}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, there",
         dir.display(),
@@ -107,14 +127,14 @@ pub fn lammps(
 fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), String> {
     let (net, _) = crate::source::network_from(input, sets, crate::source::Trial::Check)?;
     lammps::hydra::check(&net).map_err(|e| format!("{}: {e}", input.display()))?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let steps = if steps == 0 { net.plan.steps } else { steps };
-    lammps::write(dir, "hydra.data", &lammps::hydra::data_file(&net))?;
     let every = net.plan.observables_every.max(1);
-    lammps::write(
+    write_files(
         dir,
-        "in.hydra",
-        &lammps::hydra::input_script(&net, steps, every),
+        &[
+            ("hydra.data", lammps::hydra::data_file(&net)),
+            ("in.hydra", lammps::hydra::input_script(&net, steps, every)),
+        ],
     )?;
     println!(
         "wrote {}/{{hydra.data, in.hydra}}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` there (basal tip in tip.txt)",

@@ -40,19 +40,30 @@ impl Limits {
     }
 }
 
-/// Checks `--threads`: at least 1 and at most twice the cores (but 4 on any machine), since
-/// the pool's workers poll for work between the short parallel regions of a step, so threads
-/// beyond the cores only take turns on them (5000 threads on 2 cores make no progress).
+/// Checks `--threads`, or without it the `RAYON_NUM_THREADS` the pool would read: at least 1
+/// and at most twice the cores (but 4 on any machine), since the pool's workers poll for work
+/// between the short parallel regions of a step, so threads beyond the cores only take turns on
+/// them (5000 threads on 2 cores make no progress).
 pub fn check_threads(threads: Option<usize>) -> Result<(), String> {
-    let Some(n) = threads else { return Ok(()) };
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let most = (2 * cores).max(4);
-    if n == 0 || n > most {
-        return Err(format!(
-            "--threads {n}: allowed 1 to {most} (twice the {cores} cores this machine reports, at least 4): more threads than cores only take turns, and results do not depend on the count"
-        ));
+    let why = format!(
+        "allowed 1 to {most} (twice the {cores} cores this machine reports, at least 4): more threads than cores only take turns, and results do not depend on the count"
+    );
+    match threads {
+        Some(n) if n == 0 || n > most => Err(format!("--threads {n}: {why}")),
+        Some(_) => Ok(()),
+        None => {
+            // rayon reads it when the pool starts; 0 or text there means "the default"
+            let env = std::env::var("RAYON_NUM_THREADS").unwrap_or_default();
+            match env.trim().parse::<usize>() {
+                Ok(n) if n > most => Err(format!(
+                    "environment variable RAYON_NUM_THREADS = {n}: {why}; unset it or use --threads"
+                )),
+                _ => Ok(()),
+            }
+        }
     }
-    Ok(())
 }
 
 /// Checks `--steps` against the step limit and prints what a Hydra run is expected to need,

@@ -28,15 +28,6 @@ impl Output {
             partial: Some(record::writer::Recorder::partial_path(path)),
         }
     }
-
-    /// An output written in one piece.
-    pub fn plain(path: &Path, role: &str) -> Self {
-        Self {
-            path: path.to_path_buf(),
-            role: role.to_string(),
-            partial: None,
-        }
-    }
 }
 
 /// Where a path lands: its device and inode when it exists, and its canonical form (through

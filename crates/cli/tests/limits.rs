@@ -100,40 +100,49 @@ fn a_separation_near_zero_places_the_monomers_in_bounded_memory() {
 
 #[test]
 fn threads_far_above_the_cores_are_refused_at_once() {
-    let dir = tmp("threads");
-    let mut child = Command::new(exe())
-        .args(["micelle", "run"])
-        .arg(root().join("data/micelle/default.toml"))
-        .args(["--threads", "5000", "--steps", "100", "--quiet", "--out"])
-        .arg(dir.join("x.mcap"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let start = Instant::now();
-    // main spawned 5000 polling workers on the machine's cores and made no progress
-    let status = loop {
-        if let Some(s) = child.try_wait().expect("poll") {
-            break s;
+    // both ways of asking: the flag, and the variable the thread pool reads without it
+    for (flag, env, needle) in [
+        (Some("5000"), None, "--threads 5000: allowed 1 to"),
+        (None, Some("5000"), "RAYON_NUM_THREADS = 5000: allowed 1 to"),
+    ] {
+        let dir = tmp("threads");
+        let mut c = Command::new(exe());
+        c.args(["micelle", "run"])
+            .arg(root().join("data/micelle/default.toml"))
+            .args(["--steps", "100", "--quiet", "--out"])
+            .arg(dir.join("x.mcap"))
+            .env_remove("RAYON_NUM_THREADS")
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        if let Some(n) = flag {
+            c.args(["--threads", n]);
         }
-        if start.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("--threads 5000 still running after 30 s");
+        if let Some(n) = env {
+            c.env("RAYON_NUM_THREADS", n);
         }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut err);
+        let mut child = c.spawn().expect("spawn");
+        let start = Instant::now();
+        // main spawned 5000 polling workers on the machine's cores and made no progress
+        let status = loop {
+            if let Some(s) = child.try_wait().expect("poll") {
+                break s;
+            }
+            if start.elapsed() > Duration::from_secs(30) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("{needle}: still running after 30 s");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let mut err = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            use std::io::Read;
+            let _ = e.read_to_string(&mut err);
+        }
+        assert!(!status.success());
+        assert!(err.contains(needle) && err.contains("cores"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    assert!(!status.success());
-    assert!(
-        err.contains("--threads 5000: allowed 1 to") && err.contains("cores"),
-        "{err}"
-    );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -352,6 +352,25 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
     );
     refused(&o, &["File too large", "r.csv.part"]);
     assert!(!csv.exists() && part(&csv).exists());
+    // analyze: the JSON fails first; its CSVs, not yet written, leave no empty .part behind
+    let sub = dir.join("analysis");
+    std::fs::create_dir_all(&sub).unwrap();
+    let (recorded, _) = short_run(&sub);
+    let (json, series) = (sub.join("a.json"), sub.join("series"));
+    let o = limited(
+        1,
+        &format!(
+            "analyze {} --out {} --csv {}",
+            recorded.display(),
+            json.display(),
+            series.display()
+        ),
+    );
+    refused(&o, &["File too large", "a.json.part"]);
+    let left: Vec<_> = std::fs::read_dir(&series)
+        .map(|d| d.flatten().map(|e| e.file_name()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "left in series/: {left:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -525,10 +544,10 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
         &"--csv",
         &csv,
     ]);
-    refused(
-        &somersault(&args),
-        &["blow-up at step 0", "is inf (not a finite number)"],
-    );
+    let o = somersault(&args);
+    refused(&o, &["blow-up at step 0", "is inf (not a finite number)"]);
+    // every bead is finite: the message blames the observable, not a bead
+    assert!(!stderr(&o).contains(", bead "), "{}", stderr(&o));
     let rec = record::reader::read(&out).expect("our reader reads what we wrote");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
@@ -581,5 +600,38 @@ fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() 
     let file = dir.join("stiff.net");
     network::file::write(&net, &file).expect("write network");
     overflowing_run_is_a_readable_blow_up(&dir, &file, &[]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_lammps_writes_through_temporary_names_and_never_over_a_leftover() {
+    let dir = tmp("export-staged");
+    let lmp = dir.join("lmp");
+    let spec = default_spec();
+    let export = |force: bool| {
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> =
+            vec![&"export", &"lammps", &spec, &"--out", &lmp];
+        if force {
+            args.push(&"--force");
+        }
+        somersault(&args)
+    };
+    let o = export(false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["hydra.data", "in.hydra"] {
+        assert!(lmp.join(name).is_file(), "{name}");
+        assert!(!part(&lmp.join(name)).exists(), "{name}.part left behind");
+    }
+    // a second export refuses to replace them, and --force replaces them
+    refused(&export(false), &["hydra.data", "already exists", "--force"]);
+    assert!(export(true).status.success());
+    // a leftover temporary file (a killed export) is kept and named, and nothing is written
+    let leftover = part(&lmp.join("in.hydra"));
+    std::fs::write(&leftover, "half").unwrap();
+    std::fs::remove_file(lmp.join("hydra.data")).unwrap();
+    std::fs::remove_file(lmp.join("in.hydra")).unwrap();
+    refused(&export(false), &["in.hydra.part", "already exists"]);
+    assert_eq!(std::fs::read_to_string(&leftover).unwrap(), "half");
+    assert!(!lmp.join("hydra.data").exists() && !part(&lmp.join("hydra.data")).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -79,16 +79,21 @@ impl State {
 
 /// The run produced a non-finite or runaway state.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("blow-up at step {step} (t = {time:.6} su), bead {bead}: {cause}")]
+#[error("blow-up at step {step} (t = {time:.6} su){}: {cause}", at_bead(*bead))]
 pub struct BlowUp {
     /// The step at which it was detected.
     pub step: u64,
     /// Time of that step.
     pub time: f64,
-    /// The first bead found with a non-finite or out-of-bounds position or velocity.
-    pub bead: usize,
+    /// The first bead found with a non-finite or out-of-bounds position or velocity; `None`
+    /// when no bead is (an observable overflowed while every bead is finite).
+    pub bead: Option<usize>,
     /// What was seen and the likely reason.
     pub cause: String,
+}
+
+fn at_bead(bead: Option<usize>) -> String {
+    bead.map_or(String::new(), |b| format!(", bead {b}"))
 }
 
 /// The bounds test of one bead: |x|² (summed x, y, z) at most `b2` and not NaN, every
@@ -213,7 +218,7 @@ impl Simulation {
         for (i, (x, v)) in self.state.x.iter().zip(&self.state.v).enumerate() {
             if !within_bound(*x, *v, b2) {
                 return Err(self.blow_up_at(
-                    i,
+                    Some(i),
                     format!(
                         "bead {i} at {x:?} with velocity {v:?} left the bound {} su",
                         self.bound
@@ -240,12 +245,11 @@ impl Simulation {
             .x
             .iter()
             .zip(&self.state.v)
-            .position(|(x, v)| !x.iter().chain(v.iter()).all(|c| c.is_finite()))
-            .unwrap_or(0);
+            .position(|(x, v)| !x.iter().chain(v.iter()).all(|c| c.is_finite()));
         self.blow_up_at(bead, what)
     }
 
-    fn blow_up_at(&self, bead: usize, what: String) -> BlowUp {
+    fn blow_up_at(&self, bead: Option<usize>, what: String) -> BlowUp {
         let dt = self.integrator.dt;
         let limit = self.integrator.stability_hint;
         let cause = if dt >= 0.5 * limit {

@@ -239,7 +239,7 @@ fn drive<S: Sink>(
                 return Err(RunError::BlowUp(BlowUp {
                     step,
                     time: sim.state.time,
-                    bead: 0,
+                    bead: None,
                     cause: format!(
                         "the observable {name} is {value} (not a finite number) while every position and velocity is finite: energies or forces overflow f64, so the stiffnesses or units are far outside any physical range"
                     ),
