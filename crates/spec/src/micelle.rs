@@ -127,6 +127,12 @@ pub struct CrossSpec {
     pub cutoff: f64,
 }
 
+/// The largest `dynamics.dt` [τ] validation accepts: a measured sweep (16³ boxes, 6 000 steps
+/// past the warm-up's force cap, ε_αα 1.25·10⁵–5·10⁵, Γ 0.01–1, several seeds) runs every case
+/// at 0.004 and 0.005, blows one seed in three at 0.007 and every one at 0.01; `docs/model.md`
+/// gives the table, `tests/stability.rs` keeps the sweep.
+pub const MAX_DT: f64 = 0.004;
+
 /// Langevin dynamics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -333,7 +339,15 @@ impl MicelleSpec {
             }
         }
         let d = &self.dynamics;
-        c.positive("dynamics.dt", d.dt, 0.05)?;
+        // not the 0.05 once allowed: 0.01 and above blow up when the warm-up's force cap ends
+        c.require(
+            d.dt.is_finite() && d.dt > 0.0 && d.dt <= MAX_DT,
+            "dynamics.dt",
+            d.dt,
+            &format!(
+                "a number in (0, {MAX_DT}]: the largest step a measured sweep shows stable (docs/model.md, micelles: the time step)"
+            ),
+        )?;
         c.range("dynamics.friction", d.friction, 0.0, 1e3)?;
         c.range("dynamics.skin", d.skin, 0.05, 5.0)?;
         c.require(
