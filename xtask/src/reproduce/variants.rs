@@ -201,10 +201,24 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         let _ = write!(md, " {agree} |");
     }
     // numbers that show a mechanism where a claim fails
-    for (label, fact) in [(
-        "mechanism: junction tension at release T₀(3)/T₀(1) (fig. 3.6's text)",
-        "junction_t0_f3_over_f1",
-    )] {
+    for (label, fact) in [
+        (
+            "mechanism: junction tension at release T₀(3)/T₀(1) (fig. 3.6's text)",
+            "junction_t0_f3_over_f1",
+        ),
+        (
+            "mechanism: momentum crossover / t_c, α = 3 (thesis ≈ 0.4; fig. 3.5's text)",
+            "momentum_crossover_over_tc",
+        ),
+        (
+            "mechanism: E_shoulder(t_c) / E_threshold, α = 3 (needs > 1; fig. 3.7's text)",
+            "shoulder_over_threshold_alpha3",
+        ),
+        (
+            "mechanism: late / early decay time of the bending energy, α = 3 (1 for one exponential; fig. A.2's text)",
+            "bending_late_over_early_alpha3",
+        ),
+    ] {
         let _ = write!(md, "\n| {label} | |");
         for o in outcomes {
             let _ = write!(

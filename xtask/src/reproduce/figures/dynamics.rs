@@ -359,14 +359,28 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             analyze::fit::exponential::Acceptance::default(),
         );
         let r2 = fit.as_ref().ok().map(|f| f.r_squared);
+        let scales = decay_time_scales(&tail);
         if name == "alpha 3" {
             ctx.fact(
                 "bending_decay_r2_alpha3",
                 r2.map_or(Fact::Text("no fit".into()), Fact::Num),
             );
+            if let Some(d) = &scales {
+                ctx.fact("bending_late_over_early_alpha3", Fact::Num(d.late / d.early));
+            }
         }
+        let why = match (&fit, &scales) {
+            (Err(e), Some(d)) => format!(
+                " (refused: {e}; the best single exponential has R² = {}). Two time scales: it falls to 1/e of its peak in {:.1} ms, then decays with τ = {:.0} ms over the last quarter of the record, {:.0}× slower",
+                show(d.r_squared_one, 3),
+                d.early * ms,
+                d.late * ms,
+                d.late / d.early
+            ),
+            _ => String::new(),
+        };
         notes.push(format!(
-            "{name}: peak {:.3} su at {:.1} ms, exponential decay after the peak R² = {}",
+            "{name}: peak {:.3} su at {:.1} ms, exponential decay after the peak R² = {}{why}",
             peak.energy,
             peak.time * ms,
             show(r2, 4)
@@ -406,4 +420,48 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     doc.pictures.push("fig_a2".into());
     doc.text = notes.join("; ");
     Ok(doc)
+}
+
+/// The two time scales of a decay after its peak (times in su).
+struct DecayScales {
+    /// Time from the peak to 1/e of it.
+    early: f64,
+    /// −1/slope of ln E over the last quarter of the record.
+    late: f64,
+    /// R² of the best single exponential over the whole decay, with no acceptance test.
+    r_squared_one: Option<f64>,
+}
+
+/// Why one exponential may not fit a decay: how fast it falls first, and how slowly at the end.
+fn decay_time_scales(tail: &[&analyze::bending::BendingSample]) -> Option<DecayScales> {
+    let (first, last) = (tail.first()?, tail.last()?);
+    let early = tail
+        .iter()
+        .find(|b| b.energy <= first.energy / std::f64::consts::E)?
+        .time
+        - first.time;
+    let quarter = &tail[tail.len() * 3 / 4..];
+    let (a, b) = (quarter.first()?, last);
+    let late = if b.energy > 0.0 && a.energy > b.energy && b.time > a.time {
+        (b.time - a.time) / (a.energy / b.energy).ln()
+    } else {
+        return None;
+    };
+    let anything = analyze::fit::exponential::Acceptance {
+        min_r_squared: f64::NEG_INFINITY,
+        max_tau_over_span: f64::INFINITY,
+        max_relative_sigma: f64::INFINITY,
+    };
+    let r_squared_one = analyze::fit::exponential::fit_rise(
+        &tail.iter().map(|b| b.time - first.time).collect::<Vec<_>>(),
+        &tail.iter().map(|b| b.energy).collect::<Vec<_>>(),
+        anything,
+    )
+    .ok()
+    .map(|f| f.r_squared);
+    Some(DecayScales {
+        early,
+        late,
+        r_squared_one,
+    })
 }

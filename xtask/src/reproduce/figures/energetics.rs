@@ -222,17 +222,27 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                 3
             )
         );
+        // the mechanism: the crossover belongs to the contraction, so it moves with t_c
+        let in_tc = match (ctx.num("momentum_crossover_ms"), tc(o3)) {
+            (Some(c), Some(t)) if t > 0.0 => Some(c / t),
+            _ => None,
+        };
+        if let Some(r) = in_tc {
+            ctx.fact("momentum_crossover_over_tc", Fact::Num(r));
+        }
         docs[1].text = format!(
-            "Shoulder spring energy at t = 0: {:.3} su (α = 1) vs {:.3} su (α = 3). The α = 3 shoulder holds more energy than the α = 1 shoulder from t = {} ms on. Momentum-difference curves of α = 1 and 3 cross at t = {} ms.",
+            "Shoulder spring energy at t = 0: {:.3} su (α = 1) vs {:.3} su (α = 3). The α = 3 shoulder holds more energy than the α = 1 shoulder from t = {} ms on. Momentum-difference curves of α = 1 and 3 cross at t = {} ms.\n\n*Mechanism:* in units of the α = 3 contraction time the crossover falls at **{}** t_c (the thesis: about 40 ms of about 100 ms, 0.4 t_c): it happens during the contraction and moves with it, so it misses the thesis's time by the factor t_c does, which the inertia and dissipation set (`docs/model.md` §6 and §10).",
             shoulder0.0,
             shoulder0.1,
             show(ctx.num("shoulder_crossover_ms"), 2),
-            show(ctx.num("momentum_crossover_ms"), 2)
+            show(ctx.num("momentum_crossover_ms"), 2),
+            show(in_tc, 2)
         );
     }
     // Fig. 3.7: E_shoulder(t) after t_c with E_threshold as dashed lines.
     let mut series = Vec::new();
     let mut notes = Vec::new();
+    let mut balance = Vec::new();
     for (a, o) in &runs {
         let Some(r) = o.result.as_ref() else { continue };
         let tc = r.contraction.t_c_ms.unwrap_or(0.0);
@@ -257,7 +267,27 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                 Fact::Flag(t.shoulder_energy_at_contraction_end > t.threshold),
             );
             notes.push(format!("α = {a}: E_shoulder(t_c) = {:.3} su, E_threshold = {:.3} su (drag {:.3} + gravity {:.3})", t.shoulder_energy_at_contraction_end, t.threshold, t.drag_work, t.gravity_potential));
+            let stored = curve(o, |p| p.pe_shoulder, true)
+                .first()
+                .map_or(f64::NAN, |p| p.1);
+            balance.push((*a, t, stored));
         }
+    }
+    // the mechanism: what the α = 3 shoulder keeps at t_c against what the rise costs, and how
+    // each grows from α = 1 to 3 (the thesis needs the ratio above 1 at α = 3, below at α = 1)
+    let at = |a: f64| balance.iter().find(|b| b.0 == a);
+    if let (Some((_, t1, _)), Some((_, t3, stored3))) = (at(1.0), at(3.0)) {
+        let ratio3 = t3.shoulder_energy_at_contraction_end / t3.threshold;
+        ctx.fact("shoulder_over_threshold_alpha3", Fact::Num(ratio3));
+        notes.push(format!(
+            "\n\n*Mechanism:* at α = 3 the shoulder keeps E_shoulder(t_c)/E_threshold = **{ratio3:.3}** of what the rise costs (the thesis needs more than 1). It keeps {:.1} % of the {:.3} su it stored at t = 0 (above the threshold it would need {:.1} %); the threshold is {:.1} % drag work, which grows {:.2}× from α = 1 to 3 while the shoulder energy left at t_c grows {:.2}×: the stiffer shoulder makes the rise costlier by more than it saves (`docs/model.md` §10).",
+            100.0 * t3.shoulder_energy_at_contraction_end / stored3,
+            stored3,
+            100.0 * t3.threshold / stored3,
+            100.0 * t3.drag_work / t3.threshold,
+            t3.drag_work / t1.drag_work,
+            t3.shoulder_energy_at_contraction_end / t1.shoulder_energy_at_contraction_end,
+        ));
     }
     plot::line_chart(
         &dir.join("fig3_7"),
@@ -271,7 +301,7 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         &series,
     )?;
     docs[2].pictures.push("fig3_7".into());
-    docs[2].text = notes.join("; ");
+    docs[2].text = notes.join("; ").replace("; \n\n", "\n\n");
     Ok(docs)
 }
 
