@@ -366,7 +366,10 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
                 r2.map_or(Fact::Text("no fit".into()), Fact::Num),
             );
             if let Some(d) = &scales {
-                ctx.fact("bending_late_over_early_alpha3", Fact::Num(d.late / d.early));
+                ctx.fact(
+                    "bending_late_over_early_alpha3",
+                    Fact::Num(d.late / d.early),
+                );
             }
         }
         let why = match (&fit, &scales) {
