@@ -58,6 +58,10 @@ pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
         ),
         ("code_version".to_string(), net.code_version.clone()),
         (
+            crate::RECORDING_FORMAT_KEY.to_string(),
+            crate::RECORDING_FORMAT_VERSION.to_string(),
+        ),
+        (
             "network_format_version".to_string(),
             network::file::FORMAT_VERSION.to_string(),
         ),

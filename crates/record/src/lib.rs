@@ -6,7 +6,8 @@
 //! moment leaves every finished chunk readable; [`reader::read`] recovers them and says so.
 //!
 //! Channels (topics) and encodings:
-//! - [`TOPIC_STATE`]: full-precision [`trajectory::StateFrame`], postcard-encoded;
+//! - [`TOPIC_STATE`]: full-precision [`trajectory::StateFrame`]s as `somersault.HydraState`
+//!   (protobuf, its descriptor stored in the file; see [`state`]);
 //! - [`TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
 //!   per sample, for Foxglove's Plot panel;
 //! - [`scene::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
@@ -26,6 +27,7 @@ pub mod hydra;
 pub mod micelle;
 pub mod reader;
 pub mod scene;
+pub mod state;
 pub mod writer;
 
 /// Topic of full-precision states.
@@ -33,16 +35,22 @@ pub const TOPIC_STATE: &str = "/hydra/state";
 /// Topic of observables.
 pub const TOPIC_OBSERVABLES: &str = "/hydra/observables";
 /// Message encoding of state frames.
-pub const STATE_ENCODING: &str = "postcard";
+pub const STATE_ENCODING: &str = state::ENCODING;
 /// Schema name of state frames.
-pub const STATE_SCHEMA: &str = "somersault.StateFrame";
+pub const STATE_SCHEMA: &str = state::HYDRA_SCHEMA;
+/// Message encoding of the state frames of format 1 recordings (before protobuf states),
+/// still read.
+pub const LEGACY_STATE_ENCODING: &str = "postcard";
+/// Version of the recording layout, written as `recording_format_version` in the `run`
+/// metadata: 2 since the state channels are protobuf. Files without the key are format 1
+/// (postcard states) and still read; files of a newer format are refused.
+pub const RECORDING_FORMAT_VERSION: u32 = 2;
+/// The `run` metadata key that holds [`RECORDING_FORMAT_VERSION`].
+pub const RECORDING_FORMAT_KEY: &str = "recording_format_version";
 /// Schema name of observables.
 pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// Metadata record written last by a finished run.
 pub const STATUS_METADATA: &str = "status";
-
-/// A description of the postcard state layout, stored as the state channel's schema.
-pub const STATE_SCHEMA_TEXT: &str = "postcard (serde) encoding of struct StateFrame { step: u64 (varint), time: f64, x: Vec<[f64; 3]>, v: Vec<[f64; 3]> }; positions and velocities in simulation units, bead index = ring * beads_per_ring + position in ring";
 
 /// Errors of recording or reading.
 #[derive(Debug, thiserror::Error)]
@@ -84,6 +92,18 @@ pub enum RecordError {
     NotMcap {
         /// The file.
         path: String,
+    },
+    /// The file was written in a recording format newer than this build reads.
+    #[error(
+        "{path}: recording format {found} (metadata `run.recording_format_version`); this build reads formats 1 to {supported}: read it with the somersault that wrote it (its `run.code_version`)"
+    )]
+    Version {
+        /// The file.
+        path: String,
+        /// The format the file declares.
+        found: String,
+        /// The newest format this build reads.
+        supported: u32,
     },
     /// A message could not be decoded.
     #[error("{path}: message {index} on {topic}: {detail}")]

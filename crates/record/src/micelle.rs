@@ -1,7 +1,8 @@
 //! What a micelle run records (chapter 5).
 //!
 //! Channels:
-//! - [`TOPIC_STATE`]: full-precision [`MicelleFrame`]s, postcard;
+//! - [`TOPIC_STATE`]: full-precision [`MicelleFrame`]s as `somersault.MicelleState` (protobuf,
+//!   its descriptor stored in the file; see [`crate::state`]);
 //! - [`TOPIC_OBSERVABLES`]: [`MicelleObservables`] as JSON with its JSON Schema (temperature,
 //!   pair energy, chain statistics, and the layer profiles as arrays, for the Plot panel);
 //! - [`TOPIC_POINTS`]: `foxglove.PointCloud` of every monomer (x, y, z as float32, colour by
@@ -13,6 +14,7 @@
 
 use crate::RecordError;
 use crate::file::McapFile;
+use crate::state::StateMessage;
 use foxglove::Encode;
 use foxglove::schemas::{
     Color, CubePrimitive, PackedElementField, PointCloud, Pose, Quaternion, SceneEntity,
@@ -32,9 +34,7 @@ pub const TOPIC_POINTS: &str = "/micelle/monomers";
 /// Topic of the box and walls.
 pub const TOPIC_BOX: &str = "/micelle/box";
 /// Schema name of states.
-pub const STATE_SCHEMA: &str = "somersault.MicelleFrame";
-/// Schema text of states.
-pub const STATE_SCHEMA_TEXT: &str = "postcard (serde) encoding of struct MicelleFrame { step: u64 (varint), time: f64, x: Vec<[f64; 3]>, v: Vec<[f64; 3]>, zone: Vec<u8> (0 bulk, 1 bottom wall, 2 top wall) }; lengths in sigma, times in tau; monomer i has type A for even i, B for odd i";
+pub const STATE_SCHEMA: &str = crate::state::MICELLE_SCHEMA;
 /// Seconds of log time per τ.
 pub const TIME_UNIT_S: f64 = 1.0;
 
@@ -48,6 +48,8 @@ pub struct MicelleRecorder {
     wall: f64,
     box_written: bool,
     scratch: Vec<u8>,
+    /// The state message, refilled for every frame (its arrays keep their capacity).
+    state_message: StateMessage,
 }
 
 fn schema_of<T: Encode>(fallback: &str) -> (String, String, Vec<u8>) {
@@ -72,6 +74,10 @@ impl MicelleRecorder {
                     ("spec_toml".to_string(), sys.spec_toml.clone()),
                     ("seed".to_string(), sys.seed.to_string()),
                     ("code_version".to_string(), code_version.to_string()),
+                    (
+                        crate::RECORDING_FORMAT_KEY.to_string(),
+                        crate::RECORDING_FORMAT_VERSION.to_string(),
+                    ),
                     ("monomers".to_string(), sys.x.len().to_string()),
                 ]),
             ),
@@ -101,9 +107,13 @@ impl MicelleRecorder {
         let (bn, be, bd) = schema_of::<SceneUpdate>("foxglove.SceneUpdate");
         let channels = [
             file.channel(
-                (STATE_SCHEMA, "", STATE_SCHEMA_TEXT.as_bytes()),
+                (
+                    STATE_SCHEMA,
+                    crate::state::ENCODING,
+                    &crate::state::file_descriptor_set(),
+                ),
                 TOPIC_STATE,
-                "postcard",
+                crate::state::ENCODING,
             )?,
             file.channel(
                 ("somersault.MicelleObservables", "jsonschema", &obs_schema),
@@ -122,6 +132,7 @@ impl MicelleRecorder {
             wall: sys.plan.wall_thickness,
             box_written: false,
             scratch: Vec::with_capacity(256 * 1024),
+            state_message: StateMessage::default(),
         })
     }
 
@@ -213,13 +224,15 @@ impl MicelleSink for MicelleRecorder {
     type Error = RecordError;
 
     fn state(&mut self, frame: &MicelleFrame) -> Result<(), RecordError> {
-        // encode into the reused buffer (cleared first)
-        let mut buf = std::mem::take(&mut self.scratch);
-        buf.clear();
-        match postcard::to_extend(frame, buf) {
-            Ok(b) => self.scratch = b,
-            Err(e) => return Err(self.decode_err(TOPIC_STATE, 0, e.to_string())),
-        }
+        let encoded = self.state_message.encode_state(
+            frame.step,
+            frame.time,
+            &frame.x,
+            &frame.v,
+            &frame.zone,
+            &mut self.scratch,
+        );
+        encoded.map_err(|detail| self.decode_err(TOPIC_STATE, 0, detail))?;
         self.emit(0, frame.time)
     }
 

@@ -5,7 +5,10 @@
 //! or length that does not match) is read up to its first damage, reported with
 //! [`Recording::damaged`], and never counts as finished.
 
-use crate::{RecordError, STATUS_METADATA, TOPIC_OBSERVABLES, TOPIC_STATE};
+use crate::{
+    LEGACY_STATE_ENCODING, RECORDING_FORMAT_KEY, RECORDING_FORMAT_VERSION, RecordError,
+    STATUS_METADATA, TOPIC_OBSERVABLES, TOPIC_STATE, state,
+};
 use std::collections::BTreeMap;
 use std::path::Path;
 use trajectory::{Observables, StateFrame};
@@ -142,6 +145,7 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
             }
         }
     }
+    refuse_newer_format(&rec.metadata, shown)?;
     rec.finished = rec.finished
         && scan.complete
         && rec.damage.is_none()
@@ -192,16 +196,17 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
             index,
             detail,
         };
+        let encoding = message.channel.message_encoding.as_str();
         match topic.as_str() {
-            TOPIC_STATE => rec
-                .states
-                .push(postcard::from_bytes(&message.data).map_err(|e| decode_err(e.to_string()))?),
+            TOPIC_STATE => rec.states.push(
+                decode_state(encoding, &message.data, state::decode_hydra).map_err(decode_err)?,
+            ),
             TOPIC_OBSERVABLES => rec.observables.push(
                 serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
             ),
-            crate::micelle::TOPIC_STATE => rec
-                .micelle_states
-                .push(postcard::from_bytes(&message.data).map_err(|e| decode_err(e.to_string()))?),
+            crate::micelle::TOPIC_STATE => rec.micelle_states.push(
+                decode_state(encoding, &message.data, state::decode_micelle).map_err(decode_err)?,
+            ),
             crate::micelle::TOPIC_OBSERVABLES => rec.micelle_observables.push(
                 serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
             ),
@@ -223,6 +228,44 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
         rec.finished = false;
     }
     Ok(rec)
+}
+
+/// Refuses a file whose `run` metadata declares a recording format newer than this build's.
+fn refuse_newer_format(
+    metadata: &BTreeMap<String, BTreeMap<String, String>>,
+    shown: &str,
+) -> Result<(), RecordError> {
+    let Some(found) = metadata
+        .get("run")
+        .and_then(|r| r.get(RECORDING_FORMAT_KEY))
+    else {
+        return Ok(()); // format 1: written before the key existed
+    };
+    match found.parse::<u32>() {
+        Ok(v) if (1..=RECORDING_FORMAT_VERSION).contains(&v) => Ok(()),
+        _ => Err(RecordError::Version {
+            path: shown.to_string(),
+            found: found.clone(),
+            supported: RECORDING_FORMAT_VERSION,
+        }),
+    }
+}
+
+/// Decodes a state message by its channel's encoding: protobuf (format 2 on) with `decode`,
+/// or the postcard of format 1 files.
+fn decode_state<T: serde::de::DeserializeOwned>(
+    encoding: &str,
+    data: &[u8],
+    decode: fn(&[u8]) -> Result<T, String>,
+) -> Result<T, String> {
+    match encoding {
+        state::ENCODING => decode(data),
+        LEGACY_STATE_ENCODING => postcard::from_bytes(data).map_err(|e| e.to_string()),
+        other => Err(format!(
+            "message encoding `{other}` is not a state encoding this build reads (allowed: `{}`, or `{LEGACY_STATE_ENCODING}` in format 1 files)",
+            state::ENCODING
+        )),
+    }
 }
 
 /// The guard of [`read_bytes`], exposed for tests: (usable prefix length, why the rest was refused).

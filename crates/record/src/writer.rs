@@ -1,9 +1,9 @@
 //! The recorder: a [`trajectory::Sink`] that writes an MCAP file.
 
 use crate::file::McapFile;
+use crate::state::StateMessage;
 use crate::{
-    OBSERVABLES_SCHEMA, RecordError, STATE_ENCODING, STATE_SCHEMA, STATE_SCHEMA_TEXT,
-    TOPIC_OBSERVABLES, TOPIC_STATE,
+    OBSERVABLES_SCHEMA, RecordError, STATE_ENCODING, STATE_SCHEMA, TOPIC_OBSERVABLES, TOPIC_STATE,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -44,6 +44,8 @@ pub struct Recorder {
     observables_seq: u32,
     scene_seq: u32,
     scratch: Vec<u8>,
+    /// The state message, refilled for every frame (its arrays keep their capacity).
+    state_message: StateMessage,
 }
 
 impl Recorder {
@@ -62,7 +64,11 @@ impl Recorder {
             header.time_unit_s,
         )?;
         let state_channel = file.channel(
-            (STATE_SCHEMA, "", STATE_SCHEMA_TEXT.as_bytes()),
+            (
+                STATE_SCHEMA,
+                crate::state::ENCODING,
+                &crate::state::file_descriptor_set(),
+            ),
             TOPIC_STATE,
             STATE_ENCODING,
         )?;
@@ -94,6 +100,7 @@ impl Recorder {
             observables_seq: 0,
             scene_seq: 0,
             scratch: Vec::with_capacity(64 * 1024),
+            state_message: StateMessage::default(),
         })
     }
 
@@ -113,16 +120,21 @@ impl Sink for Recorder {
     type Error = RecordError;
 
     fn state(&mut self, frame: &StateFrame) -> Result<(), RecordError> {
-        self.scratch.clear();
-        let bytes = postcard::to_extend(frame, std::mem::take(&mut self.scratch)).map_err(|e| {
-            RecordError::Decode {
+        self.state_message
+            .encode_state(
+                frame.step,
+                frame.time,
+                &frame.x,
+                &frame.v,
+                &[],
+                &mut self.scratch,
+            )
+            .map_err(|detail| RecordError::Decode {
                 path: self.file.partial().display().to_string(),
                 topic: TOPIC_STATE.into(),
                 index: self.state_seq as usize,
-                detail: e.to_string(),
-            }
-        })?;
-        self.scratch = bytes;
+                detail,
+            })?;
         let seq = self.state_seq;
         self.state_seq += 1;
         self.write(self.state_channel, seq, frame.time)
