@@ -1,7 +1,7 @@
 //! The files we write, read by an independent reader: Python's `mcap`, `mcap-protobuf-support`
 //! and `jsonschema` (installed in `.venv` by `scripts/test`). Every JSON message must validate
-//! against its schema, every protobuf scene must decode, every postcard state must decode from
-//! its documented layout, every spec must validate against its JSON Schema.
+//! against its schema, every protobuf message (scenes, point clouds, states) must decode with the
+//! descriptor stored in the file, every spec must validate against its JSON Schema.
 
 use std::path::PathBuf;
 use std::process::Command;

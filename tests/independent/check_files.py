@@ -4,8 +4,10 @@ Usage: check_files.py [--allow-truncated] FILE...
 
 - *.mcap / *.mcap.part: every message is read with the `mcap` package; JSON messages are
   validated against the JSON Schema stored in the file (`jsonschema`), protobuf messages are
-  decoded with the schema stored in the file (`mcap-protobuf-support`), postcard state frames are
-  decoded by hand from their documented layout. A file without a summary is read linearly and
+  decoded with the schema stored in the file (`mcap-protobuf-support`), including the state
+  frames (`somersault.HydraState`, `somersault.MicelleState`: every coordinate array as long as
+  `x`, every number finite, zones 0..2); the postcard state frames of format 1 files are decoded
+  by hand from their documented layout. A file without a summary is read linearly and
   must yield at least one message; with --allow-truncated a read error at the end is accepted.
 - *.toml: parsed with tomllib and validated against schemas/<kind>-spec.schema.json.
 - *.json: an analysis result, validated against schemas/analysis-result.schema.json.
@@ -68,6 +70,22 @@ def decode_frame(data, zones):
     return step, time, counts[0]
 
 
+def check_state(name, decoded):
+    """The protobuf state messages: one value per bead in every array, finite, zones 0..2."""
+    n = len(decoded.x)
+    arrays = [decoded.y, decoded.z, decoded.vx, decoded.vy, decoded.vz]
+    if name == "somersault.MicelleState":
+        if len(decoded.zone) != n or any(z > 2 for z in decoded.zone):
+            return "zones are not one of 0, 1, 2 per monomer"
+    if any(len(a) != n for a in arrays):
+        return "state arrays differ in length"
+    if not all(math.isfinite(v) for a in [decoded.x] + arrays for v in a):
+        return "non-finite value in state frame"
+    if n == 0:
+        return "state frame without beads"
+    return None
+
+
 def decode_state(data):
     return decode_frame(data, zones=False)
 
@@ -103,7 +121,7 @@ class JsonSchemaDecoders(McapDecoderFactory):
 
 
 class PostcardDecoders(McapDecoderFactory):
-    """Decodes the `postcard` state frames from their documented layouts."""
+    """Decodes the `postcard` state frames of format 1 files from their documented layouts."""
 
     def decoder_for(self, message_encoding, schema):
         if message_encoding != "postcard":
@@ -136,6 +154,11 @@ def check_mcap(path, allow_truncated):
                         or not {"x", "y", "z"} <= set(names):
                     report["invalid"] += 1
                     problems.append("%s #%d: malformed point cloud" % (channel.topic, message.sequence))
+            if schema is not None and schema.name in ("somersault.HydraState", "somersault.MicelleState"):
+                problem = check_state(schema.name, decoded)
+                if problem:
+                    report["invalid"] += 1
+                    problems.append("%s #%d: %s" % (channel.topic, message.sequence, problem))
             if schema is not None and schema.name == "foxglove.SceneUpdate" and channel.topic == "/hydra/scene":
                 if not decoded.entities or not decoded.entities[0].spheres:
                     report["invalid"] += 1

@@ -4,10 +4,12 @@
 mod cmd_analyze;
 mod cmd_build;
 mod cmd_export;
+mod cmd_export_xyz;
 mod cmd_inspect;
 mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
+mod extxyz;
 mod limits;
 mod outputs;
 mod source;
@@ -136,6 +138,28 @@ enum ExportCommand {
         steps: u64,
         /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
         /// default both are refused: nothing already on disk is overwritten).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Extended XYZ of the recorded states (ASE, OVITO, VMD): one frame per state with Time,
+    /// step, positions, velocities and each bead's region or monomer type.
+    Xyz {
+        /// The recording (.mcap, or a .mcap.part left by an interrupted run).
+        file: PathBuf,
+        /// The extended XYZ file to write (written as NAME.part, renamed when complete); `-`
+        /// writes to standard output.
+        #[arg(short = 'o', long)]
+        out: PathBuf,
+        /// Write every Nth recorded state.
+        #[arg(long, default_value_t = 1)]
+        every: usize,
+        /// First time to write, in the model's time unit (su for Hydra, tau for micelles).
+        #[arg(long)]
+        from: Option<f64>,
+        /// Last time to write, in the model's time unit.
+        #[arg(long)]
+        to: Option<f64>,
+        /// Replace an existing output, and delete a leftover NAME.part that no run holds.
         #[arg(long)]
         force: bool,
     },
@@ -304,6 +328,19 @@ fn main() -> ExitCode {
                 steps,
                 force,
             } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps, force),
+            ExportCommand::Xyz {
+                file,
+                out,
+                every,
+                from,
+                to,
+                force,
+            } => cmd_export_xyz::xyz(
+                &file,
+                &out,
+                &cmd_export_xyz::Selection { every, from, to },
+                force,
+            ),
         },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
