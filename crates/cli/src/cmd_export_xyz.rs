@@ -8,7 +8,7 @@
 //! `zone` (0 bulk, 1 bottom wall, 2 top wall). Numbers are written as the shortest text that
 //! reads back as the same `f64`, so a reader gets the recorded bits.
 
-use crate::extxyz::{FrameInfo, Layout, frame, real};
+use crate::extxyz::{FrameInfo, Layout, frame, real, real_key};
 use crate::outputs::{self, Output};
 use crate::staged::Staged;
 use std::io::Write;
@@ -133,9 +133,9 @@ fn write_frames(
                 lattice: None,
                 pbc: [false; 3],
                 keys: vec![
-                    ("Time", real(s.time)),
+                    ("Time", real_key(s.time)),
                     ("time_unit", "su".into()),
-                    ("time_ms", real(s.time * ms_per_su)),
+                    ("time_ms", real_key(s.time * ms_per_su)),
                     ("step", s.step.to_string()),
                     ("model", "hydra".into()),
                 ],
@@ -158,7 +158,7 @@ fn write_frames(
                 lattice: Some(sys.box_lengths),
                 pbc: [true, true, !shearing],
                 keys: vec![
-                    ("Time", real(s.time)),
+                    ("Time", real_key(s.time)),
                     ("time_unit", "tau".into()),
                     ("step", s.step.to_string()),
                     ("model", "micelle".into()),

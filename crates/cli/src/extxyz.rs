@@ -34,6 +34,12 @@ pub fn real(x: f64) -> String {
     }
 }
 
+/// A number for the comment line: like [`real`], but always with a decimal point or an
+/// exponent (Rust's `Debug` form), so that ASE reads `Time=0.0` as a float, not the integer 0.
+pub fn real_key(x: f64) -> String {
+    format!("{x:?}")
+}
+
 fn flag(b: bool) -> char {
     if b { 'T' } else { 'F' }
 }
@@ -107,6 +113,9 @@ mod tests {
         }
         assert_eq!(real(1e-9), "1e-9");
         assert_eq!(real(2.5), "2.5");
+        assert_eq!(real_key(2000.0), "2000.0");
+        assert_eq!(real_key(0.0), "0.0");
+        assert_eq!(real_key(1e-9).parse::<f64>().expect("parse"), 1e-9);
     }
 
     #[test]
@@ -119,7 +128,7 @@ mod tests {
         let info = FrameInfo {
             lattice: Some([10.0, 10.0, 5.0]),
             pbc: [true, true, false],
-            keys: vec![("Time", real(1.5)), ("step", "3".into())],
+            keys: vec![("Time", real_key(1.5)), ("step", "3".into())],
         };
         let mut out = String::new();
         let x = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
