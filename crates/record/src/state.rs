@@ -143,8 +143,11 @@ fn join(cols: [(&str, &[f64]); 3], n: usize) -> Result<Vec<[f64; 3]>, String> {
         .collect())
 }
 
+/// Positions and velocities as rows of \[x, y, z\].
+type Rows = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+
 /// Decodes the positions and velocities of a state message.
-fn rows(m: &StateMessage) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), String> {
+fn rows(m: &StateMessage) -> Result<Rows, String> {
     let n = m.x.len();
     let x = join([("x", &m.x), ("y", &m.y), ("z", &m.z)], n)?;
     let v = join([("vx", &m.vx), ("vy", &m.vy), ("vz", &m.vz)], n)?;
