@@ -129,6 +129,9 @@ fn a_hydra_run_loads_in_python_and_ase_as_the_rust_reader_reads_it() {
         &run,
     ]);
     somersault(&[&"export", &"xyz", &run, &"-o", &xyz]);
+    // `-o -` writes the same text to standard output, and the summary to stderr
+    let piped = somersault(&[&"export", &"xyz", &run, &"-o", &"-"]);
+    assert_eq!(piped.stdout, std::fs::read(&xyz).expect("xyz"));
     let rec = record::reader::read(&run).expect("read");
     assert!(rec.states.len() > 5, "{} states", rec.states.len());
     let r = python_report(&run, &xyz);
