@@ -184,5 +184,13 @@ fn flipped_files_are_refused_as_damaged_by_every_verb_that_reads_them() {
             &p,
         ])
     });
+    // the verbs that read recordings to write something else: the xyz export of both models
+    let xyz = dir.join("flip.extxyz");
+    through(&mcap, n, 8, &|p| {
+        os(&[&"export", &"xyz", &p, &"-o", &xyz, &"--force"])
+    });
+    through(&mmcap, n, 9, &|p| {
+        os(&[&"export", &"xyz", &p, &"-o", &xyz, &"--force"])
+    });
     let _ = std::fs::remove_dir_all(&dir);
 }
