@@ -1,11 +1,13 @@
-//! CSV renderings of recorded series, for plots.
+//! CSV renderings of recorded series, for plots. Every column name ends with its unit
+//! (`_su` simulation units, `_ms` milliseconds, `_per_su` an inverse length), so that a header
+//! read by pandas or numpy (`names=True`) says what the numbers are.
 
 use crate::bending::BendingSample;
 use std::fmt::Write;
 use trajectory::Observables;
 
 /// The header line of the observables series (with its newline).
-pub const OBSERVABLES_HEADER: &str = "step,time,time_ms,kinetic,potential,potential_shoulder,potential_basal,potential_gravity,potential_floor,tip_height,tip_x,tip_y,junction_force,junction_force_axial,shoulder_vx,shoulder_vy,shoulder_vz,basal_vx,basal_vy,basal_vz,momentum_difference_x,drag_power\n";
+pub const OBSERVABLES_HEADER: &str = "step,time_su,time_ms,kinetic_su,potential_su,potential_shoulder_su,potential_basal_su,potential_gravity_su,potential_floor_su,tip_height_su,tip_x_su,tip_y_su,junction_force_su,junction_force_axial_su,shoulder_vx_su,shoulder_vy_su,shoulder_vz_su,basal_vx_su,basal_vy_su,basal_vz_su,momentum_difference_x_su,drag_power_su\n";
 
 /// Header and rows of the observables series.
 pub fn observables(series: &[Observables]) -> String {
@@ -51,7 +53,7 @@ pub fn observables_row(s: &Observables) -> String {
 
 /// Header and rows of the bending-energy series (radius empty for a straight shoulder).
 pub fn bending(samples: &[BendingSample]) -> String {
-    let mut out = String::from("time,radius,curvature,bending_energy\n");
+    let mut out = String::from("time_su,radius_su,curvature_per_su,bending_energy_su\n");
     for s in samples {
         let radius = if s.circle.radius.is_finite() {
             s.circle.radius.to_string()

@@ -3,5 +3,6 @@
 //! shear profile ([`profile`]).
 
 pub mod chains;
+pub mod csv;
 pub mod profile;
 pub mod result;

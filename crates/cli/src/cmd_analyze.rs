@@ -1,8 +1,92 @@
 //! `somersault analyze`: a recorded run → versioned JSON result (+ CSV series).
 
+use crate::console::say;
+use crate::exit::Failure;
 use crate::outputs::{self, Output};
-use crate::staged::{self, Staged};
+use crate::text_out::{self, TextOut};
 use std::path::Path;
+
+/// What both models' `analyze` take.
+pub struct AnalyzeArgs<'a> {
+    /// The JSON result (`-`: stdout).
+    pub out: &'a Path,
+    /// A folder for the CSV series.
+    pub csv: Option<&'a Path>,
+    /// The result as JSON on stdout instead of the summary.
+    pub json: bool,
+    /// Analyse a damaged file up to its damage.
+    pub readable_prefix: bool,
+    /// Replace existing outputs.
+    pub force: bool,
+}
+
+/// Why a run's verdicts are not assessed: it did not go to its planned end (`None`: it did).
+pub fn incomplete(outcome: Option<&str>, finished: bool) -> Option<String> {
+    match outcome {
+        Some("completed") if finished => None,
+        Some(o) => Some(format!("the run is {o}")),
+        None => Some("the recording has no status (cut off)".into()),
+    }
+}
+
+/// Checks the outputs of an `analyze` (`csv_names` go into the `--csv` folder), creates them
+/// and the folder; `-` is stdout for the JSON result, never a folder.
+pub fn open_outputs(
+    file: &Path,
+    args: &AnalyzeArgs,
+    csv_names: &[&str],
+) -> Result<(TextOut, Vec<TextOut>), String> {
+    text_out::refuse_dash(args.csv, "--csv", "it names a folder for several CSV files")?;
+    let series: Vec<std::path::PathBuf> = args
+        .csv
+        .map(|dir| csv_names.iter().map(|n| dir.join(n)).collect())
+        .unwrap_or_default();
+    let mut planned = vec![Output::staged(args.out, "--out")];
+    planned.extend(series.iter().map(|p| Output::staged(p, "--csv")));
+    outputs::check(&[file], &planned, args.force)?;
+    if let Some(dir) = args.csv {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    if args.json {
+        crate::console::stdout_carries_data();
+    }
+    let json_out = TextOut::create(args.out)?;
+    let mut csv_out = Vec::new();
+    for p in &series {
+        match TextOut::create(p) {
+            Ok(o) => csv_out.push(o),
+            Err(e) => {
+                json_out.discard();
+                csv_out.into_iter().for_each(TextOut::discard);
+                return Err(e);
+            }
+        }
+    }
+    Ok((json_out, csv_out))
+}
+
+/// Writes the result and the series, then says where (the JSON also on stdout with `--json`,
+/// unless it already went there).
+pub fn write_outputs(
+    (json_out, csv_out): (TextOut, Vec<TextOut>),
+    json: &str,
+    series: &[String],
+    print_json: bool,
+) -> Result<(), Failure> {
+    let to_stdout = matches!(json_out, TextOut::Stdout(_));
+    let written = text_out::write_whole(json_out, &format!("{json}\n"))
+        .map_err(|e| Failure::new(crate::exit::Exit::Io, e))?;
+    for (out, text) in csv_out.into_iter().zip(series) {
+        text_out::write_whole(out, text).map_err(|e| Failure::new(crate::exit::Exit::Io, e))?;
+    }
+    if print_json && !to_stdout {
+        println!("{json}");
+    }
+    if let Some(p) = written {
+        say(&format!("result: {}", p.display()));
+    }
+    Ok(())
+}
 
 /// The run's recorded status when it did not complete, to explain why there is little to
 /// analyse (a run that blew up at step 0 recorded no observables).
@@ -33,11 +117,11 @@ pub fn refuse_damaged(
         return Ok(());
     };
     if readable_prefix == Some(true) {
-        println!(
+        crate::console::note(&format!(
             "note: {} is damaged ({}); analysing what was read before the damage (--readable-prefix)",
             file.display(),
             d.detail
-        );
+        ));
         return Ok(());
     }
     Err(format!(
@@ -69,85 +153,51 @@ pub fn read_and_analyse<R: serde::Serialize>(
 /// Analyses `file`, writes the JSON result to `out` and prints the headline numbers. Every
 /// output is checked and created (as `NAME.part`) before the file is read. A damaged file is
 /// refused unless `readable_prefix`.
-pub fn analyze(
-    file: &Path,
-    out: &Path,
-    csv: Option<&Path>,
-    readable_prefix: bool,
-    force: bool,
-) -> Result<(), String> {
-    let series = csv.map(|dir| (dir.join("observables.csv"), dir.join("bending.csv")));
-    let mut planned = vec![Output::staged(out, "--out")];
-    if let Some((a, b)) = &series {
-        planned.push(Output::staged(a, "--csv"));
-        planned.push(Output::staged(b, "--csv"));
-    }
-    outputs::check(&[file], &planned, force)?;
-    if let Some(dir) = csv {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    }
-    let json_out = Staged::create(out)?;
-    let csv_out = match &series {
-        Some((a, b)) => {
-            let first = Staged::create(a);
-            let second = Staged::create(b);
-            match (first, second) {
-                (Ok(x), Ok(y)) => Some((x, y)),
-                (x, y) => {
-                    json_out.discard();
-                    let mut why = None;
-                    for r in [x, y] {
-                        match r {
-                            Ok(s) => s.discard(),
-                            Err(e) => why = why.or(Some(e)),
-                        }
-                    }
-                    return Err(why.unwrap_or_default());
-                }
-            }
-        }
-        None => None,
-    };
-    let analysed = read_and_analyse(file, readable_prefix, |rec, source| {
+pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
+    let outputs = open_outputs(file, args, &["observables.csv", "bending.csv"])?;
+    let analysed = read_and_analyse(file, args.readable_prefix, |rec, source| {
         analyze::run::analyze(rec, source).map_err(|e| format!("{e}{}", recorded_status(rec)))
     });
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {
-            json_out.discard();
-            if let Some((x, y)) = csv_out {
-                x.discard();
-                y.discard();
-            }
-            return Err(e);
+            outputs.0.discard();
+            outputs.1.into_iter().for_each(TextOut::discard);
+            return Err(e.into());
         }
     };
-    staged::write_whole(json_out, &(json + "\n"))?;
-    if let Some((x, y)) = csv_out {
-        staged::write_whole(x, &analyze::csv::observables(&rec.observables))?;
-        staged::write_whole(y, &analyze::csv::bending(&result.bending.samples))?;
+    let series = [
+        analyze::csv::observables(&rec.observables),
+        analyze::csv::bending(&result.bending.samples),
+    ];
+    if !args.json {
+        print_summary(&result);
     }
-    let r = &result;
+    write_outputs(outputs, &json, &series, args.json)
+}
+
+/// The human-readable headline numbers of a Hydra result.
+fn print_summary(r: &analyze::result::AnalysisResult) {
     if !r.recording.finished {
-        println!(
+        say(&format!(
             "note: the recording was not finished ({}); numbers cover what was recovered",
             r.recording.damage.as_deref().unwrap_or("no summary")
-        );
+        ));
     }
-    println!(
+    say(&format!(
         "run: {} (alpha {}, strain {}, density +{:.1} %)",
         r.run.name,
         r.run.alpha,
         r.run.strain,
         100.0 * r.run.density_excess
-    );
-    println!(
+    ));
+    say(&format!(
         "end of contraction t_c: {} ({})",
         opt(r.contraction.t_c, "su"),
         opt(r.contraction.t_c_ms, "ms")
-    );
-    match (&r.rise.fit, &r.rise.fit_failure) {
-        (Some(f), _) => println!(
+    ));
+    say(&match (&r.rise.fit, &r.rise.fit_failure) {
+        (Some(f), _) => format!(
             "rise: tau = {:.4} +- {:.4} su ({:.3} ms), R^2 = {:.5}; completion t_f: {}",
             f.tau,
             f.tau_sigma,
@@ -155,22 +205,22 @@ pub fn analyze(
             f.r_squared,
             opt(r.rise.t_f, "su")
         ),
-        (None, Some(why)) => println!(
+        (None, Some(why)) => format!(
             "rise: no tau ({why}); completion t_f: {}",
             opt(r.rise.t_f, "su")
         ),
-        (None, None) => println!("rise: no tau"),
-    }
-    println!(
+        (None, None) => "rise: no tau".to_string(),
+    });
+    say(&format!(
         "energy: E_tot = {:.4} su, power P = E_tot/tau = {} ({})",
         r.energy.total_initial,
         opt(r.energy.power, "su"),
         r.energy
             .power_w
             .map_or("-".into(), |w| format!("{w:.4e} W"))
-    );
-    match &r.energy.threshold {
-        Some(t) => println!(
+    ));
+    say(&match &r.energy.threshold {
+        Some(t) => format!(
             "threshold (eq. 3.4): drag work {:.4} + gravity {:.4} = {:.4} su; E_shoulder(t_c) = {:.4} su ({})",
             t.drag_work,
             t.gravity_potential,
@@ -182,25 +232,26 @@ pub fn analyze(
                 "below"
             }
         ),
-        None => println!("threshold (eq. 3.4): - (needs t_c and t_f)"),
-    }
-    println!(
+        None => "threshold (eq. 3.4): - (needs t_c and t_f)".to_string(),
+    });
+    say(&format!(
         "junction force: {} at t_c, {} averaged over t_c +- window",
         opt(r.junction.at_contraction_end, "su"),
         opt(r.junction.window_mean, "su")
-    );
-    println!(
+    ));
+    say(&format!(
         "bending energy: peak {:.4} su at t = {:.2} su ({} frames)",
         r.bending.peak_energy,
         r.bending.peak_time,
         r.bending.samples.len()
-    );
-    println!(
-        "stands inverted: {} (final tip {:.3} su, threshold {:.3} su)",
-        if r.stands.stands { "yes" } else { "no" },
-        r.stands.final_height,
-        r.stands.threshold
-    );
-    println!("result: {}", out.display());
-    Ok(())
+    ));
+    let answer = if r.stands.stands { "yes" } else { "no" };
+    let answer = match incomplete(r.recording.outcome.as_deref(), r.recording.finished) {
+        None => answer.to_string(),
+        Some(why) => format!("not assessed ({why}; provisional: {answer})"),
+    };
+    say(&format!(
+        "stands inverted: {answer} (final tip {:.3} su, threshold {:.3} su)",
+        r.stands.final_height, r.stands.threshold
+    ));
 }

@@ -35,6 +35,7 @@ pub fn lammps(
     steps: u64,
     force: bool,
 ) -> Result<(), String> {
+    crate::text_out::refuse_dash(Some(dir), "--out", "it names a folder for several files")?;
     let text = spec::read_text(spec_path).map_err(|e| e.to_string())?;
     let kind = text
         .parse::<toml::Table>()
@@ -95,11 +96,12 @@ pub fn lammps(
         &lammps::micelle::shear_script(&sys, steps, (steps / 10).max(1), sys.seed),
     )?;
     lammps::write(dir, "in.forces", &lammps::micelle::forces_script(&sys))?;
-    println!(
-        "wrote {}/{{micelle.data, micelle.table, in.micelle, in.shear, in.forces}}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, there",
-        dir.display(),
-        x.len()
-    );
+    crate::console::say(&format!(
+        "wrote {}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, in {}",
+        written(dir, &MICELLE_FILES),
+        x.len(),
+        dir.display()
+    ));
     Ok(())
 }
 
@@ -116,12 +118,22 @@ fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), St
         "in.hydra",
         &lammps::hydra::input_script(&net, steps, every),
     )?;
-    println!(
-        "wrote {}/{{hydra.data, in.hydra}}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` there (basal tip in tip.txt)",
-        dir.display(),
+    crate::console::say(&format!(
+        "wrote {}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` in {} (basal tip in tip.txt)",
+        written(dir, &HYDRA_FILES),
         net.bead_count(),
         net.springs.len(),
-        net.plan.time_step
-    );
+        net.plan.time_step,
+        dir.display()
+    ));
     Ok(())
+}
+
+/// The files written, each as a clean path (`lmp/hydra.data`, not `lmp//…`).
+fn written(dir: &Path, names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| dir.join(n).display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }

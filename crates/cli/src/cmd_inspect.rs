@@ -1,25 +1,63 @@
-//! `somersault inspect`: what an MCAP trajectory holds.
+//! `somersault inspect`: what an MCAP trajectory holds, as text or JSON (`--json`).
 
+use crate::console::{Verbosity, verbosity};
+use crate::exit::Failure;
 use std::path::Path;
 
-/// Prints channels, counts, time span, metadata and whether the file was finished. A damaged
-/// file is listed up to its damage, then reported as an error (non-zero exit).
-pub fn inspect(file: &Path) -> Result<(), String> {
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
-    println!("file: {}", file.display());
+/// How the channel time spans are shown: a Hydra file logs physical time (ms), a micelle file
+/// logs τ (`record::micelle::TIME_UNIT_S` seconds of log time per τ).
+fn time_unit(rec: &record::reader::Recording) -> (&'static str, f64) {
+    let micelle = rec
+        .metadata
+        .get("run")
+        .and_then(|r| r.get("kind"))
+        .is_some_and(|k| k == "micelle");
+    if micelle {
+        ("tau", 1e-9 / record::micelle::TIME_UNIT_S)
+    } else {
+        ("ms", 1e-6)
+    }
+}
+
+/// The file's state in one phrase: finished, recovered or damaged.
+fn state_of(rec: &record::reader::Recording) -> String {
     match (&rec.damage, rec.finished) {
         _ if rec.damaged.is_some() => {
             let d = rec.damaged.as_ref().map_or("", |d| d.detail.as_str());
-            println!(
-                "state: damaged (not finished; what is listed below was read before the damage): {d}"
-            );
+            format!("damaged (not finished; what is listed below was read before the damage): {d}")
         }
-        (None, true) => println!("state: finished"),
-        (Some(d), _) => println!("state: recovered (not finished): {d}"),
-        (None, false) => println!("state: recovered (not finished): no summary or end magic"),
+        (None, true) => "finished".into(),
+        (Some(d), _) => format!("recovered (not finished): {d}"),
+        (None, false) => "recovered (not finished): no summary or end magic".into(),
     }
-    if let Some(status) = rec.status() {
-        println!(
+}
+
+/// Prints channels, counts, time span, metadata and whether the file was finished. A damaged
+/// file is listed up to its damage, then reported as an error (non-zero exit).
+pub fn inspect(file: &Path, json: bool) -> Result<(), Failure> {
+    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    if json {
+        print_json(file, &rec)?;
+    } else {
+        print_text(file, &rec);
+    }
+    match &rec.damaged {
+        Some(d) => Err(format!("{}: the file is damaged: {}", file.display(), d.detail).into()),
+        None => Ok(()),
+    }
+}
+
+/// The listing is this verb's data, so it is printed whatever the verbosity.
+fn say(text: &str) {
+    println!("{text}");
+}
+
+fn print_text(file: &Path, rec: &record::reader::Recording) {
+    let (unit, per_ns) = time_unit(rec);
+    say(&format!("file: {}", file.display()));
+    say(&format!("state: {}", state_of(rec)));
+    say(&match rec.status() {
+        Some(status) => format!(
             "status: {} after {} steps{}",
             status.get("outcome").map_or("?", String::as_str),
             status.get("steps").map_or("?", String::as_str),
@@ -28,43 +66,78 @@ pub fn inspect(file: &Path) -> Result<(), String> {
                 .filter(|m| !m.is_empty())
                 .map(|m| format!(": {m}"))
                 .unwrap_or_default()
-        );
-    } else {
-        println!("status: none recorded (the run did not finish)");
-    }
-    println!("channels:");
+        ),
+        None => "status: none recorded (the run did not finish)".into(),
+    });
+    say("channels:");
     for c in &rec.channels {
         let span = c
             .span_ns
-            .map(|(a, b)| format!("{:.3} ms .. {:.3} ms", a as f64 * 1e-6, b as f64 * 1e-6))
+            .map(|(a, b)| {
+                format!(
+                    "{:.3} {unit} .. {:.3} {unit}",
+                    a as f64 * per_ns,
+                    b as f64 * per_ns
+                )
+            })
             .unwrap_or_else(|| "-".into());
-        println!(
+        say(&format!(
             "  {:<22} {:>7} messages  {:<9} {:<24} {}",
             c.topic, c.messages, c.encoding, c.schema, span
-        );
+        ));
     }
-    println!("metadata:");
+    say("metadata:");
     for (name, map) in &rec.metadata {
-        println!("  [{name}]");
+        say(&format!("  [{name}]"));
         for (k, v) in map {
-            let shown = if v.contains('\n') {
-                format!("<{} lines>", v.lines().count())
+            let shown = if v.contains('\n') && verbosity() != Verbosity::Verbose {
+                format!("<{} lines; --verbose shows them>", v.lines().count())
             } else {
                 v.clone()
             };
-            println!("    {k} = {shown}");
+            say(&format!("    {k} = {shown}"));
         }
     }
-    println!("attachments:");
+    say("attachments:");
     for (name, data) in &rec.attachments {
-        println!("  {name} ({} bytes)", data.len());
+        say(&format!("  {name} ({} bytes)", data.len()));
     }
-    match &rec.damaged {
-        Some(d) => Err(format!(
-            "{}: the file is damaged: {}",
-            file.display(),
-            d.detail
-        )),
-        None => Ok(()),
-    }
+}
+
+fn print_json(file: &Path, rec: &record::reader::Recording) -> Result<(), String> {
+    let (unit, per_ns) = time_unit(rec);
+    let channels: Vec<serde_json::Value> = rec
+        .channels
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "topic": c.topic,
+                "messages": c.messages,
+                "encoding": c.encoding,
+                "schema": c.schema,
+                "span": c.span_ns.map(|(a, b)| [a as f64 * per_ns, b as f64 * per_ns]),
+            })
+        })
+        .collect();
+    let attachments: serde_json::Map<String, serde_json::Value> = rec
+        .attachments
+        .iter()
+        .map(|(name, data)| (name.clone(), serde_json::json!({ "bytes": data.len() })))
+        .collect();
+    let value = serde_json::json!({
+        "format_version": 1,
+        "kind": "recording-summary",
+        "source": file.display().to_string(),
+        "finished": rec.finished,
+        "damaged": rec.damaged.as_ref().map(|d| d.detail.clone()),
+        "state": state_of(rec),
+        "status": rec.status(),
+        "time_unit": unit,
+        "channels": channels,
+        "metadata": rec.metadata,
+        "attachments": attachments,
+    });
+    let text = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+    println!("{text}");
+    Ok(())
 }

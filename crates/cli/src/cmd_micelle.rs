@@ -1,12 +1,17 @@
 //! `somersault micelle run | resume | analyze`: the wormlike-micelle model of chapter 5.
 
+use crate::cmd_analyze::AnalyzeArgs;
+use crate::console::{self, say};
+use crate::ending::Ending;
+use crate::exit::{self, Exit, Failure};
 use crate::outputs::{self, Output};
 use crate::staged::{self, Staged};
+use crate::text_out::{self, TextOut};
+use crate::thermo::{self, Thermo, TimeUnit};
 use record::micelle::MicelleRecorder;
 use spec::micelle::MicelleSpec;
 use std::path::Path;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use trajectory::micelle::{MicelleFrame, MicelleObservables, MicelleSink};
 
 /// What `micelle run` and `micelle resume` write.
@@ -15,15 +20,43 @@ pub struct MicelleArgs<'a> {
     pub steps: Option<u64>,
     pub checkpoint_every: Option<u64>,
     pub threads: Option<usize>,
-    pub quiet: bool,
+    /// Thermo lines, log and JSON summary.
+    pub watch: &'a crate::Watch,
     /// Replace existing outputs and discard leftover `.part` files.
     pub force: bool,
 }
 
-/// The recorder plus the last observables, for the summary.
+/// The thermo columns of a micelle run (step, rate and ETA are added by [`Thermo`]).
+const THERMO_COLUMNS: &[&str] = &["Time_tau", "Phase", "T_kT", "PE_kT", "ChainLen", "Vwall"];
+
+/// The recorder, the thermo output, the last observables (for the summary) and the scene
+/// frames written (a run shorter than `scene_every` has none).
 struct Tee {
     recorder: MicelleRecorder,
+    thermo: Thermo,
+    top_wall_velocity: f64,
     last: Option<MicelleObservables>,
+    scenes: u64,
+}
+
+impl Tee {
+    /// The cells of a thermo line, in the order of [`THERMO_COLUMNS`]: the wall moves only
+    /// under shear.
+    fn cells(&self, o: &MicelleObservables) -> Vec<String> {
+        let wall = if o.phase == "shear" {
+            self.top_wall_velocity
+        } else {
+            0.0
+        };
+        vec![
+            format!("{:.2}", o.time),
+            o.phase.clone(),
+            format!("{:.4}", o.temperature),
+            format!("{:.4}", o.potential_per_monomer),
+            format!("{:.3}", o.mean_chain_length),
+            format!("{wall:.4}"),
+        ]
+    }
 }
 
 impl MicelleSink for Tee {
@@ -32,10 +65,15 @@ impl MicelleSink for Tee {
         self.recorder.state(frame)
     }
     fn observables(&mut self, sample: &MicelleObservables) -> Result<(), Self::Error> {
+        if self.thermo.due(sample.step) {
+            let cells = self.cells(sample);
+            self.thermo.line(sample.step, &cells);
+        }
         self.last = Some(sample.clone());
         self.recorder.observables(sample)
     }
     fn scene(&mut self, time: f64, x: &[[f64; 3]], zone: &[u8]) -> Result<(), Self::Error> {
+        self.scenes += 1;
         self.recorder.scene(time, x, zone)
     }
 }
@@ -45,7 +83,17 @@ pub fn run(
     spec_path: Option<(&Path, &[String])>,
     checkpoint: Option<&Path>,
     args: &MicelleArgs,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
+    text_out::refuse_dash(
+        Some(args.out),
+        "--out",
+        "the trajectory is a binary MCAP file",
+    )?;
+    text_out::refuse_dash(
+        args.watch.log.as_deref(),
+        "--log",
+        "the log is a file next to the thermo lines on stderr",
+    )?;
     crate::limits::check_threads(args.threads)?;
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new()
@@ -67,148 +115,306 @@ pub fn run(
                     .map_err(|e| e.to_string())?;
             (spec, cp.system.clone(), Some(cp))
         }
-        (None, None) => return Err("nothing to run".into()),
+        (None, None) => return Err(Failure::new(Exit::Other, "nothing to run")),
     };
-    let from = cp.as_ref().map_or(0, |c| c.frame.step);
-    crate::limits::start_micelle(&spec, args.steps, from, args.quiet)?;
-    let every = args
+    let first = cp.as_ref().map_or(0, |c| c.frame.step);
+    let planned = sys.plan.equilibration_steps + sys.plan.shear_steps;
+    let until = args.steps.unwrap_or(planned);
+    let estimate = crate::limits::start_micelle(&spec, args.steps, first)?;
+    console::note(&estimate);
+    let resumed = match (&cp, checkpoint) {
+        (Some(c), Some(path)) => Some(crate::ending::resumed_from(path, c.frame.step)?),
+        _ => None,
+    };
+    let scene_every = spec.output.scene_every;
+    let no_scene = scene_every == 0 || until.saturating_sub(first) < scene_every;
+    if no_scene {
+        console::note(&format!(
+            "warning: this run records no scene frame (output.scene_every = {scene_every}, the run takes {} steps), so the file has no /micelle/monomers channel and the shipped Foxglove layout opens an empty 3D panel; lower output.scene_every to see the monomers",
+            until.saturating_sub(first)
+        ));
+    }
+    let every = match args.watch.thermo {
+        Some(e) => e.steps(
+            |unit| (unit == TimeUnit::Tau).then_some(sys.plan.dt),
+            "micelle",
+        )?,
+        None => thermo::default_every(until.saturating_sub(first)),
+    };
+    let every_checkpoint = args
         .checkpoint_every
         .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
-    let checkpoint_path = every.map(|_| args.out.with_extension("ckpt"));
+    let checkpoint_path = every_checkpoint.map(|_| args.out.with_extension("ckpt"));
     let input = spec_path.map(|(p, _)| p).or(checkpoint).unwrap_or(args.out);
-    let mut planned = vec![Output::staged(args.out, "--out")];
-    planned.extend(
+    let mut planned_outputs = vec![Output::staged(args.out, "--out")];
+    planned_outputs.extend(
+        args.watch
+            .log
+            .as_deref()
+            .map(|p| Output::staged(p, "--log")),
+    );
+    planned_outputs.extend(
         checkpoint_path
             .as_deref()
             .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
     );
-    outputs::check(&[input], &planned, args.force)?;
+    outputs::check(&[input], &planned_outputs, args.force)?;
     if let Some(p) = &checkpoint_path {
         staged::probe(p)?;
     }
-    let recorder = MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION)
-        .map_err(|e| e.to_string())?;
+    let log = args.watch.log.as_deref().map(Staged::create).transpose()?;
+    let recorder = match MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION) {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(l) = log {
+                l.discard();
+            }
+            return Err(e.to_string().into());
+        }
+    };
+    let mut thermo = Thermo::new(
+        THERMO_COLUMNS,
+        every,
+        (first, until),
+        thermo::Display::choose(console::verbosity()),
+        log,
+    );
+    thermo.note(&estimate);
+    if let Some((_, sentence)) = &resumed {
+        thermo.note(sentence);
+    }
     let mut tee = Tee {
         recorder,
+        thermo,
+        top_wall_velocity: sys.plan.top_wall_velocity,
         last: None,
+        scenes: 0,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, stop.clone())
-            .map_err(|e| format!("cannot install the signal handler: {e}"))?;
-    }
-    let checkpoint_fn: Option<(u64, Arc<runner::micelle::MicelleCheckpointFn>)> = every.map(|n| {
-        let path = args.out.with_extension("ckpt");
-        let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
-            record::checkpoint::write_micelle(cp, &path).map_err(|e| Box::new(e) as _)
+    let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
+    let checkpoint_fn: Option<(u64, Arc<runner::micelle::MicelleCheckpointFn>)> = every_checkpoint
+        .map(|n| {
+            let path = args.out.with_extension("ckpt");
+            let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
+                record::checkpoint::write_micelle(cp, &path).map_err(|e| Box::new(e) as _)
+            });
+            (n, save)
         });
-        (n, save)
-    });
     let options = runner::micelle::MicelleOptions {
         common: runner::RunOptions {
             steps: args.steps,
-            stop: Some(stop),
+            stop: Some(stop.requested.clone()),
             checkpoint: None,
         },
         checkpoint: checkpoint_fn,
     };
-    let total = args
-        .steps
-        .unwrap_or(sys.plan.equilibration_steps + sys.plan.shear_steps);
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::new(total);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] step {pos}/{len} ({per_sec}, {eta} left)",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
     let started = std::time::Instant::now();
-    let first = cp.as_ref().map_or(0, |c| c.frame.step);
-    bar.set_position(first);
+    let bar = tee.thermo.bar();
     let mut progress = |k: u64, _: u64| bar.set_position(k);
     let outcome = match &cp {
         Some(c) => runner::micelle::resume(c, &spec, &mut tee, &options, &mut progress),
         None => runner::micelle::run(&sys, &spec, &mut tee, &options, &mut progress),
     };
-    bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
-    let (outcome_name, steps, message) = match &outcome {
-        Ok(o) => ("completed", o.state.step, String::new()),
-        Err(runner::RunError::BlowUp(b)) => ("blow-up", b.step, b.to_string()),
-        Err(e @ runner::RunError::Interrupted { step, .. }) => {
-            ("interrupted", *step, e.to_string())
-        }
-        Err(e @ runner::RunError::Sink { step, .. }) => ("failed", *step, e.to_string()),
+    let mut ending = match &outcome {
+        Ok(o) => Ending::finished(o.state.step, planned, None),
+        Err(e) => Ending::failed(e),
     };
-    let Tee { recorder, last } = tee;
-    // an error finishing the file never hides the run's own error (which carries the OS
+    if let Some((_, sentence)) = &resumed {
+        ending.message = if ending.message.is_empty() {
+            sentence.clone()
+        } else {
+            format!("{}; {sentence}", ending.message)
+        };
+    }
+    if let Some(last) = &tee.last
+        && !tee.thermo.shown(last.step)
+    {
+        let cells = tee.cells(last);
+        tee.thermo.line(last.step, &cells);
+    }
+    let Tee {
+        recorder,
+        thermo,
+        last,
+        scenes,
+        ..
+    } = tee;
+    // an error finishing a file never hides the run's own error (which carries the OS
     // cause of a failed write)
-    let written = recorder.finish(outcome_name, steps, &message);
+    let written = recorder.finish(ending.outcome, ending.step, &ending.message);
+    let log_written = thermo.finish(&ending.line());
+    let log_problem = match log_written {
+        Some(Err(e)) => Some(e),
+        _ => None,
+    };
     let written = match (outcome, written) {
-        (Ok(_), Ok(w)) => w,
-        (Ok(_), Err(e)) => return Err(e.to_string()),
+        (Ok(_), Ok(w)) => match log_problem {
+            None => w,
+            Some(e) => return Err(Failure::new(Exit::Io, e)),
+        },
+        (Ok(_), Err(e)) => return Err(Failure::new(Exit::Io, e.to_string())),
         (Err(e), Ok(w)) => {
-            return Err(format!(
-                "{e} (trajectory up to this point: {})",
-                w.display()
+            return Err(Failure::new(
+                exit::of_run_error(&e, stop.terminated()),
+                format!("{e} (trajectory up to this point: {})", w.display()),
             ));
         }
         (Err(e), Err(f)) => {
-            return Err(format!(
-                "{e}; also: {f} (the unfinished trajectory is kept as {})",
-                record::writer::Recorder::partial_path(args.out).display()
+            return Err(Failure::new(
+                exit::of_run_error(&e, stop.terminated()),
+                format!(
+                    "{e}; also: {f} (the unfinished trajectory is kept as {})",
+                    record::writer::Recorder::partial_path(args.out).display()
+                ),
             ));
         }
     };
-    let n = sys.x.len() as f64;
-    let done = (steps - first) as f64;
-    println!(
-        "{} monomers, {} steps in {:.1} s: {:.3e} monomer-steps/s on {} threads",
-        sys.x.len(),
-        steps - first,
-        elapsed,
-        n * done / elapsed.max(1e-9),
-        rayon::current_num_threads()
-    );
-    if let Some(o) = last {
-        println!(
-            "final: T = {:.3} kT, pair energy {:.3} kT/monomer, mean chain length {:.2}, two-bonded {:.3}, branched {:.4}",
-            o.temperature,
-            o.potential_per_monomer,
-            o.mean_chain_length,
-            o.two_bonded_fraction,
-            o.branched_fraction
-        );
+    let summary = Summary {
+        source: input,
+        monomers: sys.x.len(),
+        first,
+        ending: &ending,
+        planned,
+        elapsed_s: elapsed,
+        last: last.as_ref(),
+        scenes,
+        trajectory: &written,
+    };
+    if args.watch.json {
+        summary.json()?;
+    } else {
+        summary.print();
     }
-    println!("trajectory: {}", written.display());
     Ok(())
+}
+
+/// What a finished micelle run leaves for its summary.
+struct Summary<'a> {
+    source: &'a Path,
+    monomers: usize,
+    first: u64,
+    ending: &'a Ending,
+    planned: u64,
+    elapsed_s: f64,
+    last: Option<&'a MicelleObservables>,
+    scenes: u64,
+    trajectory: &'a Path,
+}
+
+impl Summary<'_> {
+    /// Steps this process took.
+    fn steps_run(&self) -> u64 {
+        self.ending.step.saturating_sub(self.first)
+    }
+
+    /// Monomer-steps per second over the steps this process took.
+    fn rate(&self) -> f64 {
+        self.monomers as f64 * self.steps_run() as f64 / self.elapsed_s.max(1e-9)
+    }
+
+    fn print(&self) {
+        say(&format!(
+            "{} monomers, {} steps in {:.1} s: {:.3e} monomer-steps/s on {} threads{}",
+            self.monomers,
+            self.steps_run(),
+            self.elapsed_s,
+            self.rate(),
+            rayon::current_num_threads(),
+            if self.first > 0 {
+                format!(" (resumed at step {})", self.first)
+            } else {
+                String::new()
+            }
+        ));
+        if !self.ending.complete() {
+            say(&format!(
+                "incomplete: {} at step {} of {} planned; the profiles and chain statistics of the full run are not assessed",
+                self.ending.outcome, self.ending.step, self.planned
+            ));
+        }
+        if let Some(o) = self.last {
+            say(&format!(
+                "final: T = {:.3} kT, pair energy {:.3} kT/monomer, mean chain length {:.2}, two-bonded {:.3}, branched {:.4}",
+                o.temperature,
+                o.potential_per_monomer,
+                o.mean_chain_length,
+                o.two_bonded_fraction,
+                o.branched_fraction
+            ));
+        }
+        say(&format!("trajectory: {}", self.trajectory.display()));
+    }
+
+    fn json(&self) -> Result<(), String> {
+        let value = serde_json::json!({
+            "format_version": 1,
+            "kind": "micelle-run-summary",
+            "source": self.source.display().to_string(),
+            "outcome": self.ending.outcome,
+            "message": self.ending.message,
+            "truncated": !self.ending.complete(),
+            "first_step": self.first,
+            "last_step": self.ending.step,
+            "planned_steps": self.planned,
+            "steps_run": self.steps_run(),
+            "elapsed_s": self.elapsed_s,
+            "monomer_steps_per_s": self.rate(),
+            "threads": rayon::current_num_threads(),
+            "monomers": self.monomers,
+            "scene_frames": self.scenes,
+            "final": self.last.map(|o| serde_json::json!({
+                "step": o.step,
+                "time_tau": o.time,
+                "phase": o.phase,
+                "temperature_kT": o.temperature,
+                "potential_per_monomer_kT": o.potential_per_monomer,
+                "mean_chain_length": o.mean_chain_length,
+                "two_bonded_fraction": o.two_bonded_fraction,
+                "branched_fraction": o.branched_fraction,
+            })),
+            "trajectory": self.trajectory.display().to_string(),
+        });
+        let text = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+        println!("{text}");
+        Ok(())
+    }
 }
 
 /// Measures a recorded micelle run: averaged layer profiles and chain statistics. A damaged
 /// file is refused unless `readable_prefix`.
-pub fn analyze(file: &Path, out: &Path, readable_prefix: bool, force: bool) -> Result<(), String> {
-    outputs::check(&[file], &[Output::staged(out, "--out")], force)?;
-    let json_out = Staged::create(out)?;
-    let analysed = crate::cmd_analyze::read_and_analyse(file, readable_prefix, |rec, source| {
-        analyze::micelle::result::analyse_recording(rec, source).map_err(|e| e.to_string())
-    });
+pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
+    let outputs =
+        crate::cmd_analyze::open_outputs(file, args, &["profile.csv", "observables.csv"])?;
+    let analysed =
+        crate::cmd_analyze::read_and_analyse(file, args.readable_prefix, |rec, source| {
+            analyze::micelle::result::analyse_recording(rec, source).map_err(|e| e.to_string())
+        });
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {
-            json_out.discard();
-            return Err(e);
+            outputs.0.discard();
+            outputs.1.into_iter().for_each(TextOut::discard);
+            return Err(e.into());
         }
     };
-    staged::write_whole(json_out, &(json + "\n"))?;
-    println!("{}", result.summary());
-    if let Some(why) = &rec.damage {
-        println!("note: the file is damaged or cut off; read up to there: {why}");
+    let series = [
+        analyze::micelle::csv::profile(result.profile.as_ref()),
+        analyze::micelle::csv::observables(&rec.micelle_observables),
+    ];
+    if !args.json {
+        say(&result.summary());
+        if let Some(why) =
+            crate::cmd_analyze::incomplete(Some(result.outcome.as_str()), rec.finished)
+        {
+            say(&format!(
+                "not assessed: {why}; the profile and chains cover what was recorded"
+            ));
+        }
+        if let Some(why) = &rec.damage {
+            say(&format!(
+                "note: the file is damaged or cut off; read up to there: {why}"
+            ));
+        }
     }
-    println!("result: {}", out.display());
-    Ok(())
+    crate::cmd_analyze::write_outputs(outputs, &json, &series, args.json)
 }

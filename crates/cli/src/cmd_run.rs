@@ -2,19 +2,50 @@
 //! (trajectory, CSV, checkpoint) is checked and created before the first step; the CSV is
 //! streamed like the trajectory and ends with the run's status.
 
+use crate::ending::Ending;
+use crate::exit::{self, Exit, Failure};
 use crate::outputs::{self, Output};
 use crate::staged::{self, Staged};
-use crate::{source, summary};
+use crate::text_out::{self, TextOut};
+use crate::thermo::{self, Thermo, TimeUnit};
+use crate::{console, source, summary};
 use record::writer::{Recorder, RunStatus};
 use std::path::Path;
 use trajectory::{MemorySink, Observables, Sink, StateFrame};
 
-/// The recorder (if any), the CSV (if any) plus an in-memory copy of the observables for the
-/// summary.
+/// The recorder (if any), the CSV (if any), the thermo output, plus an in-memory copy of the
+/// observables for the summary.
 struct Tee {
     recorder: Option<Recorder>,
-    csv: Option<Staged>,
+    csv: Option<TextOut>,
+    thermo: Thermo,
     memory: MemorySink,
+}
+
+/// The thermo columns of a Hydra run (step, rate and ETA are added by [`Thermo`]).
+const THERMO_COLUMNS: &[&str] = &[
+    "Time_su",
+    "Time_ms",
+    "KE_su",
+    "PE_su",
+    "E_shoulder",
+    "E_body",
+    "H_su",
+    "L_su",
+];
+
+/// The cells of a Hydra thermo line, in the order of [`THERMO_COLUMNS`].
+fn thermo_cells(s: &Observables) -> Vec<String> {
+    vec![
+        format!("{:.3}", s.time),
+        format!("{:.3}", s.time_ms),
+        format!("{:.4e}", s.kinetic),
+        format!("{:.4e}", s.potential),
+        format!("{:.4e}", s.potential_shoulder),
+        format!("{:.4e}", s.potential_basal),
+        format!("{:.4}", s.tip_height),
+        format!("{:.4}", s.tip_x),
+    ]
 }
 
 impl Sink for Tee {
@@ -24,10 +55,13 @@ impl Sink for Tee {
     }
     fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
         let _ = self.memory.observables(sample);
+        if self.thermo.due(sample.step) {
+            self.thermo.line(sample.step, &thermo_cells(sample));
+        }
         if let Some(csv) = &mut self.csv {
             csv.write(&analyze::csv::observables_row(sample))
                 .map_err(|source| record::RecordError::Io {
-                    path: csv.partial().display().to_string(),
+                    path: csv.shown(),
                     source,
                 })?;
         }
@@ -54,18 +88,38 @@ pub struct RunArgs<'a> {
     pub steps: Option<u64>,
     pub csv: Option<&'a Path>,
     pub checkpoint_every: Option<u64>,
-    pub quiet: bool,
+    /// Thermo lines, log and JSON summary.
+    pub watch: &'a crate::Watch,
     /// Replace existing outputs and discard leftover `.part` files.
     pub force: bool,
 }
 
+/// The outputs of a run, created before its first step.
+struct Opened {
+    recorder: Option<Recorder>,
+    csv: Option<TextOut>,
+    log: Option<Staged>,
+}
+
 /// Checks every output against the input and each other, then creates them (checkpoint probe,
-/// CSV, trajectory) so that a path that cannot be written fails before the first step.
+/// log, CSV, trajectory) so that a path that cannot be written fails before the first step.
 fn open_outputs(
     input: &Path,
     args: &RunArgs,
     header: impl FnOnce() -> record::writer::RunHeader,
-) -> Result<(Option<Recorder>, Option<Staged>), String> {
+) -> Result<Opened, String> {
+    text_out::refuse_dash(args.out, "--out", "the trajectory is a binary MCAP file")?;
+    if args.watch.json && args.csv.is_some_and(text_out::is_dash) {
+        return Err(
+            "--json and --csv - would both write to stdout: name a CSV file, or leave out --json"
+                .into(),
+        );
+    }
+    text_out::refuse_dash(
+        args.watch.log.as_deref(),
+        "--log",
+        "the log is a file next to the thermo lines on stderr",
+    )?;
     let checkpoint = match (args.checkpoint_every, args.out) {
         (Some(_), Some(out)) => Some(out.with_extension("ckpt")),
         (Some(_), None) => {
@@ -79,6 +133,12 @@ fn open_outputs(
     planned.extend(args.out.map(|p| Output::staged(p, "--out")));
     planned.extend(args.csv.map(|p| Output::staged(p, "--csv")));
     planned.extend(
+        args.watch
+            .log
+            .as_deref()
+            .map(|p| Output::staged(p, "--log")),
+    );
+    planned.extend(
         checkpoint
             .as_deref()
             .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
@@ -87,13 +147,25 @@ fn open_outputs(
     if let Some(path) = &checkpoint {
         staged::probe(path)?;
     }
-    let mut csv = args.csv.map(Staged::create).transpose()?;
+    let log = args.watch.log.as_deref().map(Staged::create).transpose()?;
+    let mut csv = match args.csv.map(TextOut::create).transpose() {
+        Ok(c) => c,
+        Err(e) => {
+            if let Some(l) = log {
+                l.discard();
+            }
+            return Err(e);
+        }
+    };
     if let Some(c) = &mut csv
         && let Err(e) = c.write(analyze::csv::OBSERVABLES_HEADER)
     {
-        let shown = c.partial().display().to_string();
+        let shown = c.shown();
         if let Some(c) = csv {
             c.discard();
+        }
+        if let Some(l) = log {
+            l.discard();
         }
         return Err(format!("{shown}: {e}"));
     }
@@ -104,27 +176,26 @@ fn open_outputs(
                 if let Some(c) = csv {
                     c.discard();
                 }
+                if let Some(l) = log {
+                    l.discard();
+                }
                 return Err(e.to_string());
             }
         },
         None => None,
     };
-    Ok((recorder, csv))
+    Ok(Opened { recorder, csv, log })
 }
 
 /// Runs (or resumes) and records.
-pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
+pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let input = match source {
         Source::Input(input, _) | Source::Checkpoint(input) => input,
     };
     // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
     // Installed first, so that no signal between creating the outputs and the first step
     // leaves them unfinished.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, stop.clone())
-            .map_err(|e| format!("cannot install the signal handler: {e}"))?;
-    }
+    let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
     let (net, spec_text, checkpoint) = match source {
         Source::Input(input, sets) => {
             let (net, text) = source::network_from(input, sets)?;
@@ -135,14 +206,54 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
             (cp.network.clone(), None, Some(cp))
         }
     };
-    let (steps, quiet) = (args.steps, args.quiet);
-    crate::limits::start_hydra(&net, steps, quiet)?;
-    let (recorder, csv) = open_outputs(input, args, || {
-        record::hydra::header(&net, spec_text.as_deref())
+    let first = checkpoint.as_ref().map_or(0, |c| c.step);
+    let planned = net.plan.steps;
+    let until = args.steps.unwrap_or(planned);
+    let estimate = crate::limits::start_hydra(&net, args.steps, first)?;
+    console::note(&estimate);
+    let resumed = match (&checkpoint, source) {
+        (Some(cp), Source::Checkpoint(path)) => Some(crate::ending::resumed_from(path, cp.step)?),
+        _ => None,
+    };
+    let every = match args.watch.thermo {
+        Some(e) => {
+            let dt = net.plan.time_step;
+            let ms = net.units.seconds(dt) * 1e3;
+            e.steps(
+                |unit| match unit {
+                    TimeUnit::Su => Some(dt),
+                    TimeUnit::Ms => Some(ms),
+                    TimeUnit::Tau => None,
+                },
+                "Hydra",
+            )?
+        }
+        None => thermo::default_every(until.saturating_sub(first)),
+    };
+    let opened = open_outputs(input, args, || {
+        let mut header = record::hydra::header(&net, spec_text.as_deref());
+        if let Some((map, _)) = &resumed {
+            header
+                .metadata
+                .push(("resumed_from".to_string(), map.clone()));
+        }
+        header
     })?;
+    let mut thermo = Thermo::new(
+        THERMO_COLUMNS,
+        every,
+        (first, until),
+        thermo::Display::choose(console::verbosity()),
+        opened.log,
+    );
+    thermo.note(&estimate);
+    if let Some((_, sentence)) = &resumed {
+        thermo.note(sentence);
+    }
     let mut tee = Tee {
-        recorder,
-        csv,
+        recorder: opened.recorder,
+        csv: opened.csv,
+        thermo,
         memory: MemorySink::default(),
     };
     let checkpoint_fn: Option<(u64, std::sync::Arc<runner::CheckpointFn>)> =
@@ -158,70 +269,56 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
             _ => None,
         };
     let options = runner::RunOptions {
-        steps,
-        stop: Some(stop),
+        steps: args.steps,
+        stop: Some(stop.requested.clone()),
         checkpoint: checkpoint_fn,
     };
     let started = std::time::Instant::now();
-    let mut progress = |k: u64, total: u64| {
-        if !quiet && k.is_multiple_of((total / 10).max(1)) {
-            eprintln!("  step {k}/{total}");
-        }
-    };
+    let bar = tee.thermo.bar();
+    let mut progress = |k: u64, _total: u64| bar.set_position(k);
     let outcome = match &checkpoint {
         Some(cp) => runner::resume(cp, &mut tee, &options, &mut progress),
         None => runner::run(&net, &mut tee, &options, &mut progress),
     };
     let elapsed = started.elapsed().as_secs_f64();
-    let status = match &outcome {
-        Ok(o) => RunStatus {
-            outcome: "completed".into(),
-            steps: o.steps,
-            message: o
-                .settled_at
-                .map(|k| {
-                    format!("settled (every bead slower than the spec's settle_speed) at step {k}")
-                })
-                .unwrap_or_default(),
-        },
-        Err(runner::RunError::BlowUp(b)) => RunStatus {
-            outcome: "blow-up".into(),
-            steps: b.step,
-            message: b.to_string(),
-        },
-        Err(e @ runner::RunError::Interrupted { step, .. }) => RunStatus {
-            outcome: "interrupted".into(),
-            steps: *step,
-            message: e.to_string(),
-        },
-        Err(e @ runner::RunError::Sink { step, .. }) => RunStatus {
-            outcome: "failed".into(),
-            steps: *step,
-            message: e.to_string(),
-        },
+    let mut ending = match &outcome {
+        Ok(o) => Ending::finished(o.steps, planned, o.settled_at),
+        Err(e) => Ending::failed(e),
     };
-    // Both files are finished whatever happened, each with the status; an error finishing one
+    if let Some((_, sentence)) = &resumed {
+        ending.message = if ending.message.is_empty() {
+            sentence.clone()
+        } else {
+            format!("{}; {sentence}", ending.message)
+        };
+    }
+    // the last sample gets its line too, so that a log ends with the final state
+    if let Some(last) = tee.memory.observables.last()
+        && !tee.thermo.shown(last.step)
+    {
+        let cells = thermo_cells(last);
+        tee.thermo.line(last.step, &cells);
+    }
+    let status = RunStatus {
+        outcome: ending.outcome.into(),
+        steps: ending.step,
+        message: ending.message.clone(),
+    };
+    // Every file is finished whatever happened, each with the status; an error finishing one
     // never hides the run's own error (a failed write's OS cause is in that one).
     let written = tee.recorder.take().map(|r| r.finish(&status));
-    let csv_written = tee.csv.take().map(|mut c| {
-        let line = format!(
-            "# status: {} after {} steps{}\n",
-            status.outcome,
-            status.steps,
-            if status.message.is_empty() {
-                String::new()
-            } else {
-                format!(": {}", status.message.replace('\n', " "))
-            }
+    let csv_written =
+        tee.csv.take().map(
+            |mut c| match c.write(&format!("# status: {}\n", ending.line())) {
+                Ok(()) => c.finish(),
+                Err(e) => Err(format!(
+                    "{}: {e} (what was written before is kept there)",
+                    c.shown()
+                )),
+            },
         );
-        match c.write(&line) {
-            Ok(()) => c.finish(),
-            Err(e) => Err(format!(
-                "{}: {e} (what was written before is kept there)",
-                c.partial().display()
-            )),
-        }
-    });
+    let Tee { thermo, memory, .. } = tee;
+    let log_written = thermo.finish(&ending.line()).map(|r| r.map(Some));
     let mut problems = Vec::new();
     let mut kept = Vec::new();
     match &written {
@@ -234,14 +331,16 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
         )),
         None => {}
     }
-    match &csv_written {
-        Some(Ok(p)) => kept.push(format!("CSV up to this point: {}", p.display())),
-        Some(Err(e)) => problems.push(e.clone()),
-        None => {}
+    for (what, result) in [("CSV", &csv_written), ("log", &log_written)] {
+        match result {
+            Some(Ok(Some(p))) => kept.push(format!("{what} up to this point: {}", p.display())),
+            Some(Err(e)) => problems.push(e.clone()),
+            _ => {}
+        }
     }
     let outcome = match outcome {
         Ok(o) if problems.is_empty() => o,
-        Ok(_) => return Err(problems.join("; ")),
+        Ok(_) => return Err(Failure::new(Exit::Io, problems.join("; "))),
         Err(e) => {
             let mut message = e.to_string();
             if !kept.is_empty() {
@@ -250,18 +349,31 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), String> {
             for p in problems {
                 message += &format!("; also: {p}");
             }
-            return Err(message);
+            return Err(Failure::new(
+                exit::of_run_error(&e, stop.terminated()),
+                message,
+            ));
         }
     };
-    summary::print(
-        &net,
-        &tee.memory.observables,
-        &outcome.state.x,
-        elapsed,
-        outcome.steps,
-    );
-    if let Some(Ok(p)) = written {
-        println!("trajectory: {}", p.display());
+    let trajectory = match written {
+        Some(Ok(p)) => Some(p),
+        _ => None,
+    };
+    let run = summary::Run {
+        net: &net,
+        source: input,
+        series: &memory.observables,
+        final_x: &outcome.state.x,
+        elapsed_s: elapsed,
+        first,
+        ending: &ending,
+        planned,
+        trajectory: trajectory.as_deref(),
+    };
+    if args.watch.json {
+        summary::json(&run)?;
+    } else {
+        summary::print(&run);
     }
     Ok(())
 }

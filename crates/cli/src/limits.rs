@@ -55,14 +55,16 @@ pub fn check_threads(threads: Option<usize>) -> Result<(), String> {
     Ok(())
 }
 
-/// Checks `--steps` against the step limit and prints what a Hydra run is expected to need,
-/// before its first step (unless `quiet`).
-pub fn start_hydra(net: &network::Network, steps: Option<u64>, quiet: bool) -> Result<(), String> {
+/// Checks `--steps` against the step limit and says what a Hydra run from step `from` is
+/// expected to need (wall time, memory), to be printed before its first step.
+pub fn start_hydra(
+    net: &network::Network,
+    steps: Option<u64>,
+    from: u64,
+) -> Result<String, String> {
     check_steps(steps)?;
-    if quiet {
-        return Ok(());
-    }
-    let steps = steps.unwrap_or(net.plan.steps + net.plan.relax_steps);
+    let relax = if from == 0 { net.plan.relax_steps } else { 0 };
+    let steps = steps.unwrap_or(net.plan.steps).saturating_sub(from) + relax;
     let beads = net.bead_count() as f64;
     let seconds = spec::estimate::wall_time(steps as f64, beads, budget::HYDRA_BEAD_STEPS_PER_S);
     // the resolved spec every network carries gives the memory estimate
@@ -74,39 +76,33 @@ pub fn start_hydra(net: &network::Network, steps: Option<u64>, quiet: bool) -> R
             )
         })
         .unwrap_or_default();
-    eprintln!(
-        "estimate: {steps} steps of {} beads{memory}, ~{} (at {:.1e} bead-steps/s, measured on the default run)",
+    Ok(format!(
+        "estimate: {steps} steps of {} beads{memory}, wall time ~{} (at {:.1e} bead-steps/s, measured on the default run)",
         net.bead_count(),
         budget::duration(seconds),
         budget::HYDRA_BEAD_STEPS_PER_S
-    );
-    Ok(())
+    ))
 }
 
-/// Checks `--steps` against the step limit and prints what a micelle run is expected to need,
-/// before its first step (unless `quiet`); `from` is the step it starts at.
+/// Checks `--steps` against the step limit and says what a micelle run is expected to need
+/// (wall time, memory), to be printed before its first step; `from` is the step it starts at.
 pub fn start_micelle(
     spec: &spec::micelle::MicelleSpec,
     steps: Option<u64>,
     from: u64,
-    quiet: bool,
-) -> Result<(), String> {
+) -> Result<String, String> {
     check_steps(steps)?;
-    if quiet {
-        return Ok(());
-    }
     let until = steps.unwrap_or(spec.equilibration.steps + spec.shear.steps);
     let steps = until.saturating_sub(from);
     let threads = rayon::current_num_threads();
     let n = spec::estimate::micelle_monomers(spec);
     let rate = spec::estimate::micelle_rate(threads);
     let seconds = spec::estimate::wall_time(steps as f64, n, rate);
-    eprintln!(
-        "estimate: {steps} steps of {n:.0} monomers, memory ~{}, ~{} on {threads} thread(s) (at {rate:.2e} monomer-steps/s, docs/performance.md)",
+    Ok(format!(
+        "estimate: {steps} steps of {n:.0} monomers, memory ~{}, wall time ~{} on {threads} thread(s) (at {rate:.2e} monomer-steps/s, docs/performance.md)",
         budget::bytes(spec::estimate::micelle_memory(spec).total()),
         budget::duration(seconds)
-    );
-    Ok(())
+    ))
 }
 
 /// Refuses a `--steps` above the step limit (the spec's plan was checked at validation).

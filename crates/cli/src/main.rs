@@ -8,11 +8,19 @@ mod cmd_inspect;
 mod cmd_micelle;
 mod cmd_run;
 mod cmd_units;
+mod console;
+mod ending;
+mod exit;
 mod limits;
 mod outputs;
+mod signals;
 mod source;
 mod staged;
 mod summary;
+mod text_out;
+mod thermo;
+
+pub use console::Verbosity;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -26,6 +34,14 @@ struct Cli {
     command: Command,
     #[command(flatten)]
     limits: limits::Limits,
+    /// Errors only: no estimate, progress, thermo lines, notes or summary (data asked for
+    /// with --json or `-o -` is still written).
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// More detail: thermo lines even on a terminal, every recorded sample in a run's summary,
+    /// long metadata values in full.
+    #[arg(long, short, global = true)]
+    verbose: bool,
 }
 
 #[derive(Subcommand)]
@@ -34,8 +50,8 @@ enum Command {
     Build {
         /// The spec (TOML).
         spec: PathBuf,
-        /// Where to write the network (postcard with a versioned header).
-        #[arg(long)]
+        /// Where to write the network (postcard with a versioned header; a file, not `-`).
+        #[arg(long, short)]
         out: PathBuf,
         /// Override a spec field: --set elasticity.alpha=1 (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
@@ -83,12 +99,16 @@ enum Command {
     Analyze {
         /// The .mcap trajectory (a recovered .mcap.part works too).
         file: PathBuf,
-        /// Where to write the result (versioned JSON, schemas/analysis-result.schema.json).
-        #[arg(long)]
+        /// Where to write the result (versioned JSON, schemas/analysis-result.schema.json;
+        /// `-`: stdout).
+        #[arg(long, short)]
         out: PathBuf,
         /// Also write observables.csv and bending.csv into this folder.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Print the result as JSON on stdout instead of the human-readable summary.
+        #[arg(long)]
+        json: bool,
         /// Analyse a damaged file (a CRC or length that does not match) up to its first
         /// damage instead of refusing it; the result records the damage.
         #[arg(long)]
@@ -112,6 +132,9 @@ enum Command {
     Inspect {
         /// The .mcap file (or a .mcap.part left by an interrupted run).
         file: PathBuf,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -123,7 +146,7 @@ enum ExportCommand {
         /// The spec (TOML).
         spec: PathBuf,
         /// Output folder.
-        #[arg(long)]
+        #[arg(long, short)]
         out: PathBuf,
         /// Override a spec field (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
@@ -164,9 +187,16 @@ enum MicelleCommand {
     Analyze {
         /// The .mcap recording.
         file: PathBuf,
-        /// Where to write the result (JSON).
-        #[arg(long)]
+        /// Where to write the result (versioned JSON; `-`: stdout).
+        #[arg(long, short)]
         out: PathBuf,
+        /// Also write profile.csv (the averaged layer profiles against the linear one) and
+        /// observables.csv into this folder.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print the result as JSON on stdout instead of the human-readable summary.
+        #[arg(long)]
+        json: bool,
         /// Analyse a damaged file up to its first damage instead of refusing it.
         #[arg(long)]
         readable_prefix: bool,
@@ -180,8 +210,8 @@ enum MicelleCommand {
 /// What `micelle run` and `micelle resume` write.
 #[derive(clap::Args)]
 struct MicelleOutput {
-    /// Where to write the trajectory (.mcap).
-    #[arg(long)]
+    /// Where to write the trajectory (.mcap; a file, not `-`).
+    #[arg(long, short)]
     out: PathBuf,
     /// Stop at this step (default: equilibration + shear steps of the spec).
     #[arg(long)]
@@ -192,13 +222,30 @@ struct MicelleOutput {
     /// Worker threads for the forces (default: all cores); results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
+    #[command(flatten)]
+    watch: Watch,
     /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
     /// default both are refused: nothing already on disk is overwritten).
     #[arg(long)]
     force: bool,
+}
+
+/// How a run is watched: thermo lines, a log, a JSON summary.
+#[derive(clap::Args)]
+struct Watch {
+    /// A thermo line (step, time, energies, the model's columns, rate, ETA) every N steps, or
+    /// every given time: 10ms or 5su (Hydra), 50tau (micelles). Default: every 1 % of the
+    /// run. Lines go to stderr when it is not a terminal; on a terminal a bar shows the same
+    /// fields (--verbose: lines there too).
+    #[arg(long, value_name = "N|TIME", value_parser = thermo::parse_every)]
+    thermo: Option<thermo::Every>,
+    /// Also write the estimate and the thermo lines to this file (as LOG.part until the run
+    /// ends; the last line, `# status: ...`, says how it ended).
+    #[arg(long, value_name = "LOG")]
+    log: Option<PathBuf>,
+    /// Print the summary as JSON on stdout (outcome, steps, truncated, rate, final values).
+    #[arg(long)]
+    json: bool,
 }
 
 impl MicelleOutput {
@@ -208,7 +255,7 @@ impl MicelleOutput {
             steps: self.steps,
             checkpoint_every: self.checkpoint_every,
             threads: self.threads,
-            quiet: self.quiet,
+            watch: &self.watch,
             force: self.force,
         }
     }
@@ -217,23 +264,22 @@ impl MicelleOutput {
 /// What `run` and `resume` write and for how long.
 #[derive(clap::Args)]
 struct RunOutput {
-    /// Where to write the trajectory (.mcap); written as OUT.part until the run ends. An
-    /// existing OUT or OUT.part is refused (see --force).
-    #[arg(long)]
+    /// Where to write the trajectory (.mcap, a file, not `-`); written as OUT.part until the
+    /// run ends. An existing OUT or OUT.part is refused (see --force).
+    #[arg(long, short)]
     out: Option<PathBuf>,
     /// Stop at this step (default: the spec's duration / time step).
     #[arg(long)]
     steps: Option<u64>,
     /// Also write the observables as CSV to this file (as CSV.part until the run ends; the
-    /// last line, `# status: ...`, says how the run ended).
+    /// last line, `# status: ...`, says how the run ended; `-`: stdout).
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
     #[arg(long, value_name = "N")]
     checkpoint_every: Option<u64>,
-    /// Print only the final summary.
-    #[arg(long)]
-    quiet: bool,
+    #[command(flatten)]
+    watch: Watch,
     /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
     /// default both are refused: nothing already on disk is overwritten).
     #[arg(long)]
@@ -247,7 +293,7 @@ impl RunOutput {
             steps: self.steps,
             csv: self.csv.as_deref(),
             checkpoint_every: self.checkpoint_every,
-            quiet: self.quiet,
+            watch: &self.watch,
             force: self.force,
         }
     }
@@ -273,12 +319,32 @@ fn quiet_on_broken_pipe() {
 
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version exit 0, usage errors exit 2 (clap's convention)
+        Err(e) => e.exit(),
+    };
+    console::set_verbosity(match (cli.quiet, cli.verbose) {
+        (true, _) => Verbosity::Quiet,
+        (_, true) => Verbosity::Verbose,
+        _ => Verbosity::Normal,
+    });
     if let Err(message) = cli.limits.install() {
         eprintln!("error: {message}");
-        return ExitCode::FAILURE;
+        return exit::Exit::Usage.into();
     }
-    let result = match cli.command {
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("error: {}", failure.message);
+            failure.exit.into()
+        }
+    }
+}
+
+/// Runs the verb.
+fn dispatch(command: Command) -> Result<(), exit::Failure> {
+    match command {
         Command::Build {
             spec,
             out,
@@ -293,8 +359,8 @@ fn main() -> ExitCode {
         Command::Resume { checkpoint, output } => {
             cmd_run::run(cmd_run::Source::Checkpoint(&checkpoint), &output.args())
         }
-        Command::Validate { spec, sets } => cmd_build::validate(&spec, &sets),
-        Command::Units { spec, sets } => cmd_units::units(spec.as_deref(), &sets),
+        Command::Validate { spec, sets } => Ok(cmd_build::validate(&spec, &sets)?),
+        Command::Units { spec, sets } => Ok(cmd_units::units(spec.as_deref(), &sets)?),
         Command::Export { command } => match command {
             ExportCommand::Lammps {
                 spec,
@@ -303,7 +369,14 @@ fn main() -> ExitCode {
                 state,
                 steps,
                 force,
-            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps, force),
+            } => Ok(cmd_export::lammps(
+                &spec,
+                &sets,
+                &out,
+                state.as_deref(),
+                steps,
+                force,
+            )?),
         },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
@@ -315,24 +388,38 @@ fn main() -> ExitCode {
             MicelleCommand::Analyze {
                 file,
                 out,
+                csv,
+                json,
                 readable_prefix,
                 force,
-            } => cmd_micelle::analyze(&file, &out, readable_prefix, force),
+            } => cmd_micelle::analyze(
+                &file,
+                &cmd_analyze::AnalyzeArgs {
+                    out: &out,
+                    csv: csv.as_deref(),
+                    json,
+                    readable_prefix,
+                    force,
+                },
+            ),
         },
-        Command::Inspect { file } => cmd_inspect::inspect(&file),
+        Command::Inspect { file, json } => cmd_inspect::inspect(&file, json),
         Command::Analyze {
             file,
             out,
             csv,
+            json,
             readable_prefix,
             force,
-        } => cmd_analyze::analyze(&file, &out, csv.as_deref(), readable_prefix, force),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
+        } => cmd_analyze::analyze(
+            &file,
+            &cmd_analyze::AnalyzeArgs {
+                out: &out,
+                csv: csv.as_deref(),
+                json,
+                readable_prefix,
+                force,
+            },
+        ),
     }
 }

@@ -120,7 +120,12 @@ fn leftover(partial: &Path, role: &str) -> String {
 pub fn check(inputs: &[&Path], outputs: &[Output], force: bool) -> Result<(), String> {
     let ins: Vec<(&Path, Place)> = inputs.iter().map(|p| (*p, place(p))).collect();
     let mut seen: Vec<(PathBuf, String, Place)> = Vec::new();
-    for out in outputs {
+    // `-` is stdout, not a file (the verbs that allow it have refused it for binary outputs)
+    let outputs: Vec<&Output> = outputs
+        .iter()
+        .filter(|o| !crate::text_out::is_dash(&o.path))
+        .collect();
+    for out in &outputs {
         let names = std::iter::once(&out.path).chain(out.partial.as_ref());
         for name in names {
             let here = place(name);

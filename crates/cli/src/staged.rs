@@ -92,16 +92,6 @@ impl Staged {
     }
 }
 
-/// Writes `text` to `PATH.part` and renames it (for outputs made in one piece).
-pub fn write_whole(staged: Staged, text: &str) -> Result<PathBuf, String> {
-    let mut staged = staged;
-    if let Err(e) = staged.write(text) {
-        let shown = staged.partial().display().to_string();
-        return Err(format!("{shown}: {e}"));
-    }
-    staged.finish()
-}
-
 /// Checks that the checkpoint written next to the trajectory can be created, before the first
 /// step: creates its temporary name exclusively, then removes it (the checkpoint itself is
 /// written atomically each time by `record::checkpoint`).

@@ -37,10 +37,13 @@ pub struct ChainSummary {
 /// The result of one micelle run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MicelleResult {
-    /// Format version.
-    pub version: u32,
+    /// Format version (the same envelope as Hydra's result: `format_version`, `source`; the
+    /// aliases read results written before the names were shared).
+    #[serde(alias = "version")]
+    pub format_version: u32,
     /// The recording analysed.
-    pub file: String,
+    #[serde(alias = "file")]
+    pub source: String,
     /// How the run ended ("completed", "interrupted", ... or "cut off").
     pub outcome: String,
     /// Monomers.
@@ -217,8 +220,8 @@ pub fn analyse_recording(
         .and_then(|s| s.get("outcome").cloned())
         .unwrap_or_else(|| "cut off".into());
     Ok(MicelleResult {
-        version: MICELLE_RESULT_VERSION,
-        file: file.into(),
+        format_version: MICELLE_RESULT_VERSION,
+        source: file.into(),
         outcome,
         monomers: sys.x.len(),
         top_wall_velocity: v_top,

@@ -1,0 +1,68 @@
+//! The exit statuses of `somersault`, one per kind of ending, so that a batch script can tell a
+//! refused input from a blow-up or an interruption without reading the message. The table is
+//! in `docs/reliability.md`; `Failure` carries the status with the message every verb prints.
+
+use std::process::ExitCode;
+
+/// Why a command did not succeed (the status it exits with).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// 1: anything not listed below (an internal error; please report it).
+    Other = 1,
+    /// 2: the command line itself is wrong (clap's own status for usage errors).
+    Usage = 2,
+    /// 3: refused before any work: a spec, network, checkpoint or recording that does not
+    /// validate or is damaged, inconsistent options, an output that exists or is an input.
+    Invalid = 3,
+    /// 4: the simulation blew up (non-finite or runaway state); the file ends with its status.
+    BlowUp = 4,
+    /// 5: reading or writing a file failed while working (disk full, permission, lost device).
+    Io = 5,
+    /// 130: stopped by SIGINT (Ctrl-C); the outputs were finished with status `interrupted`.
+    Interrupted = 130,
+    /// 143: stopped by SIGTERM (128 + 15), the same way.
+    Terminated = 143,
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> Self {
+        ExitCode::from(e as u8)
+    }
+}
+
+/// A message and the status to exit with.
+#[derive(Debug)]
+pub struct Failure {
+    /// What went wrong, naming the file and field.
+    pub message: String,
+    /// How the process exits.
+    pub exit: Exit,
+}
+
+impl Failure {
+    /// A failure of the given kind.
+    pub fn new(exit: Exit, message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            exit,
+        }
+    }
+}
+
+/// Every check that returns a bare message refuses its input before any work is done.
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Self::new(Exit::Invalid, message)
+    }
+}
+
+/// The status of a run that ended with `error`; `terminated` says SIGTERM (not SIGINT) asked
+/// it to stop.
+pub fn of_run_error(error: &runner::RunError, terminated: bool) -> Exit {
+    match error {
+        runner::RunError::BlowUp(_) => Exit::BlowUp,
+        runner::RunError::Interrupted { .. } if terminated => Exit::Terminated,
+        runner::RunError::Interrupted { .. } => Exit::Interrupted,
+        runner::RunError::Sink { .. } => Exit::Io,
+    }
+}
