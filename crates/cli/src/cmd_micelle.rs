@@ -119,8 +119,13 @@ pub fn run(
     };
     let first = cp.as_ref().map_or(0, |c| c.frame.step);
     let planned = sys.plan.equilibration_steps + sys.plan.shear_steps;
-    let until = args.steps.unwrap_or(planned);
-    let estimate = crate::limits::start_micelle(&spec, args.steps, first)?;
+    let (until, stopped_by) = crate::limits::stop_step(args.steps, planned, first)?;
+    if stopped_by != "--steps" {
+        console::note(&format!(
+            "note: {stopped_by} caps this run at step {until} of the {planned} planned; it is recorded as truncated"
+        ));
+    }
+    let estimate = crate::limits::start_micelle(&spec, Some(until), first)?;
     console::note(&estimate);
     let resumed = match (&cp, checkpoint) {
         (Some(c), Some(path)) => Some(crate::ending::resumed_from(path, c.frame.step)?),
@@ -201,7 +206,7 @@ pub fn run(
         });
     let options = runner::micelle::MicelleOptions {
         common: runner::RunOptions {
-            steps: args.steps,
+            steps: Some(until),
             stop: Some(stop.requested.clone()),
             checkpoint: None,
         },
@@ -216,7 +221,7 @@ pub fn run(
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {
-        Ok(o) => Ending::finished(o.state.step, planned, None),
+        Ok(o) => Ending::finished(o.state.step, planned, None, &stopped_by),
         Err(e) => Ending::failed(e),
     };
     if let Some((_, sentence)) = &resumed {

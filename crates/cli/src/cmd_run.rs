@@ -192,6 +192,19 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let input = match source {
         Source::Input(input, _) | Source::Checkpoint(input) => input,
     };
+    text_out::refuse_dash(args.out, "--out", "the trajectory is a binary MCAP file")?;
+    if args.watch.json && args.csv.is_some_and(text_out::is_dash) {
+        return Err(
+            "--json and --csv - would both write to stdout: name a CSV file, or leave out --json"
+                .to_string()
+                .into(),
+        );
+    }
+    text_out::refuse_dash(
+        args.watch.log.as_deref(),
+        "--log",
+        "the log is a file next to the thermo lines on stderr",
+    )?;
     // SIGINT and SIGTERM stop the run at the next check; the file is then finished cleanly.
     // Installed first, so that no signal between creating the outputs and the first step
     // leaves them unfinished.
@@ -208,8 +221,13 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     };
     let first = checkpoint.as_ref().map_or(0, |c| c.step);
     let planned = net.plan.steps;
-    let until = args.steps.unwrap_or(planned);
-    let estimate = crate::limits::start_hydra(&net, args.steps, first)?;
+    let (until, stopped_by) = crate::limits::stop_step(args.steps, planned, first)?;
+    if stopped_by != "--steps" {
+        console::note(&format!(
+            "note: {stopped_by} caps this run at step {until} of the {planned} planned; it is recorded as truncated"
+        ));
+    }
+    let estimate = crate::limits::start_hydra(&net, Some(until), first)?;
     console::note(&estimate);
     let resumed = match (&checkpoint, source) {
         (Some(cp), Source::Checkpoint(path)) => Some(crate::ending::resumed_from(path, cp.step)?),
@@ -269,7 +287,7 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
             _ => None,
         };
     let options = runner::RunOptions {
-        steps: args.steps,
+        steps: Some(until),
         stop: Some(stop.requested.clone()),
         checkpoint: checkpoint_fn,
     };
@@ -282,7 +300,7 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {
-        Ok(o) => Ending::finished(o.steps, planned, o.settled_at),
+        Ok(o) => Ending::finished(o.steps, planned, o.settled_at, &stopped_by),
         Err(e) => Ending::failed(e),
     };
     if let Some((_, sentence)) = &resumed {

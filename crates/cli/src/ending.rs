@@ -18,8 +18,9 @@ pub struct Ending {
 
 impl Ending {
     /// The ending of a run that stopped at `step` without error: `truncated` when that is
-    /// before the `planned` end and it did not stop early by design (`settled`, Hydra).
-    pub fn finished(step: u64, planned: u64, settled: Option<u64>) -> Self {
+    /// before the `planned` end and it did not stop early by design (`settled`, Hydra);
+    /// `stopped_by` names what cut it (`--steps` or the step cap of the environment).
+    pub fn finished(step: u64, planned: u64, settled: Option<u64>, stopped_by: &str) -> Self {
         match settled {
             Some(k) => Self {
                 outcome: "completed",
@@ -32,7 +33,7 @@ impl Ending {
                 outcome: "truncated",
                 step,
                 message: format!(
-                    "stopped by --steps at step {step} of the {planned} the spec plans; verdicts on the whole run are not assessed"
+                    "stopped by {stopped_by} at step {step} of the {planned} the spec plans; verdicts on the whole run are not assessed"
                 ),
             },
             None => Self {

@@ -115,3 +115,26 @@ fn check_steps(steps: Option<u64>) -> Result<(), String> {
         _ => Ok(()),
     }
 }
+
+/// The environment variable that caps how many steps each run of this process takes (the
+/// test that runs README's commands as written sets it); a capped run is recorded, summarised
+/// and checkpointed as truncated, like one stopped by `--steps`.
+pub const MAX_STEPS_ENV: &str = "SOMERSAULT_MAX_STEPS";
+
+/// The step a run from `first` stops at (`--steps`, else the `planned` end), lowered to
+/// `first + N` by `SOMERSAULT_MAX_STEPS=N`; and what set it, for the status message.
+pub fn stop_step(steps: Option<u64>, planned: u64, first: u64) -> Result<(u64, String), String> {
+    let asked = steps.unwrap_or(planned);
+    let Ok(text) = std::env::var(MAX_STEPS_ENV) else {
+        return Ok((asked, "--steps".into()));
+    };
+    let cap: u64 = text.trim().parse().ok().filter(|&n| n > 0).ok_or_else(|| {
+        format!("{MAX_STEPS_ENV}={text}: allowed a whole number of steps, at least 1")
+    })?;
+    let until = first.saturating_add(cap);
+    if until < asked {
+        Ok((until, format!("{MAX_STEPS_ENV}={cap}")))
+    } else {
+        Ok((asked, "--steps".into()))
+    }
+}

@@ -128,9 +128,14 @@ pub struct Thermo {
     last_step: Option<u64>,
 }
 
-/// Width of a column: its name, at least 10 characters.
+/// Width of a column: its name, at least 10 characters (13 for the phase, which holds
+/// `equilibration`).
 fn width(name: &str) -> usize {
-    name.len().max(10)
+    if name == "Phase" {
+        13
+    } else {
+        name.len().max(10)
+    }
 }
 
 impl Thermo {

@@ -88,8 +88,9 @@ fn sigkill_leaves_every_finished_chunk_readable() {
 fn default_run_file_is_at_most_20_mb_and_inspect_summarises_it() {
     let dir = tmp("default");
     let out = dir.join("run.mcap");
+    // not --quiet: the summary is what this test reads
     let run = Command::new(exe())
-        .args(["run", "--quiet", "--out"])
+        .args(["run", "--out"])
         .arg(&out)
         .arg(root().join("data/hydra/default.toml"))
         .output()

@@ -58,8 +58,8 @@ fn a_spec_that_asks_for_too_much_memory_is_refused_with_the_estimate_and_does_no
         ],
     );
     let err = text(&out.stderr);
-    // exit 1 with the message, not 134 (abort) or a signal
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    // exit 3 (invalid input) with the message, not 134 (abort) or a signal
+    assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(
         err.contains("system.density")
             && err.contains("memory limit of 4.0 GiB")

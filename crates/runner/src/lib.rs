@@ -329,10 +329,12 @@ fn drive<S: Sink>(
             }
         }
         emit(&sim, sink, k == total)?;
+        // a run stopped before the plan's end (`RunOptions::steps`) also leaves a checkpoint at
+        // its last step, so that `resume` can continue it
+        let cut_short = k == total && total < plan.steps;
         if let Some((every, save)) = options.checkpoint.as_ref()
             && *every > 0
-            && k.is_multiple_of(*every)
-            && k < total
+            && ((k.is_multiple_of(*every) && k < total) || cut_short)
         {
             let cp = Checkpoint {
                 network: net.clone(),

@@ -367,10 +367,12 @@ fn drive<S: MicelleSink>(
         if last || (c.state > 0 && step.is_multiple_of(c.state)) {
             sink.state(&frame(&sim)).map_err(sink_err(step))?;
         }
+        // a run stopped before the plan's end also leaves a checkpoint at its last step, so
+        // that `resume` can continue it
+        let cut_short = last && total < plan.equilibration_steps + plan.shear_steps;
         if let Some((every, write)) = &options.checkpoint
             && *every > 0
-            && step.is_multiple_of(*every)
-            && !last
+            && ((step.is_multiple_of(*every) && !last) || cut_short)
         {
             let cp = MicelleCheckpoint {
                 system: sys.clone(),
