@@ -172,9 +172,11 @@ fn sigterm_finishes_the_file_cleanly_and_exits_nonzero() {
         .expect("kill");
     assert!(killed.success());
     let output = child.wait_with_output().expect("wait");
-    assert!(
-        !output.status.success(),
-        "an interrupted run exits non-zero"
+    // 128 + 15: the shell's convention for a process ended by SIGTERM
+    assert_eq!(
+        output.status.code(),
+        Some(143),
+        "an interrupted run exits 143"
     );
     assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted at step"));
     let summary = inspect(&out);
@@ -182,6 +184,23 @@ fn sigterm_finishes_the_file_cleanly_and_exits_nonzero() {
         summary.contains("state: finished") && summary.contains("status: interrupted"),
         "{summary}"
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sigint_finishes_the_file_and_exits_130() {
+    let dir = tmp("int");
+    let out = dir.join("run.mcap");
+    let child = start_default_run(&out, 1_000_000);
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let output = child.wait_with_output().expect("wait");
+    assert_eq!(output.status.code(), Some(130), "Ctrl-C exits 130");
+    let summary = inspect(&out);
+    assert!(summary.contains("status: interrupted"), "{summary}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

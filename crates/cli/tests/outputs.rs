@@ -510,10 +510,9 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
         &"--csv",
         &csv,
     ]);
-    refused(
-        &somersault(&args),
-        &["blow-up at step 0", "is inf (not a finite number)"],
-    );
+    let o = somersault(&args);
+    refused(&o, &["blow-up at step 0", "is inf (not a finite number)"]);
+    assert_eq!(o.status.code(), Some(4), "a blow-up exits 4");
     let rec = record::reader::read(&out).expect("our reader reads what we wrote");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
