@@ -185,7 +185,7 @@ pub fn check(inputs: &[&Path], outputs: &[Output], force: bool) -> Result<(), St
         if force && std::fs::symlink_metadata(partial).is_ok() {
             std::fs::remove_file(partial)
                 .map_err(|e| format!("{}: cannot delete (--force): {e}", partial.display()))?;
-            eprintln!("note: --force: deleted {}", partial.display());
+            crate::console::note(&format!("note: --force: deleted {}", partial.display()));
         }
     }
     Ok(())
