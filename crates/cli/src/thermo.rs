@@ -152,7 +152,8 @@ impl Thermo {
             let b = indicatif::ProgressBar::new(total);
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:30}] step {pos}/{len} {msg} ({per_sec}, {eta} left)",
+                    // the fields on a line of their own, cut to the terminal's width
+                    "{elapsed_precise} [{bar:30}] step {pos}/{len} ({per_sec}, {eta} left)\n{wide_msg}",
                 )
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
