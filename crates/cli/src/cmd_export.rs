@@ -1,5 +1,6 @@
 //! `somersault export lammps SPEC --out DIR`: the same model as LAMMPS input files.
 
+use crate::exit::{Exit, Failure};
 use crate::outputs::{self, Output};
 use spec::micelle::MicelleSpec;
 use std::path::Path;
@@ -34,7 +35,7 @@ pub fn lammps(
     state: Option<&Path>,
     steps: u64,
     force: bool,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     crate::text_out::refuse_dash(Some(dir), "--out", "it names a folder for several files")?;
     let text = spec::read_text(spec_path).map_err(|e| e.to_string())?;
     let kind = text
@@ -44,10 +45,10 @@ pub fn lammps(
     let inputs: Vec<&Path> = std::iter::once(spec_path).chain(state).collect();
     if kind.as_deref() != Some("micelle") {
         if let Some(p) = state {
-            return Err(format!(
+            return Err(Failure::from(format!(
                 "--state {}: not supported for Hydra exports: the LAMMPS script starts the network from its built pose at rest (`velocity all set 0 0 0`), and a recorded state would need the run's elapsed time and remaining steps as well; export without --state",
                 p.display()
-            ));
+            )));
         }
         check_outputs(dir, &HYDRA_FILES, &inputs, force)?;
         return hydra(spec_path, sets, dir, steps);
@@ -68,34 +69,37 @@ pub fn lammps(
                 .last()
                 .ok_or_else(|| format!("{}: no micelle state recorded", p.display()))?;
             if f.x.len() != sys.x.len() || f.v.len() != f.x.len() {
-                return Err(format!(
+                return Err(Failure::from(format!(
                     "{}: {} monomers, the spec builds {}",
                     p.display(),
                     f.x.len(),
                     sys.x.len()
-                ));
+                )));
             }
             (f.x.clone(), f.v.clone())
         }
     };
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| io(format!("{}: {e}", dir.display())))?;
     lammps::write(
         dir,
         "micelle.data",
         &lammps::micelle::data_file(&sys, &x, &v),
-    )?;
-    lammps::write(dir, "micelle.table", &lammps::micelle::table_file(&sys))?;
+    )
+    .map_err(io)?;
+    lammps::write(dir, "micelle.table", &lammps::micelle::table_file(&sys)).map_err(io)?;
     lammps::write(
         dir,
         "in.micelle",
         &lammps::micelle::input_script(&sys, steps, (steps / 10).max(1), sys.seed),
-    )?;
+    )
+    .map_err(io)?;
     lammps::write(
         dir,
         "in.shear",
         &lammps::micelle::shear_script(&sys, steps, (steps / 10).max(1), sys.seed),
-    )?;
-    lammps::write(dir, "in.forces", &lammps::micelle::forces_script(&sys))?;
+    )
+    .map_err(io)?;
+    lammps::write(dir, "in.forces", &lammps::micelle::forces_script(&sys)).map_err(io)?;
     crate::console::say(&format!(
         "wrote {}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, in {}",
         written(dir, &MICELLE_FILES),
@@ -106,18 +110,19 @@ pub fn lammps(
 }
 
 /// The Hydra half: `hydra.data` and `in.hydra` for a spec or a network file.
-fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), String> {
+fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), Failure> {
     let (net, _) = crate::source::network_from(input, sets)?;
     lammps::hydra::check(&net).map_err(|e| format!("{}: {e}", input.display()))?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| io(format!("{}: {e}", dir.display())))?;
     let steps = if steps == 0 { net.plan.steps } else { steps };
-    lammps::write(dir, "hydra.data", &lammps::hydra::data_file(&net))?;
+    lammps::write(dir, "hydra.data", &lammps::hydra::data_file(&net)).map_err(io)?;
     let every = net.plan.observables_every.max(1);
     lammps::write(
         dir,
         "in.hydra",
         &lammps::hydra::input_script(&net, steps, every),
-    )?;
+    )
+    .map_err(io)?;
     crate::console::say(&format!(
         "wrote {}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` in {} (basal tip in tip.txt)",
         written(dir, &HYDRA_FILES),
@@ -127,6 +132,11 @@ fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), St
         dir.display()
     ));
     Ok(())
+}
+
+/// A write that failed while exporting.
+fn io(message: String) -> Failure {
+    Failure::new(Exit::Io, message)
 }
 
 /// The files written, each as a clean path (`lmp/hydra.data`, not `lmp//…`).

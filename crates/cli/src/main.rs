@@ -369,14 +369,7 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
                 state,
                 steps,
                 force,
-            } => Ok(cmd_export::lammps(
-                &spec,
-                &sets,
-                &out,
-                state.as_deref(),
-                steps,
-                force,
-            )?),
+            } => cmd_export::lammps(&spec, &sets, &out, state.as_deref(), steps, force),
         },
         Command::Micelle { command } => match command {
             MicelleCommand::Run { spec, sets, output } => {
