@@ -229,6 +229,11 @@ pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     }
     let estimate = crate::limits::start_hydra(&net, Some(until), first)?;
     console::note(&estimate);
+    if args.out.is_none() {
+        console::note(
+            "note: no -o/--out: the trajectory is not saved (only the summary and any --csv)",
+        );
+    }
     let resumed = match (&checkpoint, source) {
         (Some(cp), Source::Checkpoint(path)) => Some(crate::ending::resumed_from(path, cp.step)?),
         _ => None,
