@@ -213,7 +213,8 @@ struct MicelleOutput {
     /// Where to write the trajectory (.mcap; a file, not `-`).
     #[arg(long, short)]
     out: PathBuf,
-    /// Stop at this step (default: equilibration + shear steps of the spec).
+    /// Stop at this step (default: equilibration + shear steps of the spec); a run stopped
+    /// before that end is recorded as truncated and leaves a checkpoint if it writes them.
     #[arg(long)]
     steps: Option<u64>,
     /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps.
@@ -268,7 +269,8 @@ struct RunOutput {
     /// run ends. An existing OUT or OUT.part is refused (see --force).
     #[arg(long, short)]
     out: Option<PathBuf>,
-    /// Stop at this step (default: the spec's duration / time step).
+    /// Stop at this step (default: the spec's duration / time step); a run stopped before that
+    /// end is recorded as truncated and leaves a checkpoint if it writes them.
     #[arg(long)]
     steps: Option<u64>,
     /// Also write the observables as CSV to this file (as CSV.part until the run ends; the
