@@ -269,3 +269,38 @@ impl Thermo {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thermo_cadences_parse_with_their_units_and_bad_ones_say_what_is_allowed() {
+        assert_eq!(parse_every("1000"), Ok(Every::Steps(1000)));
+        assert_eq!(parse_every("10ms"), Ok(Every::Time(10.0, TimeUnit::Ms)));
+        assert_eq!(parse_every("2.5 su"), Ok(Every::Time(2.5, TimeUnit::Su)));
+        assert_eq!(parse_every("50tau"), Ok(Every::Time(50.0, TimeUnit::Tau)));
+        for bad in ["0", "", "ms", "-3ms", "5parsecs", "1e3x"] {
+            let e = parse_every(bad).expect_err(bad);
+            assert!(e.contains("allowed"), "{bad}: {e}");
+        }
+        // 10 ms at 0.5 ms per step: every 20 steps; tau does not apply to Hydra
+        let hydra = |u| match u {
+            TimeUnit::Ms => Some(0.5),
+            TimeUnit::Su => Some(0.25),
+            TimeUnit::Tau => None,
+        };
+        assert_eq!(
+            Every::Time(10.0, TimeUnit::Ms).steps(hydra, "Hydra"),
+            Ok(20)
+        );
+        assert_eq!(Every::Time(0.1, TimeUnit::Su).steps(hydra, "Hydra"), Ok(1));
+        assert!(
+            Every::Time(5.0, TimeUnit::Tau)
+                .steps(hydra, "Hydra")
+                .is_err_and(|e| e.contains("su or ms"))
+        );
+        assert_eq!(default_every(397_064), 3970);
+        assert_eq!(default_every(20), 1);
+    }
+}
