@@ -41,10 +41,21 @@ pub fn build(spec: &Path, out: &Path, sets: &[String], force: bool) -> Result<()
     Ok(())
 }
 
-/// Validates a spec (and that it builds), printing the resolved spec.
+/// Validates a spec of either model (and that it builds), printing the resolved spec on
+/// stdout and what its run would need (the `estimate:` line a run starts with) on stderr.
 pub fn validate(spec: &Path, sets: &[String]) -> Result<(), String> {
-    let (resolved, _) = source::build_spec(spec, sets)?;
+    let (resolved, estimate) = if source::is_micelle_spec(spec)? {
+        let resolved = spec::micelle::MicelleSpec::load(spec, sets).map_err(|e| e.to_string())?;
+        model_build::micelle::build(&resolved).map_err(|e| format!("{}: {e}", spec.display()))?;
+        let estimate = crate::limits::start_micelle(&resolved, None, 0)?;
+        (resolved.to_toml(), estimate)
+    } else {
+        let (resolved, net) = source::build_spec(spec, sets)?;
+        let estimate = crate::limits::start_hydra(&net, None, 0)?;
+        (resolved.to_toml(), estimate)
+    };
     println!("# {}: valid", spec.display());
-    print!("{}", resolved.to_toml());
+    print!("{resolved}");
+    crate::console::note(&estimate);
     Ok(())
 }

@@ -37,13 +37,8 @@ pub fn lammps(
     force: bool,
 ) -> Result<(), Failure> {
     crate::text_out::refuse_dash(Some(dir), "--out", "it names a folder for several files")?;
-    let text = spec::read_text(spec_path).map_err(|e| e.to_string())?;
-    let kind = text
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)));
     let inputs: Vec<&Path> = std::iter::once(spec_path).chain(state).collect();
-    if kind.as_deref() != Some("micelle") {
+    if !crate::source::is_micelle_spec(spec_path)? {
         if let Some(p) = state {
             return Err(Failure::from(format!(
                 "--state {}: not supported for Hydra exports: the LAMMPS script starts the network from its built pose at rest (`velocity all set 0 0 0`), and a recorded state would need the run's elapsed time and remaining steps as well; export without --state",

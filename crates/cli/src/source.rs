@@ -4,6 +4,18 @@ use network::Network;
 use spec::hydra::HydraSpec;
 use std::path::Path;
 
+/// Whether the spec at `path` declares `kind = "micelle"` (anything else is read as Hydra,
+/// whose errors then name the fields).
+pub fn is_micelle_spec(path: &Path) -> Result<bool, String> {
+    let text = spec::read_text(path).map_err(|e| e.to_string())?;
+    Ok(text
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)))
+        .as_deref()
+        == Some("micelle"))
+}
+
 /// Loads and validates a spec with overrides.
 pub fn load_spec(path: &Path, sets: &[String]) -> Result<HydraSpec, String> {
     HydraSpec::load(path, sets).map_err(|e| e.to_string())

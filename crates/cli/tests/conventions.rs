@@ -335,6 +335,27 @@ fn exit_statuses_tell_usage_from_invalid_input() {
 }
 
 #[test]
+fn validate_reads_both_models_and_says_what_a_run_would_need() {
+    let dir = tmp("validate");
+    let micelle = root().join("data/micelle/default.toml");
+    let o = somersault(&dir, &["validate", micelle.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("kind = \"micelle\""),
+        "{}",
+        text(&o.stdout)
+    );
+    let err = text(&o.stderr);
+    assert!(
+        err.starts_with("estimate: 2300000 steps of 12960 monomers") && err.contains("wall time ~"),
+        "{err}"
+    );
+    let o = somersault(&dir, &["validate", &hydra_spec()]);
+    assert!(text(&o.stderr).starts_with("estimate: 397064 steps of 500 beads"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn export_lammps_names_clean_paths() {
     let dir = tmp("lammps");
     let o = somersault(&dir, &["export", "lammps", &hydra_spec(), "-o", "lmp/"]);
