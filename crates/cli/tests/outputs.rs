@@ -330,6 +330,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         ),
     );
     refused(&o, &["File too large", "r.mcap.part"]);
+    assert_eq!(o.status.code(), Some(5), "a failed write exits 5 (I/O)");
     let err = stderr(&o);
     assert!(!err.contains("attempted another write"), "{err}");
     assert!(
@@ -351,6 +352,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         ),
     );
     refused(&o, &["File too large", "r.csv.part"]);
+    assert_eq!(o.status.code(), Some(5), "a failed write exits 5 (I/O)");
     assert!(!csv.exists() && part(&csv).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
