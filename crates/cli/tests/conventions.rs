@@ -311,6 +311,56 @@ fn dash_is_stdout_for_text_and_refused_for_binary_outputs() {
 }
 
 #[test]
+fn a_hydra_resume_reports_the_steps_it_ran_and_records_its_checkpoint() {
+    let dir = tmp("resume");
+    let spec = hydra_spec();
+    let o = somersault(
+        &dir,
+        &[
+            "run",
+            &spec,
+            "--steps",
+            "2000",
+            "--checkpoint-every",
+            "100000",
+            "-o",
+            "a.mcap",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        dir.join("a.ckpt").exists(),
+        "no checkpoint at the truncated end"
+    );
+    let o = somersault(
+        &dir,
+        &[
+            "resume", "a.ckpt", "--steps", "3000", "-o", "b.mcap", "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).expect("--json");
+    assert_eq!(summary["first_step"], 2000);
+    assert_eq!(summary["steps_run"], 1000);
+    assert_eq!(summary["outcome"], "truncated");
+    let rec = record::reader::read(&dir.join("b.mcap")).expect("b.mcap");
+    let from = &rec.metadata["resumed_from"];
+    assert_eq!(from["from_step"], "2000");
+    assert_eq!(from["checkpoint"], "a.ckpt");
+    assert_eq!(from["checkpoint_crc32"].len(), 8);
+    // the checkpoint at the truncated end continues bit-identically
+    let o = somersault(
+        &dir,
+        &["run", &spec, "--steps", "3000", "-q", "-o", "c.mcap"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let whole = record::reader::read(&dir.join("c.mcap")).expect("c.mcap");
+    assert_eq!(whole.states.last(), rec.states.last());
+    assert_eq!(whole.states.last().map(|s| s.step), Some(3000));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn exit_statuses_tell_usage_from_invalid_input() {
     let dir = tmp("exit");
     let o = somersault(&dir, &["run", "--no-such-flag"]);
