@@ -1,5 +1,6 @@
 //! `somersault export lammps SPEC --out DIR`: the same model as LAMMPS input files.
 
+use crate::exit::{Exit, Failure};
 use crate::outputs::{self, Output};
 use spec::micelle::MicelleSpec;
 use std::path::Path;
@@ -41,7 +42,7 @@ fn write_files(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
         }
     }
     for (s, (_, text)) in staged.into_iter().zip(files) {
-        crate::staged::write_whole(s, text)?;
+        crate::text_out::write_whole(crate::text_out::TextOut::File(s), text)?;
     }
     Ok(())
 }
@@ -55,19 +56,15 @@ pub fn lammps(
     state: Option<&Path>,
     steps: u64,
     force: bool,
-) -> Result<(), String> {
-    let text = spec::read_text(spec_path).map_err(|e| e.to_string())?;
-    let kind = text
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)));
+) -> Result<(), Failure> {
+    crate::text_out::refuse_dash(Some(dir), "--out", "it names a folder for several files")?;
     let inputs: Vec<&Path> = std::iter::once(spec_path).chain(state).collect();
-    if kind.as_deref() != Some("micelle") {
+    if !crate::source::is_micelle_spec(spec_path)? {
         if let Some(p) = state {
-            return Err(format!(
+            return Err(Failure::from(format!(
                 "--state {}: not supported for Hydra exports: the LAMMPS script starts the network from its built pose at rest (`velocity all set 0 0 0`), and a recorded state would need the run's elapsed time and remaining steps as well; export without --state",
                 p.display()
-            ));
+            )));
         }
         check_outputs(dir, &HYDRA_FILES, &inputs, force)?;
         return hydra(spec_path, sets, dir, steps);
@@ -88,12 +85,12 @@ pub fn lammps(
                 .last()
                 .ok_or_else(|| format!("{}: no micelle state recorded", p.display()))?;
             if f.x.len() != sys.x.len() || f.v.len() != f.x.len() {
-                return Err(format!(
+                return Err(Failure::from(format!(
                     "{}: {} monomers, the spec builds {}",
                     p.display(),
                     f.x.len(),
                     sys.x.len()
-                ));
+                )));
             }
             (f.x.clone(), f.v.clone())
         }
@@ -114,17 +111,19 @@ pub fn lammps(
             ),
             ("in.forces", lammps::micelle::forces_script(&sys)),
         ],
-    )?;
-    println!(
-        "wrote {}/{{micelle.data, micelle.table, in.micelle, in.shear, in.forces}}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, there",
-        dir.display(),
-        x.len()
-    );
+    )
+    .map_err(io)?;
+    crate::console::say(&format!(
+        "wrote {}: {} monomers; run `lmp -in in.micelle`, then `lmp -in in.shear`, in {}",
+        written(dir, &MICELLE_FILES),
+        x.len(),
+        dir.display()
+    ));
     Ok(())
 }
 
 /// The Hydra half: `hydra.data` and `in.hydra` for a spec or a network file.
-fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), String> {
+fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), Failure> {
     let (net, _) = crate::source::network_from(input, sets, crate::source::Trial::Check)?;
     lammps::hydra::check(&net).map_err(|e| format!("{}: {e}", input.display()))?;
     let steps = if steps == 0 { net.plan.steps } else { steps };
@@ -135,13 +134,29 @@ fn hydra(input: &Path, sets: &[String], dir: &Path, steps: u64) -> Result<(), St
             ("hydra.data", lammps::hydra::data_file(&net)),
             ("in.hydra", lammps::hydra::input_script(&net, steps, every)),
         ],
-    )?;
-    println!(
-        "wrote {}/{{hydra.data, in.hydra}}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` there (basal tip in tip.txt)",
-        dir.display(),
+    )
+    .map_err(io)?;
+    crate::console::say(&format!(
+        "wrote {}: {} beads, {} springs, {steps} steps of {} su; run with `lmp -in in.hydra` in {} (basal tip in tip.txt)",
+        written(dir, &HYDRA_FILES),
         net.bead_count(),
         net.springs.len(),
-        net.plan.time_step
-    );
+        net.plan.time_step,
+        dir.display()
+    ));
     Ok(())
+}
+
+/// A write that failed while exporting.
+fn io(message: String) -> Failure {
+    Failure::new(Exit::Io, message)
+}
+
+/// The files written, each as a clean path (`lmp/hydra.data`, not `lmp//…`).
+fn written(dir: &Path, names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| dir.join(n).display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }

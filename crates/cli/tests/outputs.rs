@@ -330,6 +330,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         ),
     );
     refused(&o, &["File too large", "r.mcap.part"]);
+    assert_eq!(o.status.code(), Some(5), "a failed write exits 5 (I/O)");
     let err = stderr(&o);
     assert!(!err.contains("attempted another write"), "{err}");
     assert!(
@@ -351,6 +352,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         ),
     );
     refused(&o, &["File too large", "r.csv.part"]);
+    assert_eq!(o.status.code(), Some(5), "a failed write exits 5 (I/O)");
     assert!(!csv.exists() && part(&csv).exists());
     // analyze: the JSON fails first; its CSVs, not yet written, leave no empty .part behind
     let sub = dir.join("analysis");
@@ -548,6 +550,7 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
     refused(&o, &["blow-up at step 0", "is inf (not a finite number)"]);
     // every bead is finite: the message blames the observable, not a bead
     assert!(!stderr(&o).contains(", bead "), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(4), "a blow-up exits 4");
     let rec = record::reader::read(&out).expect("our reader reads what we wrote");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
