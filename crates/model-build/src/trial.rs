@@ -21,7 +21,7 @@ use spec::hydra::HydraSpec;
 pub struct Retry {
     /// The `stability_fraction` whose trial blew up.
     pub stability_fraction: f64,
-    /// The time step it gave [su].
+    /// The time step it gave \[su\].
     pub time_step: f64,
     /// What the trial reported.
     pub failure: String,
