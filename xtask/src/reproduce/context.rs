@@ -11,7 +11,11 @@ use std::path::PathBuf;
 pub enum Fact {
     Num(f64),
     Flag(bool),
+    /// Not measurable in these runs, and why (the claim is then not assessed).
     Text(String),
+    /// Measured, and the event the claim is about did not happen (e.g. two curves never cross):
+    /// the claim is then not reproduced, with this as the reason.
+    Absent(String),
 }
 
 /// What a figure contributes to the report.

@@ -8,6 +8,7 @@ pub mod phase;
 pub mod robustness;
 
 use super::context::{Ctx, FigureDoc};
+use super::plot::Series;
 use std::fmt::Write;
 
 /// Every figure, in report order.
@@ -86,4 +87,94 @@ pub fn cell(v: Option<f64>) -> String {
 /// Formats a number for the report.
 pub fn show(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.digits$}"))
+}
+
+/// `--set` overrides as Markdown code spans, for the report's text.
+pub fn sets_md(sets: &[String]) -> String {
+    if sets.is_empty() {
+        return "none".into();
+    }
+    sets.iter()
+        .map(|s| format!("`{s}`"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Numbers as a comma-separated list, for the report's text.
+pub fn list<T: std::fmt::Display>(values: &[T]) -> String {
+    values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A path as the report shows it: relative to the repository, `/` separated, so that the
+/// text is the same on every machine and in every checkout.
+pub fn repo_path(path: &std::path::Path) -> String {
+    let root = crate::root();
+    let rel = path.strip_prefix(&root).unwrap_or(path);
+    let mut parts: Vec<String> = Vec::new();
+    for c in rel.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                parts.pop();
+            }
+            other => parts.push(other.as_os_str().to_string_lossy().into_owned()),
+        }
+    }
+    parts.join("/")
+}
+
+/// An energy axis label with its SI equivalent, e.g. `PE [su; 1 su = 2.11e-12 J] (log)`.
+pub fn energy_label(ctx: &Ctx, name: &str, log: bool) -> Result<String, String> {
+    let j = model::j_per_su(ctx)?;
+    Ok(format!(
+        "{name} [su; 1 su = {j:.3e} J]{}",
+        if log { " (log)" } else { "" }
+    ))
+}
+
+/// A time axis label in ms with the simulation unit beside it.
+pub fn time_label(ctx: &Ctx) -> Result<String, String> {
+    Ok(format!("t [ms] (1 su = {:.3} ms)", model::ms_per_su(ctx)?))
+}
+
+/// The y range of the drawable points of `series` (positive ones on a log axis).
+fn y_range(series: &[Series], log: bool) -> Option<(f64, f64)> {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite() && (!log || *y > 0.0));
+    ys.fold(None, |acc, y| match acc {
+        None => Some((y, y)),
+        Some((a, b)) => Some((a.min(y), b.max(y))),
+    })
+}
+
+/// The thesis's printed time (or range) `id` as a dotted vertical line (a box for a range)
+/// across the y range of `series`, labelled with its value and figure.
+pub fn thesis_vline(id: &str, series: &[Series], log: bool) -> Result<Option<Series>, String> {
+    let v = super::reference::thesis(id)?;
+    Ok(y_range(series, log).map(|(y0, y1)| {
+        let points = if v.lo == v.hi {
+            vec![(v.lo, y0), (v.lo, y1)]
+        } else {
+            vec![(v.lo, y0), (v.lo, y1), (v.hi, y1), (v.hi, y0)]
+        };
+        Series::reference_line(v.label(), points)
+    }))
+}
+
+/// `series` with the thesis's vertical line `id` added (when there is anything to span).
+pub fn with_thesis_vline(
+    mut series: Vec<Series>,
+    id: &str,
+    log: bool,
+) -> Result<Vec<Series>, String> {
+    if let Some(line) = thesis_vline(id, &series, log)? {
+        series.push(line);
+    }
+    Ok(series)
 }

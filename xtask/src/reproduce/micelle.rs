@@ -537,12 +537,13 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         if let Some(c) = o.result.as_ref().and_then(|r| r.chains_last.as_ref()) {
             let _ = writeln!(
                 text,
-                "Chains at the end: mean length {:.2} (bonded clusters), valence 0/1/2/≥3 = {:?}.\n",
+                "Chains at the end: mean length {:.2} (bonded clusters), valence 0/1/2/≥3 = {}.\n",
                 c.mean_length_bonded,
                 c.valence_fractions
                     .iter()
-                    .map(|f| (f * 1000.0).round() / 1000.0)
+                    .map(|f| format!("{f:.3}"))
                     .collect::<Vec<_>>()
+                    .join(" / ")
             );
         }
         ctx.fact(

@@ -15,6 +15,7 @@ mod figures;
 mod manifest;
 mod micelle;
 mod plot;
+mod reference;
 mod report;
 mod runs;
 mod timing;
@@ -201,12 +202,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         match runs::cached(&cache, key) {
             Some(o) => {
                 if let Some(e) = &o.error {
-                    failed.push(format!("{:?}: {e}", o.sets));
+                    failed.push(format!("{}: {e}", figures::sets_md(&o.sets)));
                 }
                 if let Some((f, first)) = &o.retried {
                     retried.push(format!(
-                        "{:?} at stability_fraction {f}{}; first: {first}",
-                        o.sets,
+                        "{} at stability_fraction {f}{}; first: {first}",
+                        figures::sets_md(&o.sets),
                         if o.error.is_some() {
                             " (failed again)"
                         } else {
@@ -278,14 +279,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
         &variants_md,
         &time_md,
     )?;
-    let verdicts = |v: &str| claims.iter().filter(|c| c.verdict == v).count();
     println!(
-        "reproduce: {} runs ({ran} run now), {} figures, claims {} reproduced / {} partly / {} not; report {} ({:.1} s)",
+        "reproduce: {} runs ({ran} run now), {} figures, claims: {}; report {} ({:.1} s)",
         resolved.len(),
         docs.iter().map(|d| d.pictures.len()).sum::<usize>(),
-        verdicts("reproduced"),
-        verdicts("partly"),
-        verdicts("not reproduced"),
+        report::counts(&claims),
         args.out.join("report.md").display(),
         started.elapsed().as_secs_f64()
     );

@@ -11,22 +11,25 @@ fn setup(ctx: &Ctx) -> String {
         return String::new();
     };
     format!(
-        "Base spec: `{}` (\"{}\"). Inertial bead mass {} su, gravity reading `{}`, strain split `{:?}`, run length {} su, stands-inverted threshold {} of the straight-tube height held for {} su{}.",
-        ctx.base.display(),
+        "Base spec: `{}` (\"{}\"). Inertial bead mass {} su, gravity reading `{}`, strain split `{}`, run length {} su, stands-inverted threshold {} of the straight-tube height held for {} su{}.",
+        super::figures::repo_path(&ctx.base),
         spec.name,
         spec.tube.bead_mass,
         serde_json::to_value(spec.environment.gravity_reading)
             .ok()
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default(),
-        spec.elasticity.strain_split,
+        serde_json::to_value(spec.elasticity.strain_split)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
         spec.integrator.duration,
         spec.analysis.stand_fraction,
         spec.analysis.stand_hold,
         if ctx.quick {
             format!(
-                " **--quick**: overrides {:?} and reduced sweeps",
-                ctx.manifest.quick.sets
+                " **--quick**: overrides {} and reduced sweeps",
+                super::figures::sets_md(&ctx.manifest.quick.sets)
             )
         } else {
             String::new()
@@ -34,28 +37,65 @@ fn setup(ctx: &Ctx) -> String {
     )
 }
 
-fn claims_md(rows: &[Row]) -> String {
+/// Where a `why` points, as a Markdown link: `docs/model.md#…` relative to the report when the
+/// report sits inside the repository (its default `target/reproduce/`), repo-relative
+/// otherwise; `#figure` within the report.
+fn why_link(ctx: &Ctx, why: &str) -> String {
+    let Some((file, anchor)) = why.split_once('#') else {
+        return String::new();
+    };
+    if file.is_empty() {
+        return format!("[the figure's text](#{anchor})");
+    }
+    let section: String = anchor.chars().take_while(|c| c.is_ascii_digit()).collect();
+    let label = if section.is_empty() {
+        file.to_string()
+    } else {
+        format!("{file} §{section}")
+    };
+    let root = crate::root();
+    let href = match ctx.out.strip_prefix(&root) {
+        Ok(rel) => {
+            let up = rel.components().count();
+            format!("{}{file}#{anchor}", "../".repeat(up))
+        }
+        Err(_) => why.to_string(),
+    };
+    format!("[{label}]({href})")
+}
+
+/// The summary counts of a set of verdicts: "6 reproduced, 5 partly, …".
+pub fn counts(rows: &[Row]) -> String {
+    let mut parts = Vec::new();
+    for v in super::claims::VERDICTS {
+        let n = rows.iter().filter(|r| r.verdict == v).count();
+        if v == "not run" {
+            if n > 0 {
+                parts.push(format!("{n} not run (--only)"));
+            }
+        } else {
+            parts.push(format!("{n} {v}"));
+        }
+    }
+    parts.join(", ")
+}
+
+fn claims_md(ctx: &Ctx, rows: &[Row]) -> String {
     let mut s =
         String::from("| claim | thesis | measured | verdict | why |\n|---|---|---|---|---|\n");
     for r in rows {
+        let see = match r.verdict {
+            "not reproduced" | "partly" => format!("; mechanism: {}", why_link(ctx, &r.why)),
+            _ => String::new(),
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | **{}** | {} |",
+            "| {} | {} | {} | **{}** | {}{see} |",
             r.text, r.thesis, r.measured, r.verdict, r.reason
         );
     }
-    let count = |v: &str| rows.iter().filter(|r| r.verdict == v).count();
-    let _ = writeln!(
-        s,
-        "\n{} reproduced, {} partly, {} not reproduced{}.",
-        count("reproduced"),
-        count("partly"),
-        count("not reproduced"),
-        match count("not run") {
-            0 => String::new(),
-            n => format!(", {n} not run (--only)"),
-        }
-    );
+    let _ = writeln!(s, "\n{}.", counts(rows));
+    s.push_str("\n*Not assessed* means these runs could not measure the claim (too short, or the quantity could not be extracted; the reason is given), not that it failed; *not reproduced* means it was measured and disagrees.\n");
     s
 }
 
@@ -78,7 +118,7 @@ pub fn write(
     let _ = writeln!(md, "{}\n", setup(ctx));
     md.push_str("**Calibration:** none. No parameter was tuned to match a figure; every value is the default of the base spec, chosen and justified in `docs/model.md` before any comparison.\n\n");
     md.push_str("## Claims\n\n");
-    md.push_str(&claims_md(claims));
+    md.push_str(&claims_md(ctx, claims));
     let agreements: Vec<String> = ctx
         .manifest
         .gravity_readings
@@ -89,11 +129,18 @@ pub fn write(
         })
         .collect();
     if agreements.is_empty() {
-        md.push_str("\nPhase diagram (fig. 3.8) agreement with the thesis: not computed (the reference `../shared/reference/phase_diagram_fig3_8.csv` was not found).\n\n");
+        md.push_str("\nPhase diagram (fig. 3.8) agreement with the thesis: not computed (fig. 3.8 was not run).\n\n");
     } else {
+        let short = match super::claims::run_length(ctx) {
+            Some(su) if ctx.quick => format!(
+                " — **not assessed**: the --quick runs last {su} su, shorter than the rise to standing (about 1 000 su, `docs/model.md` §6), so a cell that does not stand here may stand in the full run"
+            ),
+            _ => String::new(),
+        };
         let _ = writeln!(
             md,
-            "\nPhase diagram (fig. 3.8) agreement with the thesis, cell by cell: {}.\n",
+            "\nPhase diagram (fig. 3.8) agreement with the thesis (`{}`), cell by cell: {}{short}.\n",
+            super::figures::phase::REFERENCE,
             agreements.join(", ")
         );
     }
@@ -117,14 +164,17 @@ pub fn write(
             let _ = writeln!(md, "- {f}");
         }
     }
+    let _ = writeln!(
+        md,
+        "\n### Printed values drawn on the figures\n\nTranscribed in `{}` and `{}` (cited in `data/reference/README.md`); the figures draw them as black squares or dotted lines.\n\n{}",
+        super::reference::FILE,
+        super::figures::phase::REFERENCE,
+        super::reference::table_md()?
+    );
     md.push_str(variants);
     md.push_str("\n## Figures\n\n");
     for d in docs {
-        let _ = writeln!(
-            md,
-            "### {}\n\n<!-- figure {} -->\n{}\n",
-            d.title, d.id, d.text
-        );
+        let _ = writeln!(md, "### <a id=\"{}\"></a>{}\n\n{}\n", d.id, d.title, d.text);
         for p in &d.pictures {
             let _ = writeln!(md, "![{p}](figures/{p}.png)\n");
         }
@@ -146,106 +196,40 @@ pub fn write(
     let md_path = ctx.out.join("report.md");
     std::fs::write(&md_path, &md).map_err(|e| format!("{}: {e}", md_path.display()))?;
     let html_path = ctx.out.join("report.html");
-    std::fs::write(&html_path, html(ctx, &md, docs)?)
-        .map_err(|e| format!("{}: {e}", html_path.display()))
+    std::fs::write(&html_path, html(ctx, &md)?).map_err(|e| format!("{}: {e}", html_path.display()))
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
-/// A small Markdown-to-HTML rendering of the report, with every SVG inline.
-fn html(ctx: &Ctx, md: &str, docs: &[FigureDoc]) -> Result<String, String> {
+/// The report as HTML: the Markdown rendered by pulldown-cmark (tables on), every picture
+/// replaced by its SVG inline so that the page stands alone.
+fn html(ctx: &Ctx, md: &str) -> Result<String, String> {
+    use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
+    let mut events = Vec::new();
+    let mut in_image = false;
+    for event in Parser::new_ext(md, Options::ENABLE_TABLES) {
+        match event {
+            Event::Start(Tag::Image { dest_url, .. }) => {
+                let name = dest_url
+                    .strip_prefix("figures/")
+                    .and_then(|n| n.strip_suffix(".png"))
+                    .ok_or_else(|| {
+                        format!("report.md: picture {dest_url}: not figures/<name>.png")
+                    })?;
+                let path = ctx.figures_dir().join(format!("{name}.svg"));
+                let svg = std::fs::read_to_string(&path)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+                events.push(Event::Html(format!("<figure>{body}</figure>").into()));
+                in_image = true;
+            }
+            Event::End(TagEnd::Image) => in_image = false,
+            _ if in_image => {}
+            other => events.push(other),
+        }
+    }
     let mut out = String::from(
         "<!doctype html><html><head><meta charset=\"utf-8\"><title>somersault reproduction</title><style>body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:14px}svg{max-width:100%;height:auto}</style></head><body>\n",
     );
-    let mut in_table = false;
-    for line in md.lines() {
-        if let Some(p) = line.strip_prefix("![").and_then(|l| l.split(']').next()) {
-            let path = ctx.figures_dir().join(format!("{p}.svg"));
-            let svg =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-            let _ = writeln!(out, "<figure>{body}</figure>");
-            continue;
-        }
-        if line.starts_with('|') {
-            if line.starts_with("|---") {
-                continue;
-            }
-            if !in_table {
-                out.push_str("<table>\n");
-                in_table = true;
-            }
-            let cells: Vec<String> = line
-                .trim_matches('|')
-                .split(" | ")
-                .map(|c| format!("<td>{}</td>", inline(&escape(c.trim()))))
-                .collect();
-            let _ = writeln!(out, "<tr>{}</tr>", cells.concat());
-            continue;
-        }
-        if in_table {
-            out.push_str("</table>\n");
-            in_table = false;
-        }
-        if let Some(id) = line
-            .strip_prefix("<!-- figure ")
-            .and_then(|l| l.strip_suffix(" -->"))
-        {
-            let _ = writeln!(out, "<a id=\"{id}\"></a>");
-        } else if let Some(h) = line.strip_prefix("### ") {
-            let _ = writeln!(out, "<h3>{}</h3>", escape(h));
-        } else if let Some(h) = line.strip_prefix("## ") {
-            let _ = writeln!(out, "<h2>{}</h2>", escape(h));
-        } else if let Some(h) = line.strip_prefix("# ") {
-            let _ = writeln!(out, "<h1>{}</h1>", escape(h));
-        } else if !line.trim().is_empty() {
-            let _ = writeln!(out, "<p>{}</p>", inline(&escape(line)));
-        }
-    }
-    if in_table {
-        out.push_str("</table>\n");
-    }
-    let _ = docs;
+    pulldown_cmark::html::push_html(&mut out, events.into_iter());
     out.push_str("</body></html>\n");
     Ok(out)
-}
-
-/// **bold**, `code` and `[text](link)`.
-fn inline(s: &str) -> String {
-    let mut out = String::new();
-    let mut bold = false;
-    let mut code = false;
-    let mut rest = s;
-    while let Some(c) = rest.chars().next() {
-        if rest.starts_with("**") {
-            out.push_str(if bold { "</b>" } else { "<b>" });
-            bold = !bold;
-            rest = &rest[2..];
-        } else if c == '`' {
-            out.push_str(if code { "</code>" } else { "<code>" });
-            code = !code;
-            rest = &rest[1..];
-        } else if c == '[' && rest.contains("](") {
-            let close = rest.find("](").unwrap_or(0);
-            let end = rest[close..]
-                .find(')')
-                .map(|e| close + e)
-                .unwrap_or(rest.len() - 1);
-            let _ = write!(
-                out,
-                "<a href=\"{}\">{}</a>",
-                &rest[close + 2..end],
-                &rest[1..close]
-            );
-            rest = &rest[end + 1..];
-        } else {
-            out.push(c);
-            rest = &rest[c.len_utf8()..];
-        }
-    }
-    out
 }

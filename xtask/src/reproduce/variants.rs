@@ -127,6 +127,7 @@ fn mark(verdict: &str) -> &'static str {
         "reproduced" => "✔",
         "partly" => "◐",
         "not run" => "·",
+        "not assessed" => "○",
         _ => "✘",
     }
 }
@@ -134,7 +135,7 @@ fn mark(verdict: &str) -> &'static str {
 /// The report section: what each variant is, the matrix, the agreement and the curves.
 pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
     let mut md = String::from("## Model variants: which physics do the claims need?\n\n");
-    md.push_str("Each variant is the base spec plus the overrides below (`data/reproduce/variants.toml`), applied to every run of the claim-bearing figures; `docs/model.md` §10 explains each. Cells: ✔ reproduced, ◐ partly (right direction), ✘ not reproduced or not measured, · not run; the measured value follows.\n\n");
+    md.push_str("Each variant is the base spec plus the overrides below (`data/reproduce/variants.toml`), applied to every run of the claim-bearing figures; `docs/model.md` §10 explains each. Cells: ✔ reproduced, ◐ partly (right direction), ✘ not reproduced (measured and different), ○ not assessed (these runs could not measure it), · not run; the measured value follows.\n\n");
     md.push_str("| variant | overrides | calibration | what it adds |\n|---|---|---|---|\n");
     for o in outcomes {
         let v = o.variant;
@@ -179,15 +180,16 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         }
         md.push('\n');
     }
-    md.push_str("| **reproduced / partly / not (not run)** | |");
+    md.push_str("| **reproduced / partly / not / not assessed (not run)** | |");
     for o in outcomes {
         let n = |v: &str| o.claims.iter().filter(|r| r.verdict == v).count();
         let _ = write!(
             md,
-            " **{} / {} / {}** ({}) |",
+            " **{} / {} / {} / {}** ({}) |",
             n("reproduced"),
             n("partly"),
             n("not reproduced"),
+            n("not assessed"),
             n("not run")
         );
     }

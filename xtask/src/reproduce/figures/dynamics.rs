@@ -70,11 +70,12 @@ pub fn fig3_2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         .map(|(a, e, o)| Series::new(label(a, e), curve(o, |p| p.l, true)))
         .collect();
     let dir = ctx.figures_dir();
+    let t_axis = super::time_label(ctx)?;
     plot::line_chart(
         &dir.join("fig3_2a"),
         &Axes {
             title: "A. basal-tip height H (no gravity)",
-            x: "t [ms]",
+            x: &t_axis,
             y: "H [su] (log)",
             log_x: false,
             log_y: true,
@@ -85,7 +86,7 @@ pub fn fig3_2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         &dir.join("fig3_2b"),
         &Axes {
             title: "B. basal-tip position L (no gravity)",
-            x: "t [ms]",
+            x: &t_axis,
             y: "L [su] (log)",
             log_x: false,
             log_y: true,
@@ -159,6 +160,7 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         &rows,
     )?);
     let mut series = Vec::new();
+    let mut ratios = Vec::new();
     let mut notes = Vec::new();
     for &e in &strains {
         let pts: Vec<(f64, f64)> = table
@@ -166,6 +168,24 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             .filter(|r| r.0 == e)
             .filter_map(|r| r.2.map(|p| (r.1, p)))
             .collect();
+        // why P is missing where it is: the rise fit's own reason, per α
+        let missing: Vec<String> = table
+            .iter()
+            .filter(|r| r.0 == e && r.2.is_none())
+            .map(|r| {
+                format!(
+                    "α {}: {}",
+                    r.1,
+                    r.4.clone().unwrap_or_else(|| "no rise time".into())
+                )
+            })
+            .collect();
+        let why_missing = |which: &str| {
+            Fact::Text(format!(
+                "{which} needs P at both α, not measured at ε = {e} ({})",
+                missing.join("; ")
+            ))
+        };
         let at = |a: f64| pts.iter().find(|p| p.0 == a).map(|p| p.1);
         let ratio31 = at(3.0).zip(at(1.0)).map(|(p3, p1)| p3 / p1);
         let ratio63 = at(6.0).zip(at(3.0)).map(|(p6, p3)| p6 / p3);
@@ -178,36 +198,84 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             });
         ctx.fact(
             &format!("p3_over_p1_strain{e}"),
-            ratio31.map_or(Fact::Text("n/a".into()), Fact::Num),
+            ratio31.map_or_else(|| why_missing("P(3)/P(1)"), Fact::Num),
         );
         ctx.fact(
             &format!("p6_over_p3_strain{e}"),
-            ratio63.map_or(Fact::Text("n/a".into()), Fact::Num),
+            ratio63.map_or_else(|| why_missing("P(6)/P(3)"), Fact::Num),
         );
-        if let Some(p) = peak {
-            ctx.fact(&format!("p_peak_alpha_strain{e}"), Fact::Num(p.0));
-        }
+        // a peak needs a neighbour on each side to be one
+        ctx.fact(
+            &format!("p_peak_alpha_strain{e}"),
+            match peak {
+                Some(p) if pts.len() >= 3 => Fact::Num(p.0),
+                _ => Fact::Text(format!(
+                    "P measured at {} α only, a peak needs at least 3 ({})",
+                    pts.len(),
+                    missing.join("; ")
+                )),
+            },
+        );
         ctx.curves.insert(format!("power_strain{e}"), pts.clone());
         notes.push(format!(
-            "ε = {e}: P(3)/P(1) = **{}**, P(6)/P(3) = **{}**, largest P at α = {}",
+            "ε = {e}: P(3)/P(1) = **{}**, P(6)/P(3) = **{}**, largest P at α = {}{}",
             show(ratio31, 3),
             show(ratio63, 3),
-            show(peak.map(|p| p.0), 0)
+            show(peak.map(|p| p.0), 0),
+            if missing.is_empty() {
+                String::new()
+            } else {
+                format!(" (no P at {})", missing.join("; "))
+            }
         ));
+        if let Some(p1) = at(1.0) {
+            ratios.push(Series::new(
+                format!("strain {e}"),
+                pts.iter().map(|p| (p.0, p.1 / p1)).collect(),
+            ));
+        }
         series.push(Series::new(format!("strain {e}"), pts));
     }
+    let watt = super::model::j_per_su(ctx)? / (super::model::ms_per_su(ctx)? * 1e-3);
     plot::line_chart(
         &ctx.figures_dir().join("fig3_3"),
         &Axes {
             title: "Power P = E_tot / tau (no gravity)",
             x: "alpha",
-            y: "P [su]",
+            y: &format!("P [su; 1 su = {watt:.3e} W]"),
             log_x: false,
             log_y: false,
         },
         &series,
     )?;
+    // the thesis prints ratios: P(3)/P(1) = 1.45-1.50, P(6)/P(3) = 1.08-1.10 on top of it
+    let g31 = crate::reproduce::reference::thesis("power_gain_3_over_1")?;
+    let g63 = crate::reproduce::reference::thesis("power_gain_6_over_3")?;
+    ratios.push(Series::reference(
+        format!("thesis P(3)/P(1) = {}-{} ({})", g31.lo, g31.hi, "fig. 3.3"),
+        vec![(3.0, g31.lo), (3.0, g31.hi)],
+    ));
+    ratios.push(Series::reference(
+        format!(
+            "thesis P(6)/P(1) = {:.3}-{:.3} (fig. 3.3)",
+            g31.lo * g63.lo,
+            g31.hi * g63.hi
+        ),
+        vec![(6.0, g31.lo * g63.lo), (6.0, g31.hi * g63.hi)],
+    ));
+    plot::line_chart(
+        &ctx.figures_dir().join("fig3_3_ratio"),
+        &Axes {
+            title: "Power gain P(alpha) / P(1) against the thesis",
+            x: "alpha",
+            y: "P / P(1)",
+            log_x: false,
+            log_y: false,
+        },
+        &ratios,
+    )?;
     doc.pictures.push("fig3_3".into());
+    doc.pictures.push("fig3_3_ratio".into());
     doc.text = format!(
         "No gravity, equal stored energy for every α. {}.",
         notes.join("; ")
@@ -276,7 +344,7 @@ pub fn appendix_c(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         &Axes {
             title: "E_shoulder(t_c) and E_threshold",
             x: "alpha",
-            y: "energy [su] (log)",
+            y: &super::energy_label(ctx, "energy", true)?,
             log_x: false,
             log_y: true,
         },
@@ -362,7 +430,11 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         if name == "alpha 3" {
             ctx.fact(
                 "bending_decay_r2_alpha3",
-                r2.map_or(Fact::Text("no fit".into()), Fact::Num),
+                match (&fit, r2) {
+                    (_, Some(v)) => Fact::Num(v),
+                    (Err(e), None) => Fact::Text(format!("no exponential fit of the decay: {e}")),
+                    _ => Fact::Text("no exponential fit of the decay".into()),
+                },
             );
         }
         notes.push(format!(
@@ -396,8 +468,8 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         &ctx.figures_dir().join("fig_a2"),
         &Axes {
             title: "Bending energy U = B L / 2R^2 of the shoulder",
-            x: "t [ms]",
-            y: "U [su]",
+            x: &super::time_label(ctx)?,
+            y: &super::energy_label(ctx, "U", false)?,
             log_x: false,
             log_y: false,
         },

@@ -5,7 +5,7 @@ use super::super::context::{Ctx, Fact, FigureDoc, alpha};
 use super::super::plot::{self, Axes, Series};
 use super::super::runs::{Output, Point};
 use super::dynamics::curve;
-use super::{cell, show, write_csv};
+use super::{cell, energy_label, show, time_label, with_thesis_vline, write_csv};
 
 /// First time (ms) after which curve a stays above curve b, if they cross.
 fn crossover(a: &[(f64, f64)], b: &[(f64, f64)]) -> Option<f64> {
@@ -88,27 +88,41 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
             .collect()
     };
     let window = 150.0;
+    let t_axis = time_label(ctx)?;
+    let (pe_axis, ke_axis, e_axis) = (
+        energy_label(ctx, "PE", true)?,
+        energy_label(ctx, "KE", true)?,
+        energy_label(ctx, "energy", true)?,
+    );
     plot::line_chart(
         &dir.join("fig3_4a"),
         &Axes {
             title: "A. total potential energy (6 % denser)",
-            x: "t [ms]",
-            y: "PE [su] (log)",
+            x: &t_axis,
+            y: &pe_axis,
             log_x: false,
             log_y: true,
         },
-        &early(by(&|p| p.pe, "PE"), window),
+        &with_thesis_vline(
+            early(by(&|p| p.pe, "PE"), window),
+            "contraction_end_ms",
+            true,
+        )?,
     )?;
     plot::line_chart(
         &dir.join("fig3_4b"),
         &Axes {
             title: "B. kinetic energy",
-            x: "t [ms]",
-            y: "KE [su] (log)",
+            x: &t_axis,
+            y: &ke_axis,
             log_x: false,
             log_y: true,
         },
-        &early(by(&|p| p.ke, "KE"), window),
+        &with_thesis_vline(
+            early(by(&|p| p.ke, "KE"), window),
+            "contraction_end_ms",
+            true,
+        )?,
     )?;
     docs[0].pictures = vec!["fig3_4a".into(), "fig3_4b".into()];
     docs[0].csv.push(csv.clone());
@@ -118,28 +132,23 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         &dir.join("fig3_5a"),
         &Axes {
             title: "A. shoulder and basal spring energy (early)",
-            x: "t [ms]",
-            y: "energy [su] (log)",
+            x: &t_axis,
+            y: &e_axis,
             log_x: false,
             log_y: true,
         },
-        &early(
-            both.iter()
-                .map(|s| Series::new(s.name.clone(), s.points.clone()))
-                .collect(),
-            60.0,
-        ),
+        &with_thesis_vline(early(both.clone(), 60.0), "shoulder_crossover_ms", true)?,
     )?;
     plot::line_chart(
         &dir.join("fig3_5b"),
         &Axes {
             title: "B. shoulder and basal spring energy",
-            x: "t [ms]",
-            y: "energy [su] (log)",
+            x: &t_axis,
+            y: &e_axis,
             log_x: false,
             log_y: true,
         },
-        &both,
+        &with_thesis_vline(both, "basal_minimum_ms", true)?,
     )?;
     let mut vel = by(&|p| p.v_shoulder_x, "shoulder v_x");
     vel.extend(by(&|p| p.v_basal_x, "basal v_x"));
@@ -147,7 +156,7 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         &dir.join("fig3_5c"),
         &Axes {
             title: "C. centre-of-mass velocity along x",
-            x: "t [ms]",
+            x: &t_axis,
             y: "v_x [su]",
             log_x: false,
             log_y: false,
@@ -158,12 +167,16 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         &dir.join("fig3_5d"),
         &Axes {
             title: "D. momentum difference basal - shoulder (x)",
-            x: "t [ms]",
+            x: &t_axis,
             y: "dp_x [su]",
             log_x: false,
             log_y: false,
         },
-        &early(by(&|p| p.dp_x, "dp_x"), 60.0),
+        &with_thesis_vline(
+            early(by(&|p| p.dp_x, "dp_x"), 60.0),
+            "momentum_crossover_ms",
+            false,
+        )?,
     )?;
     docs[1].pictures = vec![
         "fig3_5a".into(),
@@ -181,9 +194,15 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
             "shoulder_t0_alpha1_gt_alpha3",
             Fact::Flag(shoulder0.0 > shoulder0.1),
         );
-        if let Some(t) = crossover(&s3, &s1) {
-            ctx.fact("shoulder_crossover_ms", Fact::Num(t));
-        }
+        ctx.fact(
+            "shoulder_crossover_ms",
+            crossover(&s3, &s1).map_or(
+                Fact::Absent(
+                    "the α = 3 shoulder never stays above the α = 1 shoulder in these runs".into(),
+                ),
+                Fact::Num,
+            ),
+        );
         let d1 = curve(o1, |p| p.dp_x, true);
         let d3 = curve(o3, |p| p.dp_x, true);
         let cross = (1..d1.len().min(d3.len()))
@@ -192,13 +211,23 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                     && d1[i].0 > 1.0
             })
             .map(|i| d1[i].0);
-        if let Some(t) = cross {
-            ctx.fact("momentum_crossover_ms", Fact::Num(t));
-        }
+        ctx.fact(
+            "momentum_crossover_ms",
+            cross.map_or(
+                Fact::Absent(
+                    "the momentum differences of α = 1 and 3 do not cross after 1 ms".into(),
+                ),
+                Fact::Num,
+            ),
+        );
         let tc = |o: &Output| o.result.as_ref().and_then(|r| r.contraction.t_c_ms);
-        if let Some(t) = tc(o3) {
-            ctx.fact("contraction_end_ms_alpha3", Fact::Num(t));
-        }
+        ctx.fact(
+            "contraction_end_ms_alpha3",
+            tc(o3).map_or(
+                Fact::Text("no end of contraction found in the α = 3 run".into()),
+                Fact::Num,
+            ),
+        );
         docs[0].text = format!(
             "With gravity (6 % denser than water). Contraction ends at t_c = {} ms (α = 1) and {} ms (α = 3). Potential energy left at t_c: {} su (α = 1) and {} su (α = 3).",
             show(tc(o1), 2),
@@ -235,6 +264,14 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     let mut notes = Vec::new();
     for (a, o) in &runs {
         let Some(r) = o.result.as_ref() else { continue };
+        if r.energy.threshold.is_none() {
+            ctx.fact(
+                &format!("shoulder_above_threshold_alpha{a}"),
+                Fact::Text(format!(
+                    "no E_threshold for α = {a}: the motion did not finish in the run (the threshold integrates the drag up to its end, t_f)"
+                )),
+            );
+        }
         let tc = r.contraction.t_c_ms.unwrap_or(0.0);
         series.push(Series::new(
             format!("E_shoulder alpha {a}"),
@@ -256,15 +293,23 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                 &format!("shoulder_above_threshold_alpha{a}"),
                 Fact::Flag(t.shoulder_energy_at_contraction_end > t.threshold),
             );
-            notes.push(format!("α = {a}: E_shoulder(t_c) = {:.3} su, E_threshold = {:.3} su (drag {:.3} + gravity {:.3})", t.shoulder_energy_at_contraction_end, t.threshold, t.drag_work, t.gravity_potential));
+            let j = super::model::j_per_su(ctx)?;
+            notes.push(format!("α = {a}: E_shoulder(t_c) = {:.3} su ({:.3e} J), E_threshold = {:.3} su ({:.3e} J; drag {:.3} + gravity {:.3} su), dashed", t.shoulder_energy_at_contraction_end, t.shoulder_energy_at_contraction_end * j, t.threshold, t.threshold * j, t.drag_work, t.gravity_potential));
         }
+    }
+    if notes.is_empty() {
+        notes.push("No E_threshold: the runs did not reach the end of the motion the threshold integrates to, so there is no dashed level to compare with.".into());
     }
     plot::line_chart(
         &dir.join("fig3_7"),
         &Axes {
-            title: "E_shoulder after t_c vs E_threshold (strain 0.8)",
-            x: "t [ms]",
-            y: "energy [su] (log)",
+            title: if series.iter().any(|s| s.name.starts_with("E_threshold")) {
+                "E_shoulder after t_c vs E_threshold (strain 0.8)"
+            } else {
+                "E_shoulder after t_c (strain 0.8); no E_threshold: motion unfinished"
+            },
+            x: &t_axis,
+            y: &e_axis,
             log_x: false,
             log_y: true,
         },
@@ -310,16 +355,32 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     )?);
     let good: Vec<(f64, f64)> = pts.iter().filter_map(|p| p.1.map(|f| (p.0, f))).collect();
     let dir = ctx.figures_dir();
+    let newton = super::model::n_per_su(ctx)?;
+    let f_axis = format!("|F| [su; 1 su = {newton:.3e} N]");
+    let mut main = vec![Series::new("window mean (this run)", good.clone())];
+    // the thesis prints a ratio: drawn at α = 3 as 1.5 times this run's F(1)
+    if let Some(f1) = good.iter().find(|p| p.0 == 1.0).map(|p| p.1) {
+        let gain = crate::reproduce::reference::thesis("junction_gain_3_over_1")?;
+        main.push(Series::reference(
+            format!(
+                "thesis F(3) = {} F(1) ({})",
+                gain.mid(),
+                gain.cite.split(" (").next().unwrap_or("")
+            ),
+            vec![(3.0, gain.mid() * f1)],
+        ));
+    }
+    let main = with_thesis_vline(main, "junction_peak_alpha", false)?;
     plot::line_chart(
         &dir.join("fig3_6"),
         &Axes {
             title: "Junction force averaged over t_c +- 50 ms",
             x: "alpha",
-            y: "|F| [su]",
+            y: &f_axis,
             log_x: false,
             log_y: false,
         },
-        &[Series::new("window mean", good.clone())],
+        &main,
     )?;
     let series: Vec<Series> = inset
         .iter()
@@ -337,8 +398,8 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         &dir.join("fig3_6_inset"),
         &Axes {
             title: "Inset: instantaneous junction force",
-            x: "t [ms]",
-            y: "|F| [su] (log)",
+            x: &time_label(ctx)?,
+            y: &format!("{f_axis} (log)"),
             log_x: false,
             log_y: true,
         },

@@ -271,10 +271,23 @@ pub fn fig2_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     )?;
     doc.pictures.push("fig2_6".into());
     doc.text = format!(
-        "Three runs with drag and Young's modulus both scaled by c ∈ {:?} (strain 0.2, no gravity, inertial bead mass 0.001 su). Largest deviation from the c = 1 curve: **{} of the height span** {}.",
-        scales,
+        "Three runs with drag and Young's modulus both scaled by c ∈ {{{}}} (strain 0.2, no gravity, inertial bead mass 0.001 su). Largest deviation from the c = 1 curve: **{} of the height span** {}.",
+        super::list(&scales),
         show(Some(worst / span), 4),
         cell(Some(span))
     );
     Ok(doc)
+}
+
+/// Joules per simulation energy unit (Table 2.2, derived by the units crate).
+pub fn j_per_su(ctx: &Ctx) -> Result<f64, String> {
+    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    Ok(spec.units.derive().map_err(|e| e.to_string())?.energy_j)
+}
+
+/// Newtons per simulation force unit: energy unit over length unit (Table 2.2).
+pub fn n_per_su(ctx: &Ctx) -> Result<f64, String> {
+    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let u = spec.units.derive().map_err(|e| e.to_string())?;
+    Ok(u.energy_j / u.length_m)
 }

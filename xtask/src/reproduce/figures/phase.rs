@@ -1,30 +1,57 @@
 //! Phase diagrams Δρ × α (figs. 3.8, 3.9 A/B) and the Y extremes of section 3.7.
 
 use super::super::context::{Ctx, Fact, FigureDoc, alpha, density, reading, young};
-use super::super::plot::{self, Phase};
+use super::super::plot::{self, Phase, PhasePoint};
 use super::write_csv;
 use std::collections::BTreeMap;
 
 type Grid = Vec<Vec<Option<bool>>>;
 
-/// The thesis's fig. 3.8 from `../shared/reference/phase_diagram_fig3_8.csv`, if present.
-fn reference() -> Option<BTreeMap<(i64, i64), bool>> {
-    let path = crate::root().join("../shared/reference/phase_diagram_fig3_8.csv");
-    let text = std::fs::read_to_string(path).ok()?;
+/// Where the thesis's fig. 3.8 is transcribed (`data/reference/README.md` cites it).
+pub const REFERENCE: &str = "data/reference/phase_diagram_fig3_8.csv";
+
+/// The thesis's fig. 3.8 as (Δρ %, α) → stands. It ships with the repository, so a missing or
+/// malformed file is an error that names the file and the line, not a silently absent
+/// comparison.
+fn reference() -> Result<BTreeMap<(i64, i64), bool>, String> {
+    let path = crate::root().join(REFERENCE);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{REFERENCE}: {e}"))?;
     let mut out = BTreeMap::new();
-    for line in text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("density"))
-    {
-        let f: Vec<&str> = line.split(',').collect();
-        if let [d, a, s] = f[..] {
-            out.insert(
-                (d.trim().parse().ok()?, a.trim().parse().ok()?),
-                s.trim() == "1",
-            );
+    for (n, line) in text.lines().enumerate() {
+        if line.starts_with('#') || line.starts_with("density") || line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let parsed = match f[..] {
+            [d, a, s @ ("0" | "1")] => d.parse().ok().zip(a.parse().ok()).map(|k| (k, s == "1")),
+            _ => None,
+        };
+        let (key, stands) = parsed.ok_or_else(|| {
+            format!(
+                "{REFERENCE}:{}: {line:?}: expected density_difference_percent,alpha,stands with integers and stands 0 or 1",
+                n + 1
+            )
+        })?;
+        out.insert(key, stands);
+    }
+    Ok(out)
+}
+
+/// A grid as the cells the plot draws.
+fn points(alphas: &[f64], densities: &[f64], g: &Grid) -> Vec<PhasePoint> {
+    let mut out = Vec::new();
+    for (r, &density) in densities.iter().enumerate() {
+        for (c, &alpha) in alphas.iter().enumerate() {
+            if let Some(stands) = g[r][c] {
+                out.push(PhasePoint {
+                    alpha,
+                    density,
+                    stands,
+                });
+            }
         }
     }
-    Some(out)
+    out
 }
 
 /// Runs a Δρ × α grid with extra overrides; returns the grid of "stands" (None: run failed).
@@ -78,20 +105,26 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     let densities = ctx.manifest.densities_percent.clone();
     let readings = ctx.manifest.gravity_readings.clone();
     let mut docs = Vec::new();
-    let reference_map = reference();
-    let reference_on = |alphas: &[f64], densities: &[f64]| -> Option<Grid> {
-        reference_map.as_ref().map(|m| {
-            densities
-                .iter()
-                .map(|&d| {
-                    alphas
-                        .iter()
-                        .map(|&a| m.get(&(d as i64, a as i64)).copied())
-                        .collect()
-                })
-                .collect()
-        })
+    let reference_map = reference()?;
+    let reference_on = |alphas: &[f64], densities: &[f64]| -> Grid {
+        densities
+            .iter()
+            .map(|&d| {
+                alphas
+                    .iter()
+                    .map(|&a| reference_map.get(&(d as i64, a as i64)).copied())
+                    .collect()
+            })
+            .collect()
     };
+    let thesis_cells: Vec<PhasePoint> = reference_map
+        .iter()
+        .map(|(&(d, a), &stands)| PhasePoint {
+            alpha: a as f64,
+            density: d as f64,
+            stands,
+        })
+        .collect();
     for (i, rd) in readings.iter().enumerate() {
         if ctx.skip(&["fig3_8"]) {
             break;
@@ -130,37 +163,32 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         plot::phase(
             &ctx.figures_dir().join(&id),
             &Phase {
-                title: &format!("Stands inverted (dot) or not (cross), reading {rd}"),
-                alphas: &alphas,
-                densities: &densities,
-                ours: &g,
-                reference: reference_grid.as_deref(),
+                title: &format!("Stands inverted or not, gravity reading {rd}"),
+                ours: &points(&alphas, &densities, &g),
+                reference: Some((&thesis_cells, "thesis boundary (fig. 3.8)")),
             },
         )?;
         doc.pictures.push(id.clone());
         let (stand, total) = count(&g);
         let mut text =
             format!("Gravity reading `{rd}`: the Hydra stands in {stand} of {total} cells.");
-        if let Some(reference) = &reference_grid {
-            let (mut agree, mut compared) = (0, 0);
-            for (r, row) in g.iter().enumerate() {
-                for (c, cell) in row.iter().enumerate() {
-                    if let (Some(ours), Some(theirs)) = (cell, reference[r][c]) {
-                        compared += 1;
-                        agree += usize::from(*ours == theirs);
-                    }
+        let reference = &reference_grid;
+        let (mut agree, mut compared) = (0, 0);
+        for (r, row) in g.iter().enumerate() {
+            for (c, cell) in row.iter().enumerate() {
+                if let (Some(ours), Some(theirs)) = (cell, reference[r][c]) {
+                    compared += 1;
+                    agree += usize::from(*ours == theirs);
                 }
             }
-            let pct = 100.0 * agree as f64 / compared.max(1) as f64;
-            ctx.fact(&format!("phase_agreement_{rd}"), Fact::Num(pct));
-            ctx.fact(
-                &format!("phase_agreement_cells_{rd}"),
-                Fact::Text(format!("{agree}/{compared}")),
-            );
-            text.push_str(&format!(" Agreement with the thesis cell by cell: **{agree} of {compared} ({pct:.1} %)**; the black line is the thesis's boundary."));
-        } else {
-            text.push_str(" The thesis's grid (../shared/reference/phase_diagram_fig3_8.csv) was not found: no comparison.");
         }
+        let pct = 100.0 * agree as f64 / compared.max(1) as f64;
+        ctx.fact(&format!("phase_agreement_{rd}"), Fact::Num(pct));
+        ctx.fact(
+            &format!("phase_agreement_cells_{rd}"),
+            Fact::Text(format!("{agree}/{compared}")),
+        );
+        text.push_str(&format!(" Agreement with the thesis (`{REFERENCE}`) cell by cell: **{agree} of {compared} ({pct:.1} %)**; the black line is the thesis's boundary, drawn from its whole grid, on a log α axis."));
         // the headline cells of the thesis
         let cell_at = |a: f64, d: f64| {
             alphas
@@ -229,16 +257,15 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                 &ctx.figures_dir().join(id),
                 &Phase {
                     title,
-                    alphas: &alphas,
-                    densities: &densities,
-                    ours: &g,
+                    ours: &points(&alphas, &densities, &g),
                     reference: None,
                 },
             )?;
             doc.pictures.push(id.into());
             let (stand, total) = count(&g);
             doc.text = format!(
-                "Overrides {extra:?}, reading `{first}`: stands in {stand} of {total} cells."
+                "Overrides {}, reading `{first}`: stands in {stand} of {total} cells.",
+                super::sets_md(&extra)
             );
             if id == "fig3_9a" {
                 let col: Vec<bool> = g.iter().filter_map(|row| row[0]).collect();
@@ -289,9 +316,7 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
                 &ctx.figures_dir().join(id),
                 &Phase {
                     title: &doc.title.clone(),
-                    alphas: &ex.alphas,
-                    densities: &ex.densities_percent,
-                    ours: &g,
+                    ours: &points(&ex.alphas, &ex.densities_percent, &g),
                     reference: None,
                 },
             )?;

@@ -1,0 +1,225 @@
+//! Line charts: measured series as lines (dots where they have few points), derived levels
+//! dashed, the thesis's printed values as black squares or dotted lines; linear or log axes.
+
+use crate::legend::{self, Entry, Mark};
+use crate::render::{self, DrawResult, Format, Picture};
+use crate::series::{Axes, Series, Style};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The bytes of a line chart in `format`.
+pub fn line_chart(axes: &Axes, series: &[Series], format: Format) -> Result<Vec<u8>, String> {
+    render::bytes(&Chart { axes, series }, format)
+}
+
+struct Chart<'a> {
+    axes: &'a Axes<'a>,
+    series: &'a [Series],
+}
+
+/// Whether a point can be drawn on these axes (finite; positive on a log axis).
+fn drawable(p: (f64, f64), log_x: bool, log_y: bool) -> bool {
+    let ok = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
+    ok(p.0, log_x) && ok(p.1, log_y)
+}
+
+/// The ranges of the drawable points, padded by 5 % (a factor 1.2 on a log axis).
+fn bounds(series: &[Series], log_x: bool, log_y: bool) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .filter(|p| drawable(*p, log_x, log_y))
+    {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    }
+    if !x0.is_finite() {
+        return ((1.0, 10.0), (1.0, 10.0));
+    }
+    let pad = |a: f64, b: f64, log: bool| {
+        if log {
+            (a / 1.2, b * 1.2)
+        } else if (b - a).abs() < 1e-12 * a.abs().max(1.0) {
+            (a - 0.5 * a.abs().max(1.0), b + 0.5 * b.abs().max(1.0))
+        } else {
+            (a - 0.05 * (b - a), b + 0.05 * (b - a))
+        }
+    };
+    (pad(x0, x1, log_x), pad(y0, y1, log_y))
+}
+
+/// The colour of each series (the thesis's values are black) and its legend entry.
+fn entries(series: &[Series]) -> Vec<Entry> {
+    let mut next = 0;
+    series
+        .iter()
+        .map(|s| {
+            let (colour, mark) = match s.style {
+                Style::Reference => (BLACK, Mark::Square),
+                Style::ReferenceLine => (BLACK, Mark::Dotted),
+                Style::Dashed => (legend::palette(next), Mark::Dashed),
+                Style::Line => (legend::palette(next), Mark::Line),
+            };
+            if matches!(s.style, Style::Line | Style::Dashed) {
+                next += 1;
+            }
+            Entry {
+                name: s.name.clone(),
+                colour,
+                mark,
+            }
+        })
+        .collect()
+}
+
+macro_rules! draw_series {
+    ($chart:expr, $series:expr, $entries:expr, $log_x:expr, $log_y:expr) => {{
+        for (s, e) in $series.iter().zip($entries) {
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| drawable(*p, $log_x, $log_y))
+                .collect();
+            let colour = e.colour;
+            let style = ShapeStyle::from(&colour).stroke_width(2);
+            let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+            match s.style {
+                Style::Dashed => {
+                    $chart
+                        .draw_series(DashedLineSeries::new(pts, 8, 5, style))
+                        .map_err(err)?;
+                }
+                Style::ReferenceLine => {
+                    $chart
+                        .draw_series(DashedLineSeries::new(pts, 3, 4, style))
+                        .map_err(err)?;
+                }
+                Style::Reference => {
+                    $chart
+                        .draw_series(pts.iter().map(|p| {
+                            EmptyElement::at(*p)
+                                + Rectangle::new([(-5, -5), (5, 5)], BLACK.stroke_width(2))
+                        }))
+                        .map_err(err)?;
+                }
+                Style::Line => {
+                    if pts.len() <= 40 {
+                        $chart
+                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, colour.filled())))
+                            .map_err(err)?;
+                    }
+                    $chart
+                        .draw_series(LineSeries::new(pts, style))
+                        .map_err(err)?;
+                }
+            }
+        }
+    }};
+}
+
+impl Picture for Chart<'_> {
+    fn size(&self) -> (u32, u32) {
+        render::SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let axes = self.axes;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (w, _) = root.dim_in_pixel();
+        let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(legend::WIDTH));
+        let ((x0, x1), (y0, y1)) = bounds(self.series, axes.log_x, axes.log_y);
+        let entries = entries(self.series);
+        let mut builder = ChartBuilder::on(&plot_area);
+        builder
+            .caption(axes.title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80);
+        macro_rules! finish {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(axes.x)
+                    .y_desc(axes.y)
+                    .label_style(("sans-serif", 15))
+                    .axis_desc_style(("sans-serif", 16))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                draw_series!(chart, self.series, &entries, axes.log_x, axes.log_y);
+            }};
+        }
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        match (axes.log_x, axes.log_y) {
+            (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
+            (false, true) => finish!(
+                builder
+                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                    .map_err(err)?
+            ),
+            (true, false) => finish!(
+                builder
+                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                    .map_err(err)?
+            ),
+            (true, true) => finish!(
+                builder
+                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .map_err(err)?
+            ),
+        }
+        legend::draw(&legend_area, &entries)?;
+        root.present().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chart_renders_as_svg_with_its_labels_and_as_png() {
+        let series = [
+            Series::new("measured", vec![(1.0, 2.0), (2.0, 3.0), (3.0, 2.5)]),
+            Series::reference("thesis (fig. 9.9)", vec![(2.0, 2.8)]),
+        ];
+        let axes = Axes {
+            title: "a title",
+            x: "t [ms]",
+            y: "E [su]",
+            log_x: false,
+            log_y: true,
+        };
+        let svg = String::from_utf8(line_chart(&axes, &series, Format::Svg).expect("svg"))
+            .expect("utf-8");
+        for label in ["a title", "t [ms]", "measured", "thesis (fig. 9.9)"] {
+            assert!(svg.contains(label), "the SVG lacks {label:?}");
+        }
+        let png = line_chart(&axes, &series, Format::Png).expect("png");
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5000);
+    }
+
+    #[test]
+    fn an_empty_chart_still_renders() {
+        let axes = Axes {
+            title: "nothing",
+            x: "x",
+            y: "y",
+            log_x: true,
+            log_y: true,
+        };
+        assert!(line_chart(&axes, &[], Format::Svg).is_ok());
+    }
+}
