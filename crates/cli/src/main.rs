@@ -6,6 +6,7 @@ mod cmd_build;
 mod cmd_export;
 mod cmd_inspect;
 mod cmd_micelle;
+mod cmd_plot;
 mod cmd_run;
 mod cmd_units;
 mod limits;
@@ -107,6 +108,22 @@ enum Command {
     Micelle {
         #[command(subcommand)]
         command: MicelleCommand,
+    },
+    /// Draw a quick look at a run or a result as one SVG or PNG picture: Hydra, H/L and the
+    /// energy by region (recording) or the bending energy (result); micelles, the velocity
+    /// profile against the linear one and the temperature profile.
+    Plot {
+        /// A .mcap recording (Hydra or micelle) or a .json result of `analyze` / `micelle analyze`.
+        input: PathBuf,
+        /// The picture: NAME.svg or NAME.png (written as NAME.part until complete).
+        #[arg(short = 'o', long)]
+        out: PathBuf,
+        /// Plot a damaged recording up to its first damage instead of refusing it.
+        #[arg(long)]
+        readable_prefix: bool,
+        /// Replace an existing picture, and delete a leftover NAME.part that no run holds.
+        #[arg(long)]
+        force: bool,
     },
     /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
     Inspect {
@@ -320,6 +337,12 @@ fn main() -> ExitCode {
             } => cmd_micelle::analyze(&file, &out, readable_prefix, force),
         },
         Command::Inspect { file } => cmd_inspect::inspect(&file),
+        Command::Plot {
+            input,
+            out,
+            readable_prefix,
+            force,
+        } => cmd_plot::plot(&input, &out, readable_prefix, force),
         Command::Analyze {
             file,
             out,

@@ -47,13 +47,18 @@ impl Staged {
 
     /// Appends `text`; the first failure is kept and returned, with the file's name.
     pub fn write(&mut self, text: &str) -> Result<(), std::io::Error> {
+        self.write_bytes(text.as_bytes())
+    }
+
+    /// Appends `bytes` (a binary output such as a PNG picture), as [`Staged::write`] does text.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> Result<(), std::io::Error> {
         if let Some(e) = &self.failed {
             return Err(std::io::Error::new(
                 e.kind(),
                 format!("an earlier write failed: {e}"),
             ));
         }
-        self.out.write_all(text.as_bytes()).map_err(|e| {
+        self.out.write_all(bytes).map_err(|e| {
             let copy = std::io::Error::new(e.kind(), e.to_string());
             self.failed = Some(e);
             copy

@@ -12,7 +12,7 @@ pub mod phase;
 mod render;
 pub mod series;
 
-pub use line::line_chart;
+pub use line::{line_chart, panels};
 pub use phase::{Phase, PhasePoint, phase_diagram};
 pub use render::{Format, write_both};
 pub use series::{Axes, Series, Style};

@@ -9,13 +9,16 @@ use plotters::prelude::*;
 
 /// The bytes of a line chart in `format`.
 pub fn line_chart(axes: &Axes, series: &[Series], format: Format) -> Result<Vec<u8>, String> {
-    render::bytes(&Chart { axes, series }, format)
+    render::bytes(&Charts(&[(*axes, series.to_vec())]), format)
 }
 
-struct Chart<'a> {
-    axes: &'a Axes<'a>,
-    series: &'a [Series],
+/// The bytes of several line charts stacked top to bottom in one picture, in `format`.
+pub fn panels(charts: &[(Axes, Vec<Series>)], format: Format) -> Result<Vec<u8>, String> {
+    render::bytes(&Charts(charts), format)
 }
+
+/// Charts stacked vertically, each with its legend beside it.
+struct Charts<'a>(&'a [(Axes<'a>, Vec<Series>)]);
 
 /// Whether a point can be drawn on these axes (finite; positive on a log axis).
 fn drawable(p: (f64, f64), log_x: bool, log_y: bool) -> bool {
@@ -126,63 +129,78 @@ macro_rules! draw_series {
     }};
 }
 
-impl Picture for Chart<'_> {
+impl Picture for Charts<'_> {
     fn size(&self) -> (u32, u32) {
-        render::SIZE
+        let (w, h) = render::SIZE;
+        (w, h * self.0.len().max(1) as u32)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
-        let axes = self.axes;
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (w, _) = root.dim_in_pixel();
-        let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(legend::WIDTH));
-        let ((x0, x1), (y0, y1)) = bounds(self.series, axes.log_x, axes.log_y);
-        let entries = entries(self.series);
-        let mut builder = ChartBuilder::on(&plot_area);
-        builder
-            .caption(axes.title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(80);
-        macro_rules! finish {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(axes.x)
-                    .y_desc(axes.y)
-                    .label_style(("sans-serif", 15))
-                    .axis_desc_style(("sans-serif", 16))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-                draw_series!(chart, self.series, &entries, axes.log_x, axes.log_y);
-            }};
+        let areas = root.split_evenly((self.0.len().max(1), 1));
+        for ((axes, series), area) in self.0.iter().zip(&areas) {
+            draw_chart(area, axes, series)?;
         }
-        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        match (axes.log_x, axes.log_y) {
-            (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
-            (false, true) => finish!(
-                builder
-                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                    .map_err(err)?
-            ),
-            (true, false) => finish!(
-                builder
-                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                    .map_err(err)?
-            ),
-            (true, true) => finish!(
-                builder
-                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                    .map_err(err)?
-            ),
-        }
-        legend::draw(&legend_area, &entries)?;
         root.present().map_err(|e| e.to_string())
     }
+}
+
+/// One chart with its legend strip on `area`.
+fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    axes: &Axes,
+    series: &[Series],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = area.dim_in_pixel();
+    let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(legend::WIDTH));
+    let ((x0, x1), (y0, y1)) = bounds(series, axes.log_x, axes.log_y);
+    let entries = entries(series);
+    let mut builder = ChartBuilder::on(&plot_area);
+    builder
+        .caption(axes.title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(80);
+    macro_rules! finish {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(axes.x)
+                .y_desc(axes.y)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            draw_series!(chart, series, &entries, axes.log_x, axes.log_y);
+        }};
+    }
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    match (axes.log_x, axes.log_y) {
+        (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
+        (false, true) => finish!(
+            builder
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(err)?
+        ),
+        (true, false) => finish!(
+            builder
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(err)?
+        ),
+        (true, true) => finish!(
+            builder
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(err)?
+        ),
+    }
+    legend::draw(&legend_area, &entries)
 }
 
 #[cfg(test)]
@@ -209,6 +227,31 @@ mod tests {
         }
         let png = line_chart(&axes, &series, Format::Png).expect("png");
         assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5000);
+    }
+
+    #[test]
+    fn panels_stack_their_charts() {
+        let axes = Axes {
+            title: "top",
+            x: "x",
+            y: "y",
+            log_x: false,
+            log_y: false,
+        };
+        let bottom = Axes {
+            title: "bottom",
+            ..axes
+        };
+        let one = vec![Series::new("a", vec![(0.0, 1.0), (1.0, 2.0)])];
+        let svg = String::from_utf8(
+            panels(&[(axes, one.clone()), (bottom, one)], Format::Svg).expect("svg"),
+        )
+        .expect("utf-8");
+        assert!(svg.contains("top") && svg.contains("bottom"));
+        assert!(
+            svg.contains("height=\"1120\""),
+            "two panels are twice as tall"
+        );
     }
 
     #[test]
