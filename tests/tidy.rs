@@ -124,6 +124,21 @@ fn crate_boundaries_hold() {
     for forbidden in ["model-build", "integrate", "runner", "network"] {
         assert!(!spec.contains_key(forbidden), "spec depends on {forbidden}");
     }
+    // plot draws series, axes and labels: it knows no simulation, spec or file format.
+    let plot = dependencies("plot");
+    for forbidden in [
+        "spec",
+        "network",
+        "model-build",
+        "integrate",
+        "runner",
+        "trajectory",
+        "record",
+        "analyze",
+        "units",
+    ] {
+        assert!(!plot.contains_key(forbidden), "plot depends on {forbidden}");
+    }
     // record knows file layout, not physics.
     let record = dependencies("record");
     for forbidden in ["integrate", "runner", "model-build"] {

@@ -84,18 +84,16 @@ where
                 .draw(&Cross::new((x0 + 13, y), 6, e.colour.stroke_width(3)))
                 .map_err(|e| e.to_string())?,
         }
-        for (k, line) in wrap(&e.name, 28).iter().enumerate() {
+        let lines = wrap(&e.name, 28);
+        for (k, line) in lines.iter().enumerate() {
             area.draw(&Text::new(
                 line.clone(),
                 (x1 + 8, y - 8 + 17 * k as i32),
                 font.clone(),
             ))
             .map_err(|e| e.to_string())?;
-            if k > 0 {
-                y += 17;
-            }
         }
-        y += 24;
+        y += 24 + 17 * lines.len().saturating_sub(1) as i32;
     }
     Ok(())
 }

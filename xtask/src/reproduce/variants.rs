@@ -132,6 +132,36 @@ fn mark(verdict: &str) -> &'static str {
     }
 }
 
+/// The thesis's printed ratios for a normalised curve: P(3)/P(1) and P(6)/P(1) (fig. 3.3), or
+/// F(3)/F(1) (fig. 3.6), as black squares.
+fn thesis_ratios(curve: &str) -> Result<Vec<Series>, String> {
+    use super::reference::thesis;
+    Ok(if curve.starts_with("power") {
+        let (g31, g63) = (
+            thesis("power_gain_3_over_1")?,
+            thesis("power_gain_6_over_3")?,
+        );
+        vec![Series::reference(
+            format!(
+                "thesis: P(3)/P(1) {}-{}, P(6)/P(1) {:.2}-{:.2} (fig. 3.3)",
+                g31.lo,
+                g31.hi,
+                g31.lo * g63.lo,
+                g31.hi * g63.hi
+            ),
+            vec![
+                (3.0, g31.lo),
+                (3.0, g31.hi),
+                (6.0, g31.lo * g63.lo),
+                (6.0, g31.hi * g63.hi),
+            ],
+        )]
+    } else {
+        let g = thesis("junction_gain_3_over_1")?;
+        vec![Series::reference(g.label(), vec![(3.0, g.mid())])]
+    })
+}
+
 /// The report section: what each variant is, the matrix, the agreement and the curves.
 pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
     let mut md = String::from("## Model variants: which physics do the claims need?\n\n");
@@ -251,6 +281,8 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         if series.is_empty() {
             continue;
         }
+        let mut series = series;
+        series.extend(thesis_ratios(curve)?);
         plot::line_chart(
             &figures.join(name),
             &Axes {

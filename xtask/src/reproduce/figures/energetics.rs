@@ -157,7 +157,10 @@ pub fn fig3_4_to_3_7(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         &Axes {
             title: "C. centre-of-mass velocity along x",
             x: &t_axis,
-            y: "v_x [su]",
+            y: &format!(
+                "v_x [su; 1 su = {:.3e} m/s]",
+                super::model::m_per_s_per_su(ctx)?
+            ),
             log_x: false,
             log_y: false,
         },
@@ -363,9 +366,13 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         let gain = crate::reproduce::reference::thesis("junction_gain_3_over_1")?;
         main.push(Series::reference(
             format!(
-                "thesis F(3) = {} F(1) ({})",
+                "thesis: F(3) = {} F(1), drawn on this run's F(1) ({})",
                 gain.mid(),
-                gain.cite.split(" (").next().unwrap_or("")
+                gain.cite
+                    .split(" (")
+                    .next()
+                    .unwrap_or("")
+                    .trim_end_matches(" caption")
             ),
             vec![(3.0, gain.mid() * f1)],
         ));

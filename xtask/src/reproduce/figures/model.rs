@@ -72,7 +72,7 @@ pub fn fig2_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             log_x: false,
             log_y: false,
         },
-        &[Series::new("network", a.clone())],
+        &thesis_keff_band(&a)?,
     )?;
     plot::line_chart(
         &dir.join("fig2_3b"),
@@ -279,6 +279,35 @@ pub fn fig2_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     Ok(doc)
 }
 
+/// The measured k_eff/k_ind curve with the thesis's "varies about 20 %" as a dotted band:
+/// from the curve's smallest value to 1.2 times it, over the strains run.
+fn thesis_keff_band(curve: &[(f64, f64)]) -> Result<Vec<Series>, String> {
+    let v = super::super::reference::thesis("keff_variation")?;
+    let mut series = vec![Series::new("network", curve.to_vec())];
+    let lo = curve.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let (e0, e1) = curve
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    if lo.is_finite() && e0.is_finite() {
+        let top = lo * (1.0 + v.mid());
+        series.push(Series::reference_line(
+            format!(
+                "thesis: k_eff varies by about {:.0} % ({}), drawn from the curve's minimum",
+                100.0 * v.mid(),
+                v.cite
+                    .split(" (")
+                    .next()
+                    .unwrap_or("")
+                    .trim_end_matches(" caption")
+            ),
+            vec![(e0, lo), (e1, lo), (e1, top), (e0, top), (e0, lo)],
+        ));
+    }
+    Ok(series)
+}
+
 /// Joules per simulation energy unit (Table 2.2, derived by the units crate).
 pub fn j_per_su(ctx: &Ctx) -> Result<f64, String> {
     let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
@@ -290,4 +319,11 @@ pub fn n_per_su(ctx: &Ctx) -> Result<f64, String> {
     let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
     let u = spec.units.derive().map_err(|e| e.to_string())?;
     Ok(u.energy_j / u.length_m)
+}
+
+/// Metres per second per simulation velocity unit: length unit over time unit (Table 2.2).
+pub fn m_per_s_per_su(ctx: &Ctx) -> Result<f64, String> {
+    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let u = spec.units.derive().map_err(|e| e.to_string())?;
+    Ok(u.length_m / u.time_s)
 }

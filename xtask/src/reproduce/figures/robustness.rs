@@ -170,7 +170,10 @@ pub fn robustness(ctx: &mut Ctx) -> Result<FigureDoc, String> {
             &[
                 Series::new("P(3)/P(1)", of(&|m| m.p31)),
                 Series::new("F(3)/F(1)", of(&|m| m.f31)),
-                Series::new("thesis 1.5", of(&|_| Some(1.5))).dashed(),
+                Series::reference_line(
+                    "thesis: P(3)/P(1) 1.45-1.5 and F(3)/F(1) 1.5 (figs. 3.3, 3.6)",
+                    of(&|_| Some(1.5)),
+                ),
             ],
         )?;
         doc.pictures.push(name);
