@@ -5,7 +5,7 @@ use crate::render::DrawResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// Width of the legend strip [px].
+/// Width of the legend strip \[px\].
 pub(crate) const WIDTH: u32 = 250;
 
 /// How an entry's sample is drawn.

@@ -1,5 +1,5 @@
 //! Pictures with plotters, shared by `cargo xtask reproduce` and `somersault plot`: line charts
-//! ([`line`]) and stand/fall phase diagrams ([`phase`]) rendered to SVG text or PNG bytes
+//! ([`line`](mod@line)) and stand/fall phase diagrams ([`phase`]) rendered to SVG text or PNG bytes
 //! ([`Format`]), with the legend in a strip beside the plot so that it never hides data, and
 //! text drawn with an embedded font ([`font`]) so that no system font is needed.
 //!

@@ -7,12 +7,12 @@ use crate::render::{self, DrawResult, Format, Picture};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// One cell of a diagram: stiffness ratio, density difference [%] and whether it stands.
+/// One cell of a diagram: stiffness ratio, density difference \[%\] and whether it stands.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhasePoint {
     /// Stiffness ratio α.
     pub alpha: f64,
-    /// Density difference Δρ [%].
+    /// Density difference Δρ \[%\].
     pub density: f64,
     /// Whether the body stands inverted there.
     pub stands: bool,

@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Width and height of every picture [px].
+/// Width and height of every picture \[px\].
 pub const SIZE: (u32, u32) = (960, 560);
 
 /// An output format, chosen by the file name's extension.
@@ -33,7 +33,7 @@ pub(crate) type DrawResult = Result<(), String>;
 
 /// Renders a picture whose drawing is generic over the backend.
 pub(crate) trait Picture {
-    /// Canvas size [px].
+    /// Canvas size \[px\].
     fn size(&self) -> (u32, u32);
     /// Draws on `root`.
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult

@@ -29,7 +29,7 @@ struct Claim {
     /// Where the mechanism behind a miss is explained: `docs/model.md#<anchor>` (a heading's
     /// GitHub-style anchor) or `#<figure id>` (the report's own text about that figure).
     why: String,
-    /// The simulated time [su] the claim's runs must cover before the claim can be judged
+    /// The simulated time \[su\] the claim's runs must cover before the claim can be judged
     /// (e.g. a rise that takes ≈ 1 000 su); a shorter run (`--quick`) leaves it not assessed.
     needs_su: Option<f64>,
 }
@@ -65,7 +65,7 @@ pub fn evaluate(ctx: &Ctx) -> Result<Vec<Row>, String> {
     Ok(claims.claim.iter().map(|c| row(ctx, c, run_su)).collect())
 }
 
-/// The simulated time of the context's runs [su]: the base spec's duration under the context's
+/// The simulated time of the context's runs \[su\]: the base spec's duration under the context's
 /// overrides (`--quick` shortens it).
 pub fn run_length(ctx: &Ctx) -> Option<f64> {
     spec::hydra::HydraSpec::load(&ctx.base, &ctx.all_sets(&[]))
