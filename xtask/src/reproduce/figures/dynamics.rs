@@ -240,7 +240,7 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
     plot::line_chart(
         &ctx.figures_dir().join("fig3_3"),
         &Axes {
-            title: "Power P = E_tot / tau (no gravity)",
+            title: &power_title(&series),
             x: "alpha",
             y: &format!("P [su; 1 su = {watt:.3e} W]"),
             log_x: false,
@@ -281,6 +281,16 @@ pub fn fig3_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         notes.join("; ")
     );
     Ok(doc)
+}
+
+/// Fig. 3.3's caption, saying so when the rise fits left too few α to compare.
+fn power_title(series: &[Series]) -> String {
+    let most = series.iter().map(|s| s.points.len()).max().unwrap_or(0);
+    if most < 2 {
+        format!("Power P = E_tot / tau (no gravity): P at {most} alpha only, not assessed")
+    } else {
+        "Power P = E_tot / tau (no gravity)".to_string()
+    }
 }
 
 /// Appendix C: E_shoulder vs E_threshold at strains 0.2 and 1.1 (α = 1 and 3).
