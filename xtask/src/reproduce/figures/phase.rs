@@ -332,3 +332,17 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     }
     Ok(docs)
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_shipped_fig3_8_has_the_thesis_grid() {
+        let grid = super::reference().expect("data/reference/phase_diagram_fig3_8.csv");
+        // 16 densities × 11 alphas, printed in fig. 3.8
+        assert_eq!(grid.len(), 16 * 11);
+        // the thesis's headline cells: α = 1 fails at 6 %, α = 3 stands there
+        assert_eq!(grid.get(&(6, 1)), Some(&false));
+        assert_eq!(grid.get(&(6, 3)), Some(&true));
+        assert_eq!(grid.get(&(16, 30)), Some(&false));
+    }
+}
