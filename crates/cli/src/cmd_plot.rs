@@ -26,17 +26,59 @@ struct Panel {
     series: Vec<Series>,
 }
 
-/// Draws `input` into `out` (its extension, `.svg` or `.png`, picks the format).
-pub fn plot(input: &Path, out: &Path, readable_prefix: bool, force: bool) -> Result<(), String> {
-    let format = Format::from_path(out).ok_or_else(|| {
-        format!(
-            "--out {}: the picture's format comes from its extension: .svg or .png",
-            out.display()
-        )
-    })?;
+/// Draws `input` into `out`, whose extension (`.svg` or `.png`) picks the format; `-` writes
+/// the picture to standard output in `format` (SVG unless `--format png`).
+pub fn plot(
+    input: &Path,
+    out: &Path,
+    format: Option<&str>,
+    readable_prefix: bool,
+    force: bool,
+) -> Result<(), String> {
+    let to_stdout = out == Path::new("-");
+    let format = match (format, to_stdout) {
+        (Some("svg"), _) => Format::Svg,
+        (Some("png"), _) => Format::Png,
+        (Some(other), _) => {
+            return Err(format!("--format {other}: allowed are svg and png"));
+        }
+        (None, true) => Format::Svg,
+        (None, false) => Format::from_path(out).ok_or_else(|| {
+            format!(
+                "--out {}: the picture's format comes from its extension: .svg or .png (or pass --format)",
+                out.display()
+            )
+        })?,
+    };
+    if to_stdout {
+        let bytes = render(input, readable_prefix, format)?;
+        use std::io::Write;
+        let mut stdout = std::io::stdout().lock();
+        return stdout
+            .write_all(&bytes)
+            .and_then(|()| stdout.flush())
+            .map_err(|e| format!("standard output: {e}"));
+    }
     outputs::check(&[input], &[Output::staged(out, "--out")], force)?;
     let mut staged = Staged::create(out)?;
-    let drawn = panels(input, readable_prefix).and_then(|panels| {
+    let bytes = match render(input, readable_prefix, format) {
+        Ok(b) => b,
+        Err(e) => {
+            staged.discard();
+            return Err(e);
+        }
+    };
+    if let Err(e) = staged.write_bytes(&bytes) {
+        return Err(format!("{}: {e}", staged.partial().display()));
+    }
+    let written = staged.finish()?;
+    println!("picture: {}", written.display());
+    Ok(())
+}
+
+/// The picture of `input` in `format`.
+fn render(input: &Path, readable_prefix: bool, format: Format) -> Result<Vec<u8>, String> {
+    panels(input, readable_prefix).and_then(|panels| {
         let charts: Vec<(Axes, Vec<Series>)> = panels
             .iter()
             .map(|p| {
@@ -53,20 +95,7 @@ pub fn plot(input: &Path, out: &Path, readable_prefix: bool, force: bool) -> Res
             })
             .collect();
         plot::panels(&charts, format)
-    });
-    let bytes = match drawn {
-        Ok(b) => b,
-        Err(e) => {
-            staged.discard();
-            return Err(e);
-        }
-    };
-    if let Err(e) = staged.write_bytes(&bytes) {
-        return Err(format!("{}: {e}", staged.partial().display()));
-    }
-    let written = staged.finish()?;
-    println!("picture: {}", written.display());
-    Ok(())
+    })
 }
 
 /// What `input` holds, as the charts to draw.

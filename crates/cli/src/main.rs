@@ -115,9 +115,13 @@ enum Command {
     Plot {
         /// A .mcap recording (Hydra or micelle) or a .json result of `analyze` / `micelle analyze`.
         input: PathBuf,
-        /// The picture: NAME.svg or NAME.png (written as NAME.part until complete).
+        /// The picture: NAME.svg or NAME.png (written as NAME.part until complete), or - for
+        /// standard output.
         #[arg(short = 'o', long)]
         out: PathBuf,
+        /// The format when it is not the extension's: svg or png (standard output: svg).
+        #[arg(long, value_parser = ["svg", "png"])]
+        format: Option<String>,
         /// Plot a damaged recording up to its first damage instead of refusing it.
         #[arg(long)]
         readable_prefix: bool,
@@ -340,9 +344,10 @@ fn main() -> ExitCode {
         Command::Plot {
             input,
             out,
+            format,
             readable_prefix,
             force,
-        } => cmd_plot::plot(&input, &out, readable_prefix, force),
+        } => cmd_plot::plot(&input, &out, format.as_deref(), readable_prefix, force),
         Command::Analyze {
             file,
             out,

@@ -114,6 +114,24 @@ fn hydra_recording_and_result_become_png_and_svg() {
             );
         }
     }
+    // `-o -` writes the picture to standard output (SVG unless --format png), and no file
+    let out = ok(somersault(&[
+        "plot".as_ref(),
+        run.as_os_str(),
+        "-o".as_ref(),
+        "-".as_ref(),
+    ]));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Energy by region"));
+    let out = ok(somersault(&[
+        "plot".as_ref(),
+        run.as_os_str(),
+        "-o".as_ref(),
+        "-".as_ref(),
+        "--format".as_ref(),
+        "png".as_ref(),
+    ]));
+    assert!(out.stdout.starts_with(b"\x89PNG\r\n\x1a\n"));
+    assert!(!dir.join("-").exists());
     // the recording has two panels, the result one: the picture is twice as tall
     assert_eq!(
         png_size(&dir.join("run.png")).1,
