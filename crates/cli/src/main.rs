@@ -7,6 +7,7 @@ mod cmd_export;
 mod cmd_export_xyz;
 mod cmd_inspect;
 mod cmd_micelle;
+mod cmd_plot;
 mod cmd_run;
 mod cmd_units;
 mod console;
@@ -134,6 +135,26 @@ enum Command {
     Micelle {
         #[command(subcommand)]
         command: MicelleCommand,
+    },
+    /// Draw a quick look at a run or a result as one SVG or PNG picture: Hydra, H/L and the
+    /// energy by region (recording) or the bending energy (result); micelles, the velocity
+    /// profile against the linear one and the temperature profile.
+    Plot {
+        /// A .mcap recording (Hydra or micelle) or a .json result of `analyze` / `micelle analyze`.
+        input: PathBuf,
+        /// The picture: NAME.svg or NAME.png (written as NAME.part until complete), or - for
+        /// standard output.
+        #[arg(short = 'o', long)]
+        out: PathBuf,
+        /// The format when it is not the extension's: svg or png (standard output: svg).
+        #[arg(long, value_parser = ["svg", "png"])]
+        format: Option<String>,
+        /// Plot a damaged recording up to its first damage instead of refusing it.
+        #[arg(long)]
+        readable_prefix: bool,
+        /// Replace an existing picture, and delete a leftover NAME.part that no run holds.
+        #[arg(long)]
+        force: bool,
     },
     /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
     Inspect {
@@ -445,6 +466,19 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
             ),
         },
         Command::Inspect { file, json } => cmd_inspect::inspect(&file, json),
+        Command::Plot {
+            input,
+            out,
+            format,
+            readable_prefix,
+            force,
+        } => Ok(cmd_plot::plot(
+            &input,
+            &out,
+            format.as_deref(),
+            readable_prefix,
+            force,
+        )?),
         Command::Analyze {
             file,
             out,

@@ -127,14 +127,45 @@ fn mark(verdict: &str) -> &'static str {
         "reproduced" => "✔",
         "partly" => "◐",
         "not run" => "·",
+        "not assessed" => "○",
         _ => "✘",
     }
+}
+
+/// The thesis's printed ratios for a normalised curve: P(3)/P(1) and P(6)/P(1) (fig. 3.3), or
+/// F(3)/F(1) (fig. 3.6), as black squares.
+fn thesis_ratios(curve: &str) -> Result<Vec<Series>, String> {
+    use super::reference::thesis;
+    Ok(if curve.starts_with("power") {
+        let (g31, g63) = (
+            thesis("power_gain_3_over_1")?,
+            thesis("power_gain_6_over_3")?,
+        );
+        vec![Series::reference(
+            format!(
+                "thesis: P(3)/P(1) {}-{}, P(6)/P(1) {:.2}-{:.2} (fig. 3.3)",
+                g31.lo,
+                g31.hi,
+                g31.lo * g63.lo,
+                g31.hi * g63.hi
+            ),
+            vec![
+                (3.0, g31.lo),
+                (3.0, g31.hi),
+                (6.0, g31.lo * g63.lo),
+                (6.0, g31.hi * g63.hi),
+            ],
+        )]
+    } else {
+        let g = thesis("junction_gain_3_over_1")?;
+        vec![Series::reference(g.label(), vec![(3.0, g.mid())])]
+    })
 }
 
 /// The report section: what each variant is, the matrix, the agreement and the curves.
 pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
     let mut md = String::from("## Model variants: which physics do the claims need?\n\n");
-    md.push_str("Each variant is the base spec plus the overrides below (`data/reproduce/variants.toml`), applied to every run of the claim-bearing figures; `docs/model.md` §10 explains each. Cells: ✔ reproduced, ◐ partly (right direction), ✘ not reproduced or not measured, · not run; the measured value follows.\n\n");
+    md.push_str("Each variant is the base spec plus the overrides below (`data/reproduce/variants.toml`), applied to every run of the claim-bearing figures; `docs/model.md` §10 explains each. Cells: ✔ reproduced, ◐ partly (right direction), ✘ not reproduced (measured and different), ○ not assessed (these runs could not measure it), · not run; the measured value follows.\n\n");
     md.push_str("| variant | overrides | calibration | what it adds |\n|---|---|---|---|\n");
     for o in outcomes {
         let v = o.variant;
@@ -179,15 +210,16 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         }
         md.push('\n');
     }
-    md.push_str("| **reproduced / partly / not (not run)** | |");
+    md.push_str("| **reproduced / partly / not / not assessed (not run)** | |");
     for o in outcomes {
         let n = |v: &str| o.claims.iter().filter(|r| r.verdict == v).count();
         let _ = write!(
             md,
-            " **{} / {} / {}** ({}) |",
+            " **{} / {} / {} / {}** ({}) |",
             n("reproduced"),
             n("partly"),
             n("not reproduced"),
+            n("not assessed"),
             n("not run")
         );
     }
@@ -263,6 +295,8 @@ pub fn section(out: &Path, outcomes: &[Outcome]) -> Result<String, String> {
         if series.is_empty() {
             continue;
         }
+        let mut series = series;
+        series.extend(thesis_ratios(curve)?);
         plot::line_chart(
             &figures.join(name),
             &Axes {
