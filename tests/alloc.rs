@@ -61,6 +61,9 @@ fn micelle_steps_allocate_only_when_the_neighbour_list_is_rebuilt() {
                 other += n;
             }
         }
-        assert_eq!(other, 0, "{other} allocations in steps without a list rebuild");
+        assert_eq!(
+            other, 0,
+            "{other} allocations in steps without a list rebuild"
+        );
     });
 }

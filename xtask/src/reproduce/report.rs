@@ -37,6 +37,20 @@ fn setup(ctx: &Ctx) -> String {
     )
 }
 
+/// The number of the heading of `file` whose anchor is `anchor` ("10.1" for "### 10.1 What…"),
+/// or "" (the anchor drops the dot, so it cannot be read back from the anchor itself).
+fn section_number(file: &str, anchor: &str) -> String {
+    let text = std::fs::read_to_string(crate::root().join(file)).unwrap_or_default();
+    text.lines()
+        .filter_map(|l| l.strip_prefix('#'))
+        .map(|h| h.trim_start_matches('#'))
+        .find(|h| super::claims::anchor(h) == anchor)
+        .and_then(|h| h.split_whitespace().next())
+        .filter(|n| n.starts_with(|c: char| c.is_ascii_digit()))
+        .map(|n| n.trim_end_matches('.').to_string())
+        .unwrap_or_default()
+}
+
 /// Where a `why` points, as a Markdown link: `docs/model.md#…` relative to the report when the
 /// report sits inside the repository (its default `target/reproduce/`), repo-relative
 /// otherwise; `#figure` within the report.
@@ -47,7 +61,7 @@ fn why_link(ctx: &Ctx, why: &str) -> String {
     if file.is_empty() {
         return format!("[the figure's text](#{anchor})");
     }
-    let section: String = anchor.chars().take_while(|c| c.is_ascii_digit()).collect();
+    let section = section_number(file, anchor);
     let label = if section.is_empty() {
         file.to_string()
     } else {

@@ -439,9 +439,12 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         let r2 = fit.as_ref().ok().map(|f| f.r_squared);
         let scales = decay_time_scales(&tail);
         if name == "alpha 3" {
+            // a refused fit is a measurement too: the best single exponential's R² (below the
+            // acceptance) is what the claim is judged on; text only when none converged
+            let best = r2.or(scales.as_ref().and_then(|d| d.r_squared_one));
             ctx.fact(
                 "bending_decay_r2_alpha3",
-                match (&fit, r2) {
+                match (&fit, best) {
                     (_, Some(v)) => Fact::Num(v),
                     (Err(e), None) => Fact::Text(format!("no exponential fit of the decay: {e}")),
                     _ => Fact::Text("no exponential fit of the decay".into()),
