@@ -5,7 +5,7 @@ use crate::console::{self, say};
 use crate::ending::Ending;
 use crate::exit::{self, Exit, Failure};
 use crate::outputs::{self, Output};
-use crate::staged::{self, Staged};
+
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use record::micelle::MicelleRecorder;
@@ -151,23 +151,14 @@ pub fn run(
         .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
     let checkpoint_path = every_checkpoint.map(|_| args.out.with_extension("ckpt"));
     let input = spec_path.map(|(p, _)| p).or(checkpoint).unwrap_or(args.out);
-    let mut planned_outputs = vec![Output::staged(args.out, "--out")];
-    planned_outputs.extend(
-        args.watch
-            .log
-            .as_deref()
-            .map(|p| Output::staged(p, "--log")),
-    );
-    planned_outputs.extend(
-        checkpoint_path
-            .as_deref()
-            .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
-    );
-    outputs::check(&[input], &planned_outputs, args.force)?;
-    if let Some(p) = &checkpoint_path {
-        staged::probe(p)?;
-    }
-    let log = args.watch.log.as_deref().map(Staged::create).transpose()?;
+    let planned_outputs = vec![Output::staged(args.out, "--out")];
+    let log = outputs::prepare_run(
+        input,
+        planned_outputs,
+        args.watch.log.as_deref(),
+        checkpoint_path.as_deref(),
+        args.force,
+    )?;
     let recorder = match MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION) {
         Ok(r) => r,
         Err(e) => {

@@ -5,7 +5,7 @@
 use crate::ending::Ending;
 use crate::exit::{self, Exit, Failure};
 use crate::outputs::{self, Output};
-use crate::staged::{self, Staged};
+use crate::staged::Staged;
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use crate::{console, source, summary};
@@ -132,22 +132,13 @@ fn open_outputs(
     let mut planned = Vec::new();
     planned.extend(args.out.map(|p| Output::staged(p, "--out")));
     planned.extend(args.csv.map(|p| Output::staged(p, "--csv")));
-    planned.extend(
-        args.watch
-            .log
-            .as_deref()
-            .map(|p| Output::staged(p, "--log")),
-    );
-    planned.extend(
-        checkpoint
-            .as_deref()
-            .map(|p| Output::staged(p, "the checkpoint OUT.ckpt")),
-    );
-    outputs::check(&[input], &planned, args.force)?;
-    if let Some(path) = &checkpoint {
-        staged::probe(path)?;
-    }
-    let log = args.watch.log.as_deref().map(Staged::create).transpose()?;
+    let log = outputs::prepare_run(
+        input,
+        planned,
+        args.watch.log.as_deref(),
+        checkpoint.as_deref(),
+        args.force,
+    )?;
     let mut csv = match args.csv.map(TextOut::create).transpose() {
         Ok(c) => c,
         Err(e) => {

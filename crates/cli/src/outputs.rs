@@ -181,3 +181,22 @@ pub fn check(inputs: &[&Path], outputs: &[Output], force: bool) -> Result<(), St
     }
     Ok(())
 }
+
+/// What `run` and `micelle run` share before their first step: checks their outputs (`planned`,
+/// plus `--log` and the checkpoint written next to the trajectory) against the input, probes
+/// the checkpoint's temporary name, and creates the log.
+pub fn prepare_run(
+    input: &Path,
+    mut planned: Vec<Output>,
+    log: Option<&Path>,
+    checkpoint: Option<&Path>,
+    force: bool,
+) -> Result<Option<crate::staged::Staged>, String> {
+    planned.extend(log.map(|p| Output::staged(p, "--log")));
+    planned.extend(checkpoint.map(|p| Output::staged(p, "the checkpoint OUT.ckpt")));
+    check(&[input], &planned, force)?;
+    if let Some(p) = checkpoint {
+        crate::staged::probe(p)?;
+    }
+    log.map(crate::staged::Staged::create).transpose()
+}
