@@ -108,18 +108,7 @@ fn open_outputs(
     args: &RunArgs,
     header: impl FnOnce() -> record::writer::RunHeader,
 ) -> Result<Opened, String> {
-    text_out::refuse_dash(args.out, "--out", "the trajectory is a binary MCAP file")?;
-    if args.watch.json && args.csv.is_some_and(text_out::is_dash) {
-        return Err(
-            "--json and --csv - would both write to stdout: name a CSV file, or leave out --json"
-                .into(),
-        );
-    }
-    text_out::refuse_dash(
-        args.watch.log.as_deref(),
-        "--log",
-        "the log is a file next to the thermo lines on stderr",
-    )?;
+    // `run` refused `-` for --out and --log, and --json with --csv -, before any work
     let checkpoint = match (args.checkpoint_every, args.out) {
         (Some(_), Some(out)) => Some(out.with_extension("ckpt")),
         (Some(_), None) => {
