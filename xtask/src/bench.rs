@@ -10,6 +10,10 @@
 //!   the same configuration, tables, cut-offs, skin and time step, `fix langevin` + `fix nve`)
 //!   serial and with `mpirun -np 2`; LAMMPS's own "Loop time" is used, so its start-up and
 //!   file reading are not counted.
+//! - Micelle production: the same system's shear phase (walls, layer thermostat) from an
+//!   equilibrated state, once as a bare loop and once as `somersault micelle run` does it
+//!   (the runner with the default spec's cadences: profile samples, observables with chain
+//!   statistics, scene, state, a checkpoint, all recorded to an MCAP file), 2 threads.
 
 use std::fmt::Write;
 use std::process::Command;
@@ -51,10 +55,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--no-lammps" => o.lammps = false,
             "--sweep-duration" => o.sweep_duration = num(a)? as f64,
             "--only" => match it.next().map(String::as_str) {
-                Some(part @ ("hydra" | "sweep" | "micelle" | "variants")) => {
+                Some(part @ ("hydra" | "sweep" | "micelle" | "variants" | "lanes")) => {
                     o.only = Some(part.into())
                 }
-                _ => return Err("--only needs one of hydra, sweep, micelle, variants".into()),
+                _ => return Err("--only needs one of hydra, sweep, lanes, micelle, variants".into()),
             },
             other => return Err(format!("unknown bench option {other}")),
         }
@@ -120,13 +124,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         None
     };
+    if wanted("lanes") {
+        lanes(&o, &mut md)?;
+    }
     if wanted("variants") {
         variants(&mut md)?;
     }
-    let micelle_ratio = if wanted("micelle") {
-        micelle(&o, &mut md)?
+    let (micelle_ratio, production_share) = if wanted("micelle") {
+        (micelle(&o, &mut md)?, Some(micelle_production(&o, &mut md)?))
     } else {
-        None
+        (None, None)
     };
     if o.only.is_some() {
         return Ok(());
@@ -143,6 +150,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
             "Micelles: ≥ LAMMPS's monomer-steps/s with 2 threads vs 2 ranks",
             micelle_ratio,
             1.0,
+        ),
+        (
+            "Micelles: production run (default cadences, MCAP) ≥ 90 % of the bare shear loop's monomer-steps/s",
+            production_share,
+            0.9,
         ),
     ] {
         let (value, verdict) = match got {
@@ -546,3 +558,168 @@ fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
 
 /// List builds in the last timed micelle repetition.
 static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The production run against the bare loop, on 2 threads: the default spec's shear phase
+/// (walls, layer thermostat) for `micelle_steps` steps from the same equilibrated state, bare
+/// (`MicelleSim::advance` in one stretch) and through the runner with the default cadences,
+/// recorded to an MCAP file with a checkpoint half way, as `somersault micelle run` records.
+/// Returns the production run's share of the bare loop's speed (medians).
+fn micelle_production(o: &Options, md: &mut String) -> Result<f64, String> {
+    use runner::micelle::{MicelleOptions, assemble, end_warmup, initial_state, start_shear};
+    let steps = o.micelle_steps;
+    let path = crate::root().join("data/micelle/default.toml");
+    let base = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    // equilibrate for the warm-up plus 1000 steps (untimed), then shear for `steps`
+    let equilibration = base.equilibration.warmup_steps + 1000;
+    let sets = [
+        format!("equilibration.steps={equilibration}"),
+        format!("shear.steps={steps}"),
+        "analysis.discard_steps=0".to_string(),
+    ];
+    let spec = spec::micelle::MicelleSpec::load(&path, &sets).map_err(|e| e.to_string())?;
+    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let n = sys.x.len();
+    let two = pool(2)?;
+    let (start, reference, builds) = two.install(|| -> Result<_, String> {
+        let mut sim = assemble(&sys, &spec, initial_state(&sys), None);
+        sim.advance(sys.plan.warmup_steps)
+            .map_err(|e| e.to_string())?;
+        end_warmup(&mut sim, &sys);
+        sim.advance(equilibration - sys.plan.warmup_steps)
+            .map_err(|e| e.to_string())?;
+        Ok((
+            sim.state.clone(),
+            sim.forces.list.reference().to_vec(),
+            sim.forces.list.builds(),
+        ))
+    })?;
+    let dir = std::env::temp_dir().join(format!("somersault-bench-prod-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut bare = || {
+        two.install(|| {
+            let mut s = assemble(&sys, &spec, start.clone(), Some((&reference, builds)));
+            start_shear(&mut s, &sys, &spec);
+            let t0 = Instant::now();
+            s.advance(steps).map_err(|e| e.to_string())?;
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    };
+    let checkpoint = dir.join("production.ckpt");
+    let mut production = || {
+        two.install(|| {
+            let cp = trajectory::micelle::MicelleCheckpoint {
+                system: sys.clone(),
+                frame: trajectory::micelle::MicelleFrame {
+                    step: start.step,
+                    time: start.time,
+                    x: start.x.clone(),
+                    v: start.v.clone(),
+                    zone: start.zone.clone(),
+                },
+                block: Default::default(),
+                list_reference: reference.clone(),
+                list_builds: builds,
+            };
+            let out = dir.join("production.mcap");
+            let _ = std::fs::remove_file(&out);
+            let at = checkpoint.clone();
+            let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+                std::sync::Arc::new(move |cp| {
+                    record::checkpoint::write_micelle(cp, &at).map_err(|e| Box::new(e) as _)
+                });
+            let options = MicelleOptions {
+                common: runner::RunOptions::default(),
+                checkpoint: Some(((equilibration + steps / 2).max(1), save)),
+            };
+            let t0 = Instant::now();
+            let mut rec =
+                record::micelle::MicelleRecorder::create(&out, &sys, model_build::CODE_VERSION)
+                    .map_err(|e| e.to_string())?;
+            let done = runner::micelle::resume(&cp, &spec, &mut rec, &options, &mut |_, _| {})
+                .map_err(|e| e.to_string())?;
+            rec.finish("finished", done.state.step, "")
+                .map_err(|e| e.to_string())?;
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    };
+    let times = rounds(o.reps, &mut [&mut bare, &mut production]);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut times = times?;
+    let (bare_min, bare_med) = stats(&mut times[0]);
+    let (prod_min, prod_med) = stats(&mut times[1]);
+    let share = bare_med / prod_med;
+    println!(
+        "micelle shear, bare loop: min {bare_min:.2} s, median {bare_med:.2} s; production run: min {prod_min:.2} s, median {prod_med:.2} s ({:.1} % of the bare loop's speed)",
+        100.0 * share
+    );
+    let c = &spec.output;
+    let _ = writeln!(
+        md,
+        "\n## Micelle production run\n\nThe same system's shear phase (frozen walls, moving top wall, layer thermostat), {steps} steps from a state equilibrated for {equilibration} steps (untimed), 2 threads; {} repetitions of each, taken in turn. The bare loop is `MicelleSim::advance` in one stretch; the production run is the runner as `somersault micelle run` drives it, with the default spec's cadences (a profile sample every {} steps, observables with chain statistics every {}, a scene every {}, the state every {} and at the end) recorded to an MCAP file, plus a checkpoint half way.\n\n| run | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|\n| bare shear loop | {bare_min:.2} | {bare_med:.2} | {:.3e} |\n| production run | {prod_min:.2} | {prod_med:.2} | {:.3e} |\n\nThe production run goes at {:.1} % of the bare loop's speed.",
+        o.reps,
+        spec.analysis.profile_every,
+        c.observables_every,
+        c.scene_every,
+        c.state_every,
+        n as f64 * steps as f64 / bare_med,
+        n as f64 * steps as f64 / prod_med,
+        100.0 * share
+    );
+    Ok(share)
+}
+
+/// What advancing runs together in vector lanes could gain (issue 23): the default network's
+/// spring bands timed with the positions of one run and with those of 2, 4 and 8 runs
+/// interleaved lane by lane (the band kernel unchanged over arrays that many times as long,
+/// so each lane's arithmetic is a single run's), per band element and lane; the repetitions
+/// are taken in turn. Returns the best gain of a lane layout over one run per pass.
+fn lanes(o: &Options, md: &mut String) -> Result<f64, String> {
+    let path = crate::root().join("data/hydra/default.toml");
+    let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let mut springs = runner::springs_of(&net);
+    let elements = springs
+        .band_elements_for(net.bead_count())
+        .ok_or("the default network has no spring bands")? as f64;
+    let counts = [1usize, 2, 4, 8];
+    // the same lane-steps for every layout: steps / lanes passes of `lanes` lanes
+    let steps = o.hydra_steps.max(8);
+    let mut timers: Vec<Box<dyn FnMut() -> Result<f64, String>>> = counts
+        .iter()
+        .map(|&l| {
+            let x = net.positions.clone();
+            let mut s = springs.clone();
+            Box::new(move || Ok(s.time_band_lanes(&x, l, steps / l as u64)))
+                as Box<dyn FnMut() -> Result<f64, String>>
+        })
+        .collect();
+    let mut contenders: Vec<Timed<'_>> = timers.iter_mut().map(|t| &mut **t as Timed<'_>).collect();
+    let mut times = rounds(o.hydra_reps, &mut contenders)?;
+    let _ = writeln!(
+        md,
+        "\n## Runs in vector lanes\n\nThe default network's spring bands ({elements} band elements), timed with one run's positions and with those of 2, 4 and 8 runs interleaved lane by lane (slot s of run l at s · lanes + l: every band's arrays that many times as long, the band kernel unchanged, so each lane's arithmetic is exactly a single run's), {steps} lane-steps each, 1 thread; {} repetitions, taken in turn.\n\n| runs in lanes | min [ns] | median [ns] per band element and run | gain over one run (medians) |\n|---|---|---|---|",
+        o.hydra_reps
+    );
+    let mut single = f64::NAN;
+    let mut best: f64 = 0.0;
+    for (&l, t) in counts.iter().zip(&mut times) {
+        let (min, med) = stats(t);
+        let per = |s: f64| s * 1e9 / ((steps / l as u64) as f64 * l as f64 * elements);
+        if l == 1 {
+            single = per(med);
+        }
+        let gain = single / per(med);
+        best = best.max(gain);
+        println!(
+            "spring bands, {l} run(s) in lanes: min {:.2} ns, median {:.2} ns per element and run ({gain:.2}×)",
+            per(min),
+            per(med)
+        );
+        let _ = writeln!(md, "| {l} | {:.2} | {:.2} | {gain:.2}× |", per(min), per(med));
+    }
+    let _ = writeln!(
+        md,
+        "\nA batch in lanes does every run's arithmetic as the run alone does it (the bit-identity a lane engine must keep), so it can only save what a layout saves: loop overheads, tails and misaligned loads. Here that is at most {best:.2}× on the spring pass, most of a step; the rest of a step is element-wise passes over the same arrays, which lanes make longer, not fewer. So a lane batch of runs cannot reach much more than {best:.2}× the throughput of the same runs one after the other on this machine."
+    );
+    Ok(best)
+}

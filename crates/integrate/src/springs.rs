@@ -155,6 +155,30 @@ impl HarmonicSprings {
         self.plan(beads).order()
     }
 
+    /// Band elements (springs and k = 0 fillers) evaluated per step for `beads` beads,
+    /// compiling the plan if needed.
+    pub fn band_elements_for(&mut self, beads: usize) -> Option<usize> {
+        let slots = self.plan(beads).band_slots();
+        (slots > 0).then_some(slots)
+    }
+
+    /// Seconds that `steps` passes of the spring bands take with the positions `x` of one run
+    /// (per bead) repeated in `lanes` interleaved vector lanes, the layout of runs advanced
+    /// together (see the plan's `time_lanes`); `lanes` = 1 is one run's bands. A measurement
+    /// for `cargo xtask bench`, which divides by the band elements and lanes.
+    pub fn time_band_lanes(&mut self, x: &[Vec3], lanes: usize, steps: u64) -> f64 {
+        let beads = x.len();
+        let plan = self.plan(beads);
+        let mut cols: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; beads]);
+        let [c0, c1, c2] = &mut cols;
+        let mut soa = [&mut c0[..], &mut c1[..], &mut c2[..]];
+        match plan.order() {
+            Some(order) => crate::columns::split_beads_in(x, order, &mut soa),
+            None => crate::columns::split_beads(x, &mut soa),
+        }
+        plan.time_lanes([&cols[0], &cols[1], &cols[2]], lanes, steps)
+    }
+
     /// The plan for `beads` beads, compiled on first use (or when the bead count changed).
     fn plan(&mut self, beads: usize) -> &mut Plan {
         if self.plan.as_ref().is_none_or(|p| p.beads() != beads) {

@@ -183,6 +183,12 @@ pub fn end_warmup(sim: &mut MicelleSim, sys: &MicelleSystem) {
     sim.refresh();
 }
 
+/// Starts the shear on a simulation at the end of its equilibration, as a run does at that
+/// step: walls (freezing the monomers inside them), layers, thermostat, friction reference.
+pub fn start_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec) {
+    configure_shear(sim, sys, spec, true);
+}
+
 /// Switches a simulation to the shear configuration; `freeze` freezes the monomers now inside
 /// the walls (at the start of the shear; a resumed run has its zones already).
 fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec, freeze: bool) {
