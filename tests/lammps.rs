@@ -232,7 +232,13 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
     lammps::write(
         &dir,
         "in.shear",
-        &lammps::micelle::shear_script(&sys, steps, steps, 7),
+        &lammps::micelle::shear_script(
+            &sys,
+            steps,
+            steps,
+            7,
+            &lammps::micelle::ShearExport::from_spec(&spec),
+        ),
     )
     .expect("in.shear");
     run_lammps(&dir, "in.micelle");
@@ -274,5 +280,179 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
         "flow temperature {}",
         end[1]
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `lmp -in script` on `ranks` MPI ranks in `dir` (mpirun from Debian's openmpi-bin).
+fn run_lammps_ranks(dir: &Path, script: &str, ranks: usize) -> String {
+    let out = Command::new("mpirun")
+        .current_dir(dir)
+        .args(["--allow-run-as-root", "--oversubscribe", "-np"])
+        .arg(ranks.to_string())
+        .arg(lmp())
+        .args(["-in", script, "-log", "log.lammps", "-screen", "none"])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run mpirun: {e}; install Debian's `openmpi-bin` (scripts/test does)"));
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    assert!(
+        out.status.success(),
+        "LAMMPS on {ranks} ranks failed:\n{log}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    log
+}
+
+/// The blocks of a `fix ave/chunk` or `fix ave/time` file: for each block, the rows'
+/// columns after the row number.
+fn lammps_blocks(text: &str) -> Vec<Vec<Vec<f64>>> {
+    let mut blocks: Vec<Vec<Vec<f64>>> = Vec::new();
+    let mut left = 0;
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<f64> = line.split_whitespace().filter_map(|c| c.parse().ok()).collect();
+        if left == 0 {
+            // a block header: step, rows (and a count for chunks)
+            left = v.get(1).map_or(0, |n| *n as usize);
+            blocks.push(Vec::new());
+        } else if let Some(b) = blocks.last_mut() {
+            b.push(v[1..].to_vec());
+            left -= 1;
+        }
+    }
+    blocks
+}
+
+#[test]
+fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_scatter() {
+    // a small box, sheared fast enough that the flow stands out of the noise; friction 1 so
+    // that the thermal velocities forget the start within the run
+    let spec = workspace_tests::small_micelle_spec(&[
+        "equilibration.steps=2000",
+        "equilibration.warmup_steps=1000",
+        "shear.steps=8000",
+        "shear.shear_rate=0.1",
+        "dynamics.friction=1.0",
+        "analysis.discard_steps=0",
+        "output.observables_every=1000",
+        "output.state_every=0",
+        "output.scene_every=0",
+    ]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let equilibration = sys.plan.equilibration_steps;
+    // our run up to the start of the shear, kept as a checkpoint
+    let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let keep = kept.clone();
+    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+        std::sync::Arc::new(move |cp| {
+            *keep.lock().expect("lock") = Some(cp.clone());
+            Ok(())
+        });
+    let options = runner::micelle::MicelleOptions {
+        common: runner::RunOptions {
+            steps: Some(equilibration),
+            ..Default::default()
+        },
+        checkpoint: Some((equilibration, save)),
+    };
+    let mut mem = trajectory::micelle::MicelleMemory::default();
+    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    let start = kept.lock().expect("lock").clone().expect("a checkpoint");
+    // the shear twice from there with independent noise (seeds 1 and 2): our run-to-run scatter
+    let ours = |seed: u64| {
+        let mut cp = start.clone();
+        cp.system.seed = seed;
+        let mut mem = trajectory::micelle::MicelleMemory::default();
+        runner::micelle::resume(
+            &cp,
+            &spec,
+            &mut mem,
+            &runner::micelle::MicelleOptions::default(),
+            &mut |_, _| {},
+        )
+        .expect("shear");
+        let blocks: Vec<_> = mem
+            .observables
+            .into_iter()
+            .filter(|o| o.profile_samples > 0)
+            .collect();
+        assert_eq!(blocks.len(), 8, "a block every 1000 shear steps");
+        blocks
+    };
+    let (a, b) = (ours(1), ours(2));
+    // LAMMPS on 2 ranks from the same state
+    let dir = std::env::temp_dir().join(format!("somersault-profiles-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let f = &start.frame;
+    lammps::write(&dir, "equilibrated.data", &lammps::micelle::data_file(&sys, &f.x, &f.v))
+        .expect("data");
+    lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys)).expect("table");
+    let export = lammps::micelle::ShearExport::from_spec(&spec);
+    assert_eq!(export.thermostat, Some((true, 1)), "the default layer thermostat");
+    let steps = sys.plan.shear_steps;
+    lammps::write(
+        &dir,
+        "in.shear",
+        &lammps::micelle::shear_script(&sys, steps, steps, 11, &export),
+    )
+    .expect("in.shear");
+    run_lammps_ranks(&dir, "in.shear", 2);
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).expect(name);
+    let chunks = lammps_blocks(&read("profile.chunk"));
+    let temps = lammps_blocks(&read("temperature.profile"));
+    let layers = sys.plan.layers;
+    assert_eq!(chunks.len(), 8, "8 blocks of layer profiles");
+    assert!(chunks.iter().chain(&temps).all(|b| b.len() == layers));
+    // run means per layer: ours (two seeds) and LAMMPS's (columns: centre, count, vx, density)
+    let mean = |rows: &dyn Fn(usize) -> Vec<f64>| -> Vec<f64> {
+        let n = 8.0;
+        (0..layers)
+            .map(|k| (0..8).map(|j| rows(j)[k]).sum::<f64>() / n)
+            .collect()
+    };
+    let ours_vx = |o: &[trajectory::micelle::MicelleObservables]| {
+        mean(&|j: usize| o[j].layer_vx.clone())
+    };
+    let ours_rho = |o: &[trajectory::micelle::MicelleObservables]| {
+        mean(&|j: usize| o[j].layer_density.clone())
+    };
+    let lmp_col = |c: usize| mean(&|j: usize| chunks[j].iter().map(|r| r[c]).collect());
+    let (vx_a, vx_b, vx_l) = (ours_vx(&a), ours_vx(&b), lmp_col(2));
+    let (rho_a, rho_b, rho_l) = (ours_rho(&a), ours_rho(&b), lmp_col(3));
+    // LAMMPS's profile is one more independent run if its squared distance from ours is of
+    // the size of ours from our second run: the ratio of the two sums over layers is then
+    // F-distributed with (layers, layers) degrees of freedom; 10 is beyond its 99.9 % point
+    // for 11 layers (7.8), leaving room for neighbouring layers not being independent
+    let ratio = |x: &[f64], y: &[f64], l: &[f64]| {
+        let d2 = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(p, q)| (p - q).powi(2)).sum::<f64>();
+        d2(x, l) / d2(x, y)
+    };
+    let u = sys.plan.top_wall_velocity;
+    eprintln!("layer vx, ours (seeds 1, 2) and LAMMPS, wall at {u}:");
+    for k in 0..layers {
+        eprintln!(
+            "  {k:2}: {:+.4} {:+.4} {:+.4}   density {:.4} {:.4} {:.4}",
+            vx_a[k], vx_b[k], vx_l[k], rho_a[k], rho_b[k], rho_l[k]
+        );
+    }
+    let (rv, rr) = (ratio(&vx_a, &vx_b, &vx_l), ratio(&rho_a, &rho_b, &rho_l));
+    eprintln!("distance ratios: vx {rv:.2}, density {rr:.2}");
+    assert!(rv < 10.0, "LAMMPS's vx profile is {rv:.1}× as far from ours as ours from ours");
+    assert!(rr < 10.0, "LAMMPS's density profile is {rr:.1}× as far from ours as ours from ours");
+    // the flow is there: the top layers are faster than the bottom ones, in both
+    let top = |v: &[f64]| v[layers - 3..].iter().sum::<f64>() - v[..3].iter().sum::<f64>();
+    assert!(top(&vx_a) > 0.5 * u && top(&vx_l) > 0.5 * u, "no shear flow");
+    // the layer thermostat sets each layer's temperature (3 N_L degrees of freedom) to k_BT
+    // at every step, in both engines
+    for (k, t) in mean(&|j: usize| temps[j].iter().map(|r| r[0]).collect())
+        .iter()
+        .enumerate()
+    {
+        assert!((t - sys.kt).abs() < 1e-9, "LAMMPS layer {k}: T = {t}");
+    }
+    for (k, t) in mean(&|j: usize| a[j].layer_temperature.clone())
+        .iter()
+        .enumerate()
+    {
+        assert!((t - sys.kt).abs() < 1e-9, "our layer {k}: T = {t}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -140,22 +140,50 @@ fn quick_reproduction_has_every_figure_and_shards_merge_to_the_same_report() {
         cached
     );
 
-    let (a, b, merged) = (tmp("shard1"), tmp("shard2"), tmp("merged"));
-    xtask(&["--quick", "--shard", "1/2", "--out", s(&a)]);
-    xtask(&["--quick", "--shard", "2/2", "--out", s(&b)]);
-    let n = |d: &Path| std::fs::read_dir(d.join("cache")).expect("cache").count();
+    // sharding on one figure (every variant's runs of it), so that the runs are not all made
+    // a second time: its unsharded report comes from the whole reproduction's cache
+    let one = ["--quick", "--only", "fig3_4"];
+    let (single, a, b, merged) = (tmp("single"), tmp("shard1"), tmp("shard2"), tmp("merged"));
+    std::fs::create_dir_all(single.join("cache")).expect("cache");
+    for entry in std::fs::read_dir(whole.join("cache")).expect("cache") {
+        let path = entry.expect("entry").path();
+        let to = single.join("cache").join(path.file_name().expect("name"));
+        std::fs::copy(&path, to).expect("copy");
+    }
+    xtask(&[&one[..], &["--out", s(&single)]].concat());
+    let single_report = std::fs::read_to_string(single.join("report.md")).expect("report");
     assert_eq!(
-        n(&a) + n(&b),
+        std::fs::read_dir(single.join("cache"))
+            .expect("cache")
+            .count(),
         cached,
-        "the shards split the runs between them"
+        "the figure's runs were all cached"
     );
-    xtask(&["--quick", "--out", s(&merged), "--merge", s(&a), s(&b)]);
+    xtask(&[&one[..], &["--shard", "1/2", "--out", s(&a)]].concat());
+    xtask(&[&one[..], &["--shard", "2/2", "--out", s(&b)]].concat());
+    let n = |d: &Path| std::fs::read_dir(d.join("cache")).expect("cache").count();
+    assert!(
+        n(&a) > 0 && n(&b) > 0 && n(&a) + n(&b) < cached,
+        "the shards split the figure's runs between them: {} + {} of {cached}",
+        n(&a),
+        n(&b)
+    );
+    let mut keys: Vec<_> = [&a, &b]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d.join("cache")).expect("cache"))
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    let total = keys.len();
+    keys.sort();
+    keys.dedup();
+    assert_eq!(keys.len(), total, "no run is in both shards");
+    xtask(&[&one[..], &["--out", s(&merged), "--merge", s(&a), s(&b)]].concat());
     assert_eq!(
         std::fs::read_to_string(merged.join("report.md")).expect("merged report"),
-        report,
+        single_report,
         "merged report equals the unsharded one"
     );
-    for d in [whole, a, b, merged] {
+    for d in [whole, single, a, b, merged] {
         std::fs::remove_dir_all(d).ok();
     }
 }

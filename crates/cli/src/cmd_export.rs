@@ -107,7 +107,13 @@ pub fn lammps(
             ),
             (
                 "in.shear",
-                lammps::micelle::shear_script(&sys, steps, every, sys.seed),
+                lammps::micelle::shear_script(
+                    &sys,
+                    steps,
+                    every,
+                    sys.seed,
+                    &lammps::micelle::ShearExport::from_spec(&spec),
+                ),
             ),
             ("in.forces", lammps::micelle::forces_script(&sys)),
         ],

@@ -11,11 +11,18 @@
 //! Differences: LAMMPS's `fix langevin` adds friction and noise as forces inside velocity
 //! Verlet (not BAOAB's exact Ornstein–Uhlenbeck step), draws its own random numbers, and
 //! interpolates its table with cubic splines in r. In the shear phase the wall groups are fixed
-//! when the phase starts (somersault also freezes a monomer that later enters a wall), free
-//! monomers are kept in the box by reflecting faces, and the layer thermostat of eq. 5.6–5.8
-//! (a rescaling per layer) has no stock equivalent: the exported run has only the
-//! profile-unbiased Langevin bath, i.e. `thermostat = "off"` with `friction_reference =
-//! "layer_flow"`.
+//! when the phase starts, and free monomers are reflected at the wall faces (`fix
+//! wall/reflect`); somersault instead freezes a monomer that enters a wall into it, which
+//! LAMMPS's static groups and `fix move` cannot express. The layer thermostat of eq. 5.6–5.8 is
+//! one `fix temp/rescale` per layer (window 0, fraction 1: the layer's temperature set exactly)
+//! on a dynamic group of the free monomers in the layer, with `compute temp/com` (velocities
+//! relative to the layer's centre of mass, `thermostat = "relative"`) or `compute temp`
+//! (`"as_printed"`), 3 N_L degrees of freedom as somersault counts them. The Langevin bath's
+//! flow reference is `compute temp/profile` in x, binned over the whole box height in bins
+//! whose edges fall on the layer edges (sub-layers when the walls are not a whole number of
+//! layers thick), where somersault uses the layers' mean velocity. The layer profiles are
+//! written by `fix ave/chunk` and `fix ave/time` in blocks, as somersault's observables average
+//! its profile samples.
 
 use integrate::pair::potential::PairPotential;
 use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
@@ -137,52 +144,158 @@ pub fn input_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> 
     )
 }
 
+/// What the shear phase's script carries over from a spec beyond the built system: the layer
+/// thermostat, the friction reference and the profile sampling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShearExport {
+    /// The layer thermostat of eq. 5.6–5.8 as (relative to the layer's centre-of-mass
+    /// velocity, every this many steps): `true` for `thermostat = "relative"`, `false` for
+    /// `"as_printed"` (the whole velocity); `None` for `"off"`.
+    pub thermostat: Option<(bool, u64)>,
+    /// Friction and noise relative to the layer flow (`friction_reference = "layer_flow"`),
+    /// else relative to rest.
+    pub friction_on_flow: bool,
+    /// A layer-profile sample every this many steps (`analysis.profile_every`) ...
+    pub profile_every: u64,
+    /// ... and a block of their means written every this many steps
+    /// (`output.observables_every`, rounded to a multiple of `profile_every`).
+    pub block: u64,
+}
+
+impl ShearExport {
+    /// The settings of `spec`.
+    pub fn from_spec(spec: &spec::micelle::MicelleSpec) -> Self {
+        use spec::micelle::{FrictionReference, ThermostatMode};
+        let every = spec.analysis.profile_every.max(1);
+        Self {
+            thermostat: match spec.shear.thermostat {
+                ThermostatMode::Off => None,
+                ThermostatMode::AsPrinted => Some((false, spec.shear.thermostat_every.max(1))),
+                ThermostatMode::Relative => Some((true, spec.shear.thermostat_every.max(1))),
+            },
+            friction_on_flow: spec.shear.friction_reference == FrictionReference::LayerFlow,
+            profile_every: every,
+            block: (spec.output.observables_every / every).max(1) * every,
+        }
+    }
+}
+
+/// The finest bin count of at most 8 sub-layers per layer whose bin edges over the whole box
+/// height `lz` fall on every layer edge (the walls' thickness a whole number of bins), for
+/// `compute temp/profile`, whose bins span the box.
+fn flow_bins(lz: f64, wall: f64, layer: f64) -> u64 {
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
+    (1..=8u64)
+        .find(|&m| {
+            let bin = layer / m as f64;
+            whole(wall / bin) && whole(lz / bin)
+        })
+        .map_or(((lz / layer).round() as u64).max(1), |m| {
+            ((lz * m as f64 / layer).round() as u64).max(1)
+        })
+}
+
 /// `in.shear`: the shear phase for `steps` steps from `equilibrated.data` (written by
-/// `in.micelle`), thermo output every `thermo`.
-pub fn shear_script(sys: &MicelleSystem, steps: u64, thermo: u64, seed: u64) -> String {
+/// `in.micelle`), thermo output every `thermo`, the layer profiles written to `profile.chunk`
+/// (v_x and number density per layer) and `temperature.profile` (temperature per layer,
+/// relative to the layer's centre-of-mass velocity), a block of means every `opts.block`.
+pub fn shear_script(
+    sys: &MicelleSystem,
+    steps: u64,
+    thermo: u64,
+    seed: u64,
+    opts: &ShearExport,
+) -> String {
     let p = &sys.plan;
     let damp = sys.mass / p.friction.max(f64::MIN_POSITIVE);
     let lz = sys.box_lengths[2];
-    let w = p.wall_thickness;
-    let layers = ((lz / p.layer_thickness).round() as u64).max(1);
+    let (w, t) = (p.wall_thickness, p.layer_thickness);
+    let top = lz - w;
+    let mut thermostat = String::new();
+    if let Some((relative, every)) = opts.thermostat {
+        let style = if relative { "temp/com" } else { "temp" };
+        let _ = writeln!(
+            thermostat,
+            "# layer thermostat (eq. 5.6-5.8): every {every} steps each layer's {what} rescaled to k_BT
+             # with 3 N_L degrees of freedom (fix temp/rescale, window 0, fraction 1)",
+            what = if relative {
+                "velocities relative to its centre of mass are"
+            } else {
+                "whole velocities are (as printed)"
+            }
+        );
+        for k in 0..p.layers {
+            let lo = w + k as f64 * t;
+            let _ = writeln!(
+                thermostat,
+                "region layer{k} block INF INF INF INF {lo} {hi} units box
+                 group layer{k} dynamic free region layer{k} every 1
+                 compute t_layer{k} layer{k} {style}
+                 compute_modify t_layer{k} extra/dof 0 dynamic/dof yes
+                 fix rescale{k} layer{k} temp/rescale {every} {kt} {kt} 0.0 1.0
+                 fix_modify rescale{k} temp t_layer{k}",
+                hi = lo + t,
+                kt = sys.kt,
+            );
+        }
+    }
+    let bath_bias = if opts.friction_on_flow {
+        "fix_modify bath temp flow
+"
+    } else {
+        ""
+    };
+    let every = opts.profile_every.max(1);
+    let block = (opts.block / every).max(1) * every;
     format!(
-        "# somersault micelle shear phase for LAMMPS (lmp -in in.shear, after in.micelle)\n\
-         # walls: z < {w} at rest, z >= {top} moving at {u} along x; friction Gamma = {g}\n\
-         # (fix langevin damp = m / Gamma = {damp}) relative to the flow of {layers} layers\n\
-         # differs from somersault: wall groups fixed at the start, reflecting faces, no\n\
-         # per-layer rescaling thermostat (eq. 5.6-5.8); see somersault's lammps crate docs\n\
-         {setup}\
-         neigh_modify every 1 delay 0 check yes\n\
-         timestep {dt}\n\
-         region bottom_slab block INF INF INF INF INF {w} units box\n\
-         region top_slab block INF INF INF INF {top} INF units box\n\
-         group bottom region bottom_slab\n\
-         group top region top_slab\n\
-         group walls union bottom top\n\
-         group free subtract all walls\n\
-         velocity bottom set 0 0 0\n\
-         velocity top set {u} 0 0\n\
-         fix hold bottom setforce 0 0 0\n\
-         fix slide top move linear {u} 0 0 units box\n\
-         fix dynamics free nve\n\
-         compute flow free temp/profile 1 0 0 z {layers}\n\
-         fix bath free langevin {kt} {kt} {damp} {seed}\n\
-         fix_modify bath temp flow\n\
-         fix faces free wall/reflect zlo EDGE zhi EDGE\n\
-         compute top_vx top reduce ave vx\n\
-         compute bottom_vx bottom reduce ave vx\n\
-         compute top_com top com\n\
-         thermo_style custom step c_flow pe ke c_top_vx c_bottom_vx c_top_com[1]\n\
-         thermo_modify format float %.15g\n\
-         thermo_modify norm yes\n\
-         thermo {thermo}\n\
-         run {steps}\n",
-        top = lz - w,
+        "# somersault micelle shear phase for LAMMPS (lmp -in in.shear, after in.micelle)
+         # walls: z < {w} at rest, z >= {top} moving at {u} along x; friction Gamma = {g}
+         # (fix langevin damp = m / Gamma = {damp}){flow}
+         # differs from somersault: the wall groups are fixed when the phase starts and free
+         # monomers are reflected at the wall faces (somersault freezes a monomer that enters a
+         # wall into it); Langevin forces inside velocity Verlet; see the lammps crate docs
+         {setup}         neigh_modify every 1 delay 0 check yes
+         timestep {dt}
+         region bottom_slab block INF INF INF INF INF {w} units box
+         region top_slab block INF INF INF INF {top} INF units box
+         group bottom region bottom_slab
+         group top region top_slab
+         group walls union bottom top
+         group free subtract all walls
+         velocity bottom set 0 0 0
+         velocity top set {u} 0 0
+         fix hold bottom setforce 0 0 0
+         fix slide top move linear {u} 0 0 units box
+         fix dynamics free nve
+         compute flow free temp/profile 1 0 0 z {bins}
+         fix bath free langevin {kt} {kt} {damp} {seed}
+         {bath_bias}         fix faces free wall/reflect zlo {w} zhi {top} units box
+         {thermostat}         # layer profiles: a sample every {every} steps, block means every {block}
+         compute layers free chunk/atom bin/1d z {w} {t} units box bound z {w} {top}
+         compute layer_temp free temp/chunk layers temp com yes
+         fix profile free ave/chunk {every} {repeat} {block} layers vx density/number norm sample file profile.chunk format \" %.15g\"
+         fix layer_temperature free ave/time {every} {repeat} {block} c_layer_temp[1] mode vector file temperature.profile format \" %.15g\"
+         compute top_vx top reduce ave vx
+         compute bottom_vx bottom reduce ave vx
+         compute top_com top com
+         thermo_style custom step c_flow pe ke c_top_vx c_bottom_vx c_top_com[1]
+         thermo_modify format float %.15g
+         thermo_modify norm yes
+         thermo {thermo}
+         run {steps}
+",
         u = p.top_wall_velocity,
         g = p.friction,
+        flow = if opts.friction_on_flow {
+            " relative to the layer flow"
+        } else {
+            " relative to rest"
+        },
         setup = pair_setup(sys, "", "p p f", "equilibrated.data"),
         dt = p.dt,
         kt = sys.kt,
+        bins = flow_bins(lz, w, t),
+        repeat = block / every,
         seed = seed.max(1) % 900_000_000 + 2,
     )
 }
