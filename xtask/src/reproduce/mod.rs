@@ -12,6 +12,7 @@ mod claims;
 mod context;
 mod cpu;
 mod figures;
+mod long;
 mod manifest;
 mod micelle;
 mod plot;

@@ -1,0 +1,335 @@
+//! `cargo xtask reproduce --long`: fig. 5.5 A and B at the thesis's own lengths — the default
+//! spec's 2·10⁵ equilibration steps, 2·10⁶ discarded shear steps and 10⁵ averaged ones, on the
+//! full 12 960-monomer box — run to the end however many sessions it takes.
+//!
+//! A case runs in two legs. The first goes to the start of the averaging window, writing a
+//! checkpoint (`run.ckpt`, replaced atomically) every [`CHECKPOINT_EVERY`] steps and recording
+//! each stretch it runs in one go as `leg1-STEP.mcap` (STEP = where the stretch began); a
+//! command that is stopped, killed or outlives its session is simply run again and resumes from
+//! the last checkpoint, bit for bit as an uninterrupted run. At the window's start the
+//! checkpoint is kept as `window.ckpt`, and the second leg (10⁵ steps) runs from it in one go
+//! into `window.mcap`, which is analysed like any user's recording. Because the window has a
+//! checkpoint of its own, measurements added later can be made on the same averaging window
+//! by deleting `window.mcap` and running again.
+//!
+//! The results go to `data/results/fig5_5_long/CASE/` (the report shows them beside the short
+//! runs, with their provenance): `result.json` (the micelle analysis of the window: layer
+//! profiles, drift, chains, valence fractions), `profile.csv`, and `provenance.json` (the
+//! resolved spec, seed, code versions, every leg's steps and wall time, and the command).
+
+use analyze::micelle::result::MicelleResult;
+use serde::{Deserialize, Serialize};
+use spec::micelle::MicelleSpec;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Steps between checkpoints of the first leg (about a minute and a half on two cores).
+pub const CHECKPOINT_EVERY: u64 = 20_000;
+
+/// Where the stored long results live, relative to the repository root.
+pub const RESULTS_DIR: &str = "data/results/fig5_5_long";
+
+/// One stretch of a case run in one go.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Leg {
+    /// First and last step.
+    pub steps: (u64, u64),
+    /// Wall seconds it took (up to its last checkpoint when it was cut off).
+    pub seconds: f64,
+    /// Code version that ran it.
+    pub code_version: String,
+    /// Its recording, relative to the case's folder.
+    pub recording: String,
+}
+
+/// What made a stored long result.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Provenance {
+    /// Case name (A or B).
+    pub case: String,
+    /// The command that recomputes it.
+    pub command: String,
+    /// The resolved spec (TOML).
+    pub spec_toml: String,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Monomers.
+    pub monomers: usize,
+    /// Equilibration, discarded shear and averaged shear steps.
+    pub equilibration_steps: u64,
+    /// Discarded shear steps.
+    pub discard_steps: u64,
+    /// Averaged shear steps.
+    pub averaged_steps: u64,
+    /// Every stretch run, in order.
+    pub legs: Vec<Leg>,
+    /// Sum of the legs' wall seconds.
+    pub wall_seconds: f64,
+}
+
+/// A case's folder of work in progress under `out/long/`.
+fn case_dir(out: &Path, case: &str) -> PathBuf {
+    out.join("long").join(case)
+}
+
+/// The progress file of a case (its legs so far).
+fn progress_path(dir: &Path) -> PathBuf {
+    dir.join("legs.json")
+}
+
+fn read_legs(dir: &Path) -> Vec<Leg> {
+    std::fs::read_to_string(progress_path(dir))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default()
+}
+
+/// Writes `text` to `path` through a `.part` and a rename, so a reader never sees half of it.
+fn write_atomic(path: &Path, text: &[u8]) -> Result<(), String> {
+    let part = path.with_extension("part");
+    std::fs::write(&part, text)
+        .and_then(|()| std::fs::rename(&part, path))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn write_legs(dir: &Path, legs: &[Leg]) -> Result<(), String> {
+    write_atomic(&progress_path(dir), &pretty(&legs)?)
+}
+
+/// Runs (or continues) every case of `cases` (name, `--set` overrides on the default spec)
+/// and stores the results of those that reach the end under `results`.
+pub fn run(
+    base: &Path,
+    cases: &[(String, Vec<String>)],
+    out: &Path,
+    results: &Path,
+) -> Result<(), String> {
+    for (name, sets) in cases {
+        let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
+        let dir = case_dir(out, name);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let window = first_leg(&spec, name, &dir)?;
+        let (result, legs) = second_leg(&spec, name, &dir, &window)?;
+        store(&spec, name, sets, &result, &legs, &results.join(name))?;
+        eprintln!(
+            "  long {name}: stored in {}",
+            results.join(name).display()
+        );
+    }
+    Ok(())
+}
+
+/// The first leg: from the start (or the last checkpoint) to the averaging window's first
+/// step; returns the window's checkpoint.
+fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, String> {
+    let window = dir.join("window.ckpt");
+    if window.exists() {
+        return Ok(window);
+    }
+    let sys = model_build::micelle::build(spec).map_err(|e| e.to_string())?;
+    let until = sys.plan.equilibration_steps + spec.analysis.discard_steps;
+    let checkpoint = dir.join("run.ckpt");
+    let resumed = if checkpoint.exists() {
+        let cp = record::checkpoint::read_micelle(&checkpoint).map_err(|e| e.to_string())?;
+        if cp.system.spec_toml != sys.spec_toml {
+            return Err(format!(
+                "{}: the checkpoint was made from another spec than case {name}'s; delete the folder to start over",
+                checkpoint.display()
+            ));
+        }
+        Some(cp)
+    } else {
+        None
+    };
+    let from = resumed.as_ref().map_or(0, |c| c.frame.step);
+    if from < until {
+        let recording = format!("leg1-{from}.mcap");
+        let path = dir.join(&recording);
+        let mut recorder =
+            record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut legs = read_legs(dir);
+        let started = std::time::Instant::now();
+        let leg = Leg {
+            steps: (from, from),
+            seconds: 0.0,
+            code_version: model_build::CODE_VERSION.to_string(),
+            recording,
+        };
+        legs.push(leg);
+        // each checkpoint also records how far this leg got and how long it took, so a
+        // killed command loses neither the state nor the wall time up to its last checkpoint
+        let shared = Arc::new(std::sync::Mutex::new((legs, started)));
+        let (at, progress_dir, record) = (checkpoint.clone(), dir.to_path_buf(), shared.clone());
+        let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
+            record::checkpoint::write_micelle(cp, &at)?;
+            let mut guard = record.lock().map_err(|e| e.to_string())?;
+            let elapsed = guard.1.elapsed().as_secs_f64();
+            if let Some(last) = guard.0.last_mut() {
+                last.steps.1 = cp.frame.step;
+                last.seconds = elapsed;
+            }
+            write_legs(&progress_dir, &guard.0)?;
+            Ok(())
+        });
+        let options = runner::micelle::MicelleOptions {
+            common: runner::RunOptions {
+                steps: Some(until),
+                ..Default::default()
+            },
+            checkpoint: Some((CHECKPOINT_EVERY, save)),
+        };
+        eprintln!(
+            "  long {name}: steps {from}–{until} of {} ({} monomers), a checkpoint every {CHECKPOINT_EVERY}",
+            sys.plan.equilibration_steps + sys.plan.shear_steps,
+            sys.x.len()
+        );
+        let mut report = |k: u64, n: u64| {
+            if k % (n / 100).max(1) == 0 {
+                eprintln!("    {name}: step {k}/{n}");
+            }
+        };
+        let outcome = match &resumed {
+            Some(cp) => runner::micelle::resume(cp, spec, &mut recorder, &options, &mut report),
+            None => runner::micelle::run(&sys, spec, &mut recorder, &options, &mut report),
+        };
+        let (status, step, message) = match &outcome {
+            Ok(o) => ("truncated", o.state.step, String::new()),
+            Err(e) => ("failed", from, e.to_string()),
+        };
+        recorder
+            .finish(status, step, &message)
+            .map_err(|e| e.to_string())?;
+        outcome.map_err(|e| format!("long {name}: {e}"))?;
+    }
+    // the run stopped at the window's first step leaves its checkpoint there
+    let cp = record::checkpoint::read_micelle(&checkpoint).map_err(|e| e.to_string())?;
+    if cp.frame.step != until {
+        return Err(format!(
+            "{}: at step {}, not at the averaging window's start {until}",
+            checkpoint.display(),
+            cp.frame.step
+        ));
+    }
+    std::fs::copy(&checkpoint, &window).map_err(|e| format!("{}: {e}", window.display()))?;
+    Ok(window)
+}
+
+/// The second leg: the averaging window from its checkpoint, in one go, analysed.
+fn second_leg(
+    spec: &MicelleSpec,
+    name: &str,
+    dir: &Path,
+    window: &Path,
+) -> Result<(MicelleResult, Vec<Leg>), String> {
+    let path = dir.join("window.mcap");
+    let mut legs = read_legs(dir);
+    if !path.exists() {
+        let cp = record::checkpoint::read_micelle(window).map_err(|e| e.to_string())?;
+        let sys = &cp.system;
+        let end = sys.plan.equilibration_steps + sys.plan.shear_steps;
+        let partial = record::writer::Recorder::partial_path(&path);
+        if partial.exists() && !record::file::McapFile::is_held(&partial) {
+            std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+        }
+        let mut recorder =
+            record::micelle::MicelleRecorder::create(&path, sys, model_build::CODE_VERSION)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("  long {name}: the averaging window, steps {}–{end}", cp.frame.step);
+        let started = std::time::Instant::now();
+        let outcome = runner::micelle::resume(
+            &cp,
+            spec,
+            &mut recorder,
+            &Default::default(),
+            &mut |_, _| {},
+        );
+        let (status, step, message) = match &outcome {
+            Ok(o) => ("completed", o.state.step, String::new()),
+            Err(e) => ("failed", cp.frame.step, e.to_string()),
+        };
+        recorder
+            .finish(status, step, &message)
+            .map_err(|e| e.to_string())?;
+        outcome.map_err(|e| format!("long {name}: {e}"))?;
+        legs.retain(|l| l.recording != "window.mcap");
+        legs.push(Leg {
+            steps: (cp.frame.step, step),
+            seconds: started.elapsed().as_secs_f64(),
+            code_version: model_build::CODE_VERSION.to_string(),
+            recording: "window.mcap".into(),
+        });
+        write_legs(dir, &legs)?;
+    }
+    let rec = record::reader::read(&path).map_err(|e| e.to_string())?;
+    let result = analyze::micelle::result::analyse_recording(&rec, &path.display().to_string())
+        .map_err(|e| e.to_string())?;
+    Ok((result, legs))
+}
+
+/// Writes a case's result, profile and provenance under `to`.
+fn store(
+    spec: &MicelleSpec,
+    name: &str,
+    sets: &[String],
+    result: &MicelleResult,
+    legs: &[Leg],
+    to: &Path,
+) -> Result<(), String> {
+    std::fs::create_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
+    let sys = model_build::micelle::build(spec).map_err(|e| e.to_string())?;
+    let mut command = String::from("cargo xtask reproduce --long");
+    if !sets.is_empty() {
+        command.push_str(&format!(" (case {name}: --set {})", sets.join(" --set ")));
+    }
+    let provenance = Provenance {
+        case: name.to_string(),
+        command,
+        spec_toml: sys.spec_toml.clone(),
+        seed: sys.seed,
+        monomers: sys.x.len(),
+        equilibration_steps: sys.plan.equilibration_steps,
+        discard_steps: spec.analysis.discard_steps,
+        averaged_steps: sys.plan.shear_steps.saturating_sub(spec.analysis.discard_steps),
+        legs: legs.to_vec(),
+        wall_seconds: legs.iter().map(|l| l.seconds).sum(),
+    };
+    write_atomic(&to.join("provenance.json"), &pretty(&provenance)?)?;
+    write_atomic(&to.join("result.json"), &pretty(result)?)?;
+    if let Some(p) = &result.profile {
+        let mut csv = String::from("z,vx,vx_linear,temperature,density\n");
+        for k in 0..p.z.len() {
+            csv.push_str(&format!(
+                "{},{},{},{},{}\n",
+                p.z[k], p.vx[k], p.vx_linear[k], p.temperature[k], p.density[k]
+            ));
+        }
+        write_atomic(&to.join("profile.csv"), csv.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// A stored long result, as the report reads it.
+pub struct Stored {
+    /// The analysis of the averaging window.
+    pub result: MicelleResult,
+    /// What made it.
+    pub provenance: Provenance,
+}
+
+/// The stored long result of case `name` under the repository root, if there is one.
+pub fn stored(root: &Path, name: &str) -> Option<Stored> {
+    let dir = root.join(RESULTS_DIR).join(name);
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).ok();
+    Some(Stored {
+        result: serde_json::from_str(&read("result.json")?).ok()?,
+        provenance: serde_json::from_str(&read("provenance.json")?).ok()?,
+    })
+}
+
+/// `v` as pretty JSON with a final newline.
+fn pretty<T: Serialize>(v: &T) -> Result<Vec<u8>, String> {
+    let mut text = serde_json::to_vec_pretty(v).map_err(|e| e.to_string())?;
+    text.push(b'\n');
+    Ok(text)
+}
