@@ -1,5 +1,5 @@
 //! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--hydra-reps N]
-//! [--no-lammps] [--only hydra|sweep|micelle|variants]`: speed, measured side by side in one run on
+//! [--sweep-duration SU] [--no-lammps] [--only hydra|sweep|variants|micelle]`: speed, measured side by side in one run on
 //! this machine, min and median of several repetitions taken in turn, written to
 //! `docs/performance.md` (not with `--only`, which times one part while working on it and only
 //! prints).
@@ -15,6 +15,82 @@ use std::fmt::Write;
 use std::process::Command;
 use std::time::Instant;
 
+/// `cargo xtask bench`'s options.
+#[derive(clap::Args, Debug)]
+#[command(args_override_self = true)]
+pub struct Args {
+    /// Steps of each timed Hydra run (the default network, bare loop, one thread; somersault
+    /// and LAMMPS alike). At least 1.
+    #[arg(long, value_name = "N", default_value_t = 100_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    hydra_steps: u64,
+    /// Steps of each timed micelle run (the default system from an equilibrated state; the
+    /// warm-up and equilibration before it are not timed). At least 1.
+    #[arg(long, value_name = "N", default_value_t = 10_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    micelle_steps: u64,
+    /// Repetitions of the sweep and micelle timings, taken in turn (A B C, A B C, …); the
+    /// tables give their min and median. At least 1.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = at_least_one)]
+    reps: usize,
+    /// Repetitions of the Hydra timings (short runs, and the ratio closest to its target, so
+    /// more of them). At least 1.
+    #[arg(long, value_name = "N", default_value_t = 7, value_parser = at_least_one)]
+    hydra_reps: usize,
+    /// The simulated duration of each of the sweep's 32 runs, in simulation units (su); a
+    /// positive number.
+    #[arg(long, value_name = "SU", default_value_t = 300.0, value_parser = positive_su)]
+    sweep_duration: f64,
+    /// Time somersault only: no LAMMPS runs (the targets that need them are then reported as
+    /// not measured). By default LAMMPS (`lmp`, and `mpirun -np 2`) is timed too.
+    #[arg(long)]
+    no_lammps: bool,
+    /// Time only this part and print it, without writing docs/performance.md (while working
+    /// on one part). By default every part is timed and the file is written.
+    #[arg(long, value_name = "PART", value_enum)]
+    only: Option<Part>,
+}
+
+/// The parts of the benchmark, for `--only`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    /// The default Hydra network, somersault against LAMMPS (and a perf profile).
+    Hydra,
+    /// A sweep of 32 Hydra runs (4 α × 8 Δρ, one run per thread) on 1 and 2 threads.
+    Sweep,
+    /// What each model variant of data/reproduce/variants.toml costs per run.
+    Variants,
+    /// The micelle system, somersault on 1 and 2 threads against LAMMPS serial and on 2 ranks.
+    Micelle,
+}
+
+impl Part {
+    fn name(self) -> &'static str {
+        match self {
+            Part::Hydra => "hydra",
+            Part::Sweep => "sweep",
+            Part::Variants => "variants",
+            Part::Micelle => "micelle",
+        }
+    }
+}
+
+/// A repetition count: a whole number of at least 1.
+fn at_least_one(v: &str) -> Result<usize, String> {
+    match v.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("expected a whole number of at least 1, got {v:?}")),
+    }
+}
+
+/// A duration in su: a finite positive number.
+fn positive_su(v: &str) -> Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("expected a positive number of su, got {v:?}")),
+    }
+}
+
 struct Options {
     sweep_duration: f64,
     hydra_steps: u64,
@@ -26,40 +102,16 @@ struct Options {
     only: Option<String>,
 }
 
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        sweep_duration: 300.0,
-        hydra_steps: 100_000,
-        micelle_steps: 10_000,
-        reps: 3,
-        hydra_reps: 7,
-        lammps: true,
-        only: None,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut num = |name: &str| -> Result<u64, String> {
-            it.next()
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| format!("{name} needs a number"))
-        };
-        match a.as_str() {
-            "--hydra-steps" => o.hydra_steps = num(a)?,
-            "--micelle-steps" => o.micelle_steps = num(a)?,
-            "--reps" => o.reps = num(a)?.max(1) as usize,
-            "--hydra-reps" => o.hydra_reps = num(a)?.max(1) as usize,
-            "--no-lammps" => o.lammps = false,
-            "--sweep-duration" => o.sweep_duration = num(a)? as f64,
-            "--only" => match it.next().map(String::as_str) {
-                Some(part @ ("hydra" | "sweep" | "micelle" | "variants")) => {
-                    o.only = Some(part.into())
-                }
-                _ => return Err("--only needs one of hydra, sweep, micelle, variants".into()),
-            },
-            other => return Err(format!("unknown bench option {other}")),
-        }
+fn parse(a: Args) -> Options {
+    Options {
+        sweep_duration: a.sweep_duration,
+        hydra_steps: a.hydra_steps,
+        micelle_steps: a.micelle_steps,
+        reps: a.reps,
+        hydra_reps: a.hydra_reps,
+        lammps: !a.no_lammps,
+        only: a.only.map(|p| p.name().to_string()),
     }
-    Ok(o)
 }
 
 /// What bounds each figure (from profiling with `perf record` and microbenchmarks). It holds
@@ -98,8 +150,8 @@ fn stats(times: &mut [f64]) -> (f64, f64) {
 }
 
 /// Runs the benchmark, prints it and writes `docs/performance.md`.
-pub fn run(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
+pub fn run(args: Args) -> Result<(), String> {
+    let o = parse(args);
     let mut md = String::from(
         "# Performance\n\nWritten by `cargo xtask bench` from one run on this machine (every number below was measured by that run; rerun it to refresh). Times are min / median of the repetitions.\n\n",
     );

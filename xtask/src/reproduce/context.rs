@@ -100,7 +100,7 @@ impl Ctx {
 
     /// True when `--only` excludes every figure id starting with one of `ids`.
     pub fn skip(&self, ids: &[&str]) -> bool {
-        let excluded = |o: &str| !ids.iter().any(|id| id.starts_with(o) || o.starts_with(id));
+        let excluded = |o: &str| !ids.iter().any(|id| super::figures::selected(o, id));
         self.only.as_deref().is_some_and(excluded)
             || self
                 .figures

@@ -11,6 +11,43 @@ use super::context::{Ctx, FigureDoc};
 use super::plot::Series;
 use std::fmt::Write;
 
+/// The figure ids `--only` selects from, in report order (fig3_8's other gravity readings are
+/// `fig3_8_<reading>`; fig5_2 and fig5_3 are one figure, the pair potentials).
+pub const IDS: &[&str] = &[
+    "fig2_3",
+    "fig2_5",
+    "fig2_6",
+    "fig3_2",
+    "fig3_3",
+    "fig3_4",
+    "fig3_5",
+    "fig3_6",
+    "fig3_7",
+    "appendix_c",
+    "fig3_8",
+    "fig3_9a",
+    "fig3_9b",
+    "extreme_low_y",
+    "extreme_high_y",
+    "fig_a2",
+    "robustness",
+    "fig5_2",
+    "fig5_3",
+    "fig5_readings",
+    "fig5_5",
+];
+
+/// True when `--only only` (or a variant's figure list entry) selects figure `id`: one starts
+/// with the other, so `fig3` selects fig3_8 and `fig3_8_bead_weight` selects fig3_8.
+pub fn selected(only: &str, id: &str) -> bool {
+    id.starts_with(only) || only.starts_with(id)
+}
+
+/// True when `--only only` selects at least one figure of [`IDS`].
+pub fn selects_any(only: &str) -> bool {
+    IDS.iter().any(|id| selected(only, id))
+}
+
 /// Every figure, in report order.
 pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     let mut docs = Vec::new();

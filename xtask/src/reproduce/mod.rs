@@ -6,7 +6,8 @@
 //!
 //! `--plan` prints the runs each variant's figures declare and their planned work, and runs nothing.
 //!
-//! Usage: `cargo xtask reproduce [--quick] [--only FIGURE] [--out DIR] [--shard K/N] [--merge DIR...] [--quiet] [--plan]`
+//! Usage: `cargo xtask reproduce [--quick] [--only FIG] [--out DIR] [--shard K/N] [--merge DIR...] [--quiet] [--plan]`
+//! (`cargo xtask reproduce --help` describes each option).
 
 mod claims;
 mod context;
@@ -26,76 +27,79 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::PathBuf;
 
-struct Args {
+/// `cargo xtask reproduce`'s options.
+#[derive(clap::Args, Debug)]
+#[command(args_override_self = true)]
+pub struct Args {
+    /// The same code paths on a small subset (`[quick]` in data/reproduce/reproduce.toml:
+    /// 3 α × 3 Δρ, 300 su runs, shortened micelle runs); for CI, minutes instead of hours.
+    /// By default the full reproduction runs.
+    #[arg(long)]
     quick: bool,
+    /// Only the figures whose id starts with FIG (e.g. fig3_8, or fig3 for all of chapter 3),
+    /// and only their runs, under the base spec and every model variant. By default every
+    /// figure. Figure ids: fig2_3, fig2_5, fig2_6, fig3_2, fig3_3, fig3_4, fig3_5, fig3_6,
+    /// fig3_7, appendix_c, fig3_8 (its other gravity readings: fig3_8_READING), fig3_9a,
+    /// fig3_9b, extreme_low_y, extreme_high_y, fig_a2, robustness, fig5_2 (= fig5_3),
+    /// fig5_readings, fig5_5.
+    #[arg(long, value_name = "FIG", value_parser = figure_id)]
     only: Option<String>,
-    out: PathBuf,
+    /// The output folder: figures/, report.md, report.html, timing.md, runs/, and cache/ (the
+    /// cached runs, which a rerun reuses). A relative path is taken from the current folder.
+    /// By default target/reproduce in the workspace.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Run only the K-th of N slices of the (deduplicated, sorted) runs into DIR/cache, with
+    /// no report (shard 1 also runs the micelle runs); 1 <= K <= N. Assemble the report with
+    /// --merge. By default every run.
+    #[arg(long, value_name = "K/N", value_parser = shard, conflicts_with = "merge")]
     shard: Option<(usize, usize)>,
+    /// Copy the cached runs of these shard output folders (each the --out of a --shard run)
+    /// into this one's cache and assemble the report; fails, naming the count, if runs are
+    /// missing. Takes every following argument up to the next option.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
     merge: Vec<PathBuf>,
+    /// No progress bar (for batch jobs and logs).
+    #[arg(long)]
     quiet: bool,
+    /// Print the runs each variant's figures declare and their planned work (steps × beads),
+    /// and run nothing.
+    #[arg(long)]
     plan: bool,
 }
 
-fn parse(args: &[String]) -> Result<Args, String> {
-    let mut a = Args {
-        quick: false,
-        only: None,
-        out: crate::root().join("target/reproduce"),
-        shard: None,
-        merge: Vec::new(),
-        quiet: false,
-        plan: false,
-    };
-    let mut it = args.iter();
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--quick" => a.quick = true,
-            "--quiet" => a.quiet = true,
-            "--plan" => a.plan = true,
-            "--only" => {
-                a.only = Some(
-                    it.next()
-                        .ok_or("--only needs a figure id, e.g. fig3_8")?
-                        .clone(),
-                )
-            }
-            "--out" => a.out = PathBuf::from(it.next().ok_or("--out needs a folder")?),
-            "--shard" => {
-                let v = it.next().ok_or("--shard needs K/N")?;
-                let (k, n) = v
-                    .split_once('/')
-                    .ok_or(format!("--shard {v}: expected K/N, e.g. 1/4"))?;
-                let (k, n): (usize, usize) = (
-                    k.parse()
-                        .map_err(|_| format!("--shard {v}: K is not a number"))?,
-                    n.parse()
-                        .map_err(|_| format!("--shard {v}: N is not a number"))?,
-                );
-                if n == 0 || k == 0 || k > n {
-                    return Err(format!("--shard {v}: need 1 <= K <= N"));
-                }
-                a.shard = Some((k, n));
-            }
-            "--merge" => {
-                let rest: Vec<&String> = it.clone().take_while(|x| !x.starts_with("--")).collect();
-                for dir in &rest {
-                    a.merge.push(PathBuf::from(dir));
-                    it.next();
-                }
-                if a.merge.is_empty() {
-                    return Err("--merge needs one or more shard folders".into());
-                }
-            }
-            other => return Err(format!("reproduce: unknown argument {other}")),
-        }
+/// `--shard K/N`: two whole numbers with 1 <= K <= N.
+fn shard(v: &str) -> Result<(usize, usize), String> {
+    let (k, n) = v
+        .split_once('/')
+        .ok_or(format!("expected K/N, e.g. 1/4, got {v:?}"))?;
+    let (k, n): (usize, usize) = (
+        k.parse().map_err(|_| format!("{v}: K is not a number"))?,
+        n.parse().map_err(|_| format!("{v}: N is not a number"))?,
+    );
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("{v}: need 1 <= K <= N"));
     }
-    Ok(a)
+    Ok((k, n))
+}
+
+/// `--only FIG`: a figure id or a prefix of one (what `Ctx::skip` selects by); anything that
+/// selects no figure is refused with the list of ids.
+fn figure_id(v: &str) -> Result<String, String> {
+    if !v.is_empty() && figures::selects_any(v) {
+        Ok(v.to_string())
+    } else {
+        Err(format!(
+            "{v:?} is no figure id nor the start of one; figure ids: {}",
+            figures::IDS.join(", ")
+        ))
+    }
 }
 
 /// Runs the reproduction.
-pub fn run(args: &[String]) -> Result<(), String> {
+pub fn run(args: Args) -> Result<(), String> {
     let started = std::time::Instant::now();
-    let args = parse(args)?;
+    let out = args.out.clone().unwrap_or_else(|| crate::root().join("target/reproduce"));
     let (manifest, base) =
         manifest::Manifest::load(&crate::root().join("data/reproduce/reproduce.toml"))?;
     let manifest = if args.quick {
@@ -104,7 +108,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         manifest
     };
     let variants = variants::Variants::load(&crate::root().join("data/reproduce/variants.toml"))?;
-    let mut ctx = Ctx::new(manifest.clone(), base.clone(), args.out.clone(), args.quick);
+    let mut ctx = Ctx::new(manifest.clone(), base.clone(), out.clone(), args.quick);
     ctx.only = args.only.clone();
     figures::all(&mut ctx)?;
     // every variant with overrides runs the claim-bearing figures again (the one without is
@@ -114,7 +118,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         if var.sets.is_empty() {
             continue;
         }
-        let mut c = variants::context(&variants, var, &manifest, &base, &args.out, args.quick);
+        let mut c = variants::context(&variants, var, &manifest, &base, &out, args.quick);
         c.only = args.only.clone();
         figures::all(&mut c)?;
         variant_ctxs.push((k, c));
@@ -150,7 +154,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         println!("reproduce --plan: {} runs; nothing was run", resolved.len());
         return Ok(());
     }
-    let cache = args.out.join("cache");
+    let cache = out.join("cache");
     std::fs::create_dir_all(&cache).map_err(|e| format!("{}: {e}", cache.display()))?;
     let mut ran = 0;
     if args.merge.is_empty() {
@@ -269,7 +273,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 ctx: c,
             });
         }
-        variants::section(&args.out, &outcomes)?
+        variants::section(&out, &outcomes)?
     };
     report::write(
         &ctx,
@@ -284,8 +288,69 @@ pub fn run(args: &[String]) -> Result<(), String> {
         resolved.len(),
         docs.iter().map(|d| d.pictures.len()).sum::<usize>(),
         report::counts(&claims),
-        args.out.join("report.md").display(),
+        out.join("report.md").display(),
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The figure ids `--only` selects from (for the tests of the command line).
+#[cfg(test)]
+pub fn figure_ids() -> &'static [&'static str] {
+    figures::IDS
+}
+
+#[cfg(test)]
+mod tests {
+    //! The list of figure ids `--only` checks against is the one the figures use.
+
+    /// Every figure id the sources (before their tests) give a figure doc or ask `Ctx::skip`
+    /// about, and every id in the list, agree: a new figure must be added to `figures::IDS`.
+    #[test]
+    fn the_figure_id_list_matches_the_figures() {
+        let dir = crate::root().join("xtask/src/reproduce");
+        let mut texts = Vec::new();
+        for sub in [dir.clone(), dir.join("figures")] {
+            for e in std::fs::read_dir(&sub).into_iter().flatten().flatten() {
+                if e.path().extension().is_some_and(|x| x == "rs") {
+                    let text = std::fs::read_to_string(e.path()).unwrap_or_default();
+                    let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+                    texts.push(code.to_string());
+                }
+            }
+        }
+        let all = texts.join("\n");
+        let mut found = Vec::new();
+        for text in &texts {
+            for (open, close) in [("id: \"", "\""), ("skip(&[", "])")] {
+                let mut rest = text.as_str();
+                while let Some(i) = rest.find(open) {
+                    let tail = &rest[i + open.len()..];
+                    let end = tail.find(close).unwrap_or(tail.len());
+                    for lit in tail[..end].split(',') {
+                        let lit = lit.trim();
+                        if let Some(id) = lit.strip_prefix('"').and_then(|l| l.strip_suffix('"')) {
+                            found.push(id.to_string());
+                        } else if open == "id: \"" {
+                            found.push(lit.to_string());
+                        }
+                    }
+                    rest = &tail[end..];
+                }
+            }
+        }
+        assert!(found.len() > 20, "only {found:?} found");
+        for id in &found {
+            assert!(
+                super::figures::selects_any(id),
+                "figure id {id} is not in figures::IDS"
+            );
+        }
+        for id in super::figures::IDS {
+            assert!(
+                all.contains(&format!("\"{id}\"")),
+                "figures::IDS names {id}, which no figure has"
+            );
+        }
+    }
 }
