@@ -237,7 +237,9 @@ fn every_xtask_command_of_the_readme_docs_and_scripts_parses() {
             continue;
         };
         for cmd in commands(&text) {
-            if let Err(e) = parse(&cmd) {
+            if let Err(e) = parse(&cmd)
+                && e.kind() != ErrorKind::DisplayHelp
+            {
                 panic!("{}: `xtask {cmd}` does not parse:\n{e}", path.display());
             }
             seen += 1;
