@@ -292,7 +292,9 @@ fn run_lammps_ranks(dir: &Path, script: &str, ranks: usize) -> String {
         .arg(lmp())
         .args(["-in", script, "-log", "log.lammps", "-screen", "none"])
         .output()
-        .unwrap_or_else(|e| panic!("cannot run mpirun: {e}; install Debian's `openmpi-bin` (scripts/test does)"));
+        .unwrap_or_else(|e| {
+            panic!("cannot run mpirun: {e}; install Debian's `openmpi-bin` (scripts/test does)")
+        });
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
     assert!(
         out.status.success(),
@@ -308,7 +310,10 @@ fn lammps_blocks(text: &str) -> Vec<Vec<Vec<f64>>> {
     let mut blocks: Vec<Vec<Vec<f64>>> = Vec::new();
     let mut left = 0;
     for line in text.lines().filter(|l| !l.starts_with('#')) {
-        let v: Vec<f64> = line.split_whitespace().filter_map(|c| c.parse().ok()).collect();
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .filter_map(|c| c.parse().ok())
+            .collect();
         if left == 0 {
             // a block header: step, rows (and a count for chunks)
             left = v.get(1).map_or(0, |n| *n as usize);
@@ -382,11 +387,19 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     let dir = std::env::temp_dir().join(format!("somersault-profiles-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let f = &start.frame;
-    lammps::write(&dir, "equilibrated.data", &lammps::micelle::data_file(&sys, &f.x, &f.v))
-        .expect("data");
+    lammps::write(
+        &dir,
+        "equilibrated.data",
+        &lammps::micelle::data_file(&sys, &f.x, &f.v),
+    )
+    .expect("data");
     lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys)).expect("table");
     let export = lammps::micelle::ShearExport::from_spec(&spec);
-    assert_eq!(export.thermostat, Some((true, 1)), "the default layer thermostat");
+    assert_eq!(
+        export.thermostat,
+        Some((true, 1)),
+        "the default layer thermostat"
+    );
     let steps = sys.plan.shear_steps;
     lammps::write(
         &dir,
@@ -408,9 +421,8 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
             .map(|k| (0..8).map(|j| rows(j)[k]).sum::<f64>() / n)
             .collect()
     };
-    let ours_vx = |o: &[trajectory::micelle::MicelleObservables]| {
-        mean(&|j: usize| o[j].layer_vx.clone())
-    };
+    let ours_vx =
+        |o: &[trajectory::micelle::MicelleObservables]| mean(&|j: usize| o[j].layer_vx.clone());
     let ours_rho = |o: &[trajectory::micelle::MicelleObservables]| {
         mean(&|j: usize| o[j].layer_density.clone())
     };
@@ -435,11 +447,20 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     }
     let (rv, rr) = (ratio(&vx_a, &vx_b, &vx_l), ratio(&rho_a, &rho_b, &rho_l));
     eprintln!("distance ratios: vx {rv:.2}, density {rr:.2}");
-    assert!(rv < 10.0, "LAMMPS's vx profile is {rv:.1}× as far from ours as ours from ours");
-    assert!(rr < 10.0, "LAMMPS's density profile is {rr:.1}× as far from ours as ours from ours");
+    assert!(
+        rv < 10.0,
+        "LAMMPS's vx profile is {rv:.1}× as far from ours as ours from ours"
+    );
+    assert!(
+        rr < 10.0,
+        "LAMMPS's density profile is {rr:.1}× as far from ours as ours from ours"
+    );
     // the flow is there: the top layers are faster than the bottom ones, in both
     let top = |v: &[f64]| v[layers - 3..].iter().sum::<f64>() - v[..3].iter().sum::<f64>();
-    assert!(top(&vx_a) > 0.5 * u && top(&vx_l) > 0.5 * u, "no shear flow");
+    assert!(
+        top(&vx_a) > 0.5 * u && top(&vx_l) > 0.5 * u,
+        "no shear flow"
+    );
     // the layer thermostat sets each layer's temperature (3 N_L degrees of freedom) to k_BT
     // at every step, in both engines
     for (k, t) in mean(&|j: usize| temps[j].iter().map(|r| r[0]).collect())

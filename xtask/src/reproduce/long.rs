@@ -26,6 +26,24 @@ use std::sync::Arc;
 /// Steps between checkpoints of the first leg (about a minute and a half on two cores).
 pub const CHECKPOINT_EVERY: u64 = 20_000;
 
+/// How a call runs its cases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Steps between checkpoints of the first leg.
+    pub checkpoint_every: u64,
+    /// Stop the first leg at this step (as an interruption would), if given.
+    pub stop_at: Option<u64>,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            checkpoint_every: CHECKPOINT_EVERY,
+            stop_at: None,
+        }
+    }
+}
+
 /// Where the stored long results live, relative to the repository root.
 pub const RESULTS_DIR: &str = "data/results/fig5_5_long";
 
@@ -96,35 +114,47 @@ fn write_legs(dir: &Path, legs: &[Leg]) -> Result<(), String> {
     write_atomic(&progress_path(dir), &pretty(&legs)?)
 }
 
-/// Runs (or continues) every case of `cases` (name, `--set` overrides on the default spec)
-/// and stores the results of those that reach the end under `results`.
+/// Runs (or continues) every case of `cases` (name, `--set` overrides on the spec at `base`)
+/// and stores the results of those that reach the end under `results`; returns the names of
+/// the cases stored.
 pub fn run(
     base: &Path,
     cases: &[(String, Vec<String>)],
     out: &Path,
     results: &Path,
-) -> Result<(), String> {
+    limits: &Limits,
+) -> Result<Vec<String>, String> {
+    let mut done = Vec::new();
     for (name, sets) in cases {
         let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
         let dir = case_dir(out, name);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let window = first_leg(&spec, name, &dir)?;
+        let Some(window) = first_leg(&spec, name, &dir, limits)? else {
+            eprintln!(
+                "  long {name}: stopped before the averaging window; run again to continue from {}",
+                dir.join("run.ckpt").display()
+            );
+            continue;
+        };
         let (result, legs) = second_leg(&spec, name, &dir, &window)?;
         store(&spec, name, sets, &result, &legs, &results.join(name))?;
-        eprintln!(
-            "  long {name}: stored in {}",
-            results.join(name).display()
-        );
+        eprintln!("  long {name}: stored in {}", results.join(name).display());
+        done.push(name.clone());
     }
-    Ok(())
+    Ok(done)
 }
 
 /// The first leg: from the start (or the last checkpoint) to the averaging window's first
-/// step; returns the window's checkpoint.
-fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, String> {
+/// step; returns the window's checkpoint, or `None` when `limits` stopped it before.
+fn first_leg(
+    spec: &MicelleSpec,
+    name: &str,
+    dir: &Path,
+    limits: &Limits,
+) -> Result<Option<PathBuf>, String> {
     let window = dir.join("window.ckpt");
     if window.exists() {
-        return Ok(window);
+        return Ok(Some(window));
     }
     let sys = model_build::micelle::build(spec).map_err(|e| e.to_string())?;
     let until = sys.plan.equilibration_steps + spec.analysis.discard_steps;
@@ -142,7 +172,8 @@ fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, Stri
         None
     };
     let from = resumed.as_ref().map_or(0, |c| c.frame.step);
-    if from < until {
+    let stop = limits.stop_at.map_or(until, |s| s.clamp(from, until));
+    if from < stop {
         let recording = format!("leg1-{from}.mcap");
         let path = dir.join(&recording);
         let mut recorder =
@@ -174,15 +205,16 @@ fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, Stri
         });
         let options = runner::micelle::MicelleOptions {
             common: runner::RunOptions {
-                steps: Some(until),
+                steps: Some(stop),
                 ..Default::default()
             },
-            checkpoint: Some((CHECKPOINT_EVERY, save)),
+            checkpoint: Some((limits.checkpoint_every.max(1), save)),
         };
         eprintln!(
-            "  long {name}: steps {from}–{until} of {} ({} monomers), a checkpoint every {CHECKPOINT_EVERY}",
+            "  long {name}: steps {from}–{stop} of {} ({} monomers), a checkpoint every {}",
             sys.plan.equilibration_steps + sys.plan.shear_steps,
-            sys.x.len()
+            sys.x.len(),
+            limits.checkpoint_every
         );
         let mut report = |k: u64, n: u64| {
             if k % (n / 100).max(1) == 0 {
@@ -202,6 +234,9 @@ fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, Stri
             .map_err(|e| e.to_string())?;
         outcome.map_err(|e| format!("long {name}: {e}"))?;
     }
+    if stop < until {
+        return Ok(None);
+    }
     // the run stopped at the window's first step leaves its checkpoint there
     let cp = record::checkpoint::read_micelle(&checkpoint).map_err(|e| e.to_string())?;
     if cp.frame.step != until {
@@ -212,7 +247,7 @@ fn first_leg(spec: &MicelleSpec, name: &str, dir: &Path) -> Result<PathBuf, Stri
         ));
     }
     std::fs::copy(&checkpoint, &window).map_err(|e| format!("{}: {e}", window.display()))?;
-    Ok(window)
+    Ok(Some(window))
 }
 
 /// The second leg: the averaging window from its checkpoint, in one go, analysed.
@@ -235,7 +270,10 @@ fn second_leg(
         let mut recorder =
             record::micelle::MicelleRecorder::create(&path, sys, model_build::CODE_VERSION)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("  long {name}: the averaging window, steps {}–{end}", cp.frame.step);
+        eprintln!(
+            "  long {name}: the averaging window, steps {}–{end}",
+            cp.frame.step
+        );
         let started = std::time::Instant::now();
         let outcome = runner::micelle::resume(
             &cp,
@@ -290,7 +328,10 @@ fn store(
         monomers: sys.x.len(),
         equilibration_steps: sys.plan.equilibration_steps,
         discard_steps: spec.analysis.discard_steps,
-        averaged_steps: sys.plan.shear_steps.saturating_sub(spec.analysis.discard_steps),
+        averaged_steps: sys
+            .plan
+            .shear_steps
+            .saturating_sub(spec.analysis.discard_steps),
         legs: legs.to_vec(),
         wall_seconds: legs.iter().map(|l| l.seconds).sum(),
     };
@@ -332,4 +373,97 @@ fn pretty<T: Serialize>(v: &T) -> Result<Vec<u8>, String> {
     let mut text = serde_json::to_vec_pretty(v).map_err(|e| e.to_string())?;
     text.push(b'\n');
     Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tiny case: 16³ σ³, 600 equilibration steps, 400 shear steps of which 200 averaged.
+    fn tiny() -> (PathBuf, Vec<(String, Vec<String>)>) {
+        let base = crate::root().join("data/micelle/default.toml");
+        let sets = [
+            "system.box_lengths=[16.0, 16.0, 16.0]",
+            "equilibration.steps=600",
+            "equilibration.warmup_steps=300",
+            "shear.steps=400",
+            "analysis.discard_steps=200",
+            "output.observables_every=100",
+            "output.state_every=0",
+            "output.scene_every=0",
+        ];
+        (
+            base,
+            vec![("T".into(), sets.iter().map(|s| s.to_string()).collect())],
+        )
+    }
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("somersault-long-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    #[test]
+    fn an_interrupted_case_resumes_to_the_result_of_an_uninterrupted_one() {
+        let (base, cases) = tiny();
+        let limits = Limits {
+            checkpoint_every: 150,
+            stop_at: None,
+        };
+        let (straight, results_a) = (tmp("straight"), tmp("results-a"));
+        let done = run(&base, &cases, &straight, &results_a, &limits).expect("straight");
+        assert_eq!(done, ["T"]);
+        // the same case stopped at step 450 (after the checkpoint at 450), then run on
+        let (cut, results_b) = (tmp("cut"), tmp("results-b"));
+        let stopped = Limits {
+            stop_at: Some(450),
+            ..limits
+        };
+        assert!(
+            run(&base, &cases, &cut, &results_b, &stopped)
+                .expect("first part")
+                .is_empty()
+        );
+        assert!(
+            !results_b.join("T").exists(),
+            "nothing stored before the end"
+        );
+        assert_eq!(
+            run(&base, &cases, &cut, &results_b, &limits).expect("rest"),
+            ["T"]
+        );
+        let read = |d: &Path, f: &str| std::fs::read_to_string(d.join("T").join(f)).expect(f);
+        // the analysis names its source file; the rest is bit for bit the same
+        let strip = |t: String| {
+            t.replace(&*straight.to_string_lossy(), "")
+                .replace(&*cut.to_string_lossy(), "")
+        };
+        assert_eq!(
+            strip(read(&results_a, "result.json")),
+            strip(read(&results_b, "result.json"))
+        );
+        assert_eq!(
+            read(&results_a, "profile.csv"),
+            read(&results_b, "profile.csv")
+        );
+        let pv: Provenance =
+            serde_json::from_str(&read(&results_b, "provenance.json")).expect("provenance");
+        let spans: Vec<(u64, u64)> = pv.legs.iter().map(|l| l.steps).collect();
+        assert_eq!(spans, [(0, 450), (450, 800), (800, 1000)], "legs {spans:?}");
+        assert_eq!(pv.averaged_steps, 200);
+        // a second call only reads what is there
+        let again = run(&base, &cases, &cut, &results_b, &limits).expect("again");
+        assert_eq!(again, ["T"]);
+        assert_eq!(
+            serde_json::from_str::<Provenance>(&read(&results_b, "provenance.json"))
+                .expect("p")
+                .legs
+                .len(),
+            3
+        );
+        for d in [straight, results_a, cut, results_b] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
 }

@@ -84,6 +84,19 @@ fn load(root: &Path) -> Result<(Manifest, PathBuf), String> {
     Ok((m, base))
 }
 
+/// The fig. 5.5 cases as (name, `--set` overrides on the default spec) at the default spec's
+/// own lengths (the thesis's: none of the reproduction's shortening sets), and the spec.
+pub fn long_cases(root: &Path) -> Result<(PathBuf, Vec<(String, Vec<String>)>), String> {
+    let (m, base) = load(root)?;
+    let cases = m
+        .fig5_5
+        .case
+        .iter()
+        .map(|c| (c.name.clone(), c.sets.clone()))
+        .collect();
+    Ok((base, cases))
+}
+
 /// Runs every micelle case into the cache (shard 1 of a sharded reproduction does this, so
 /// that the merge only draws).
 pub fn prepare(ctx: &Ctx) -> Result<usize, String> {
@@ -550,6 +563,7 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             &format!("fig5_5{}_deviation", case.name),
             super::context::Fact::Num(p.deviation_from_linear),
         );
+        long_result(&mut text, &case.name, rule);
     }
     Ok(FigureDoc {
         id: "fig5_5".into(),
@@ -558,4 +572,50 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         pictures,
         csv: csvs,
     })
+}
+
+/// The stored thesis-length result of a case (`cargo xtask reproduce --long`), if there is one,
+/// judged by the same rule, with its provenance.
+fn long_result(text: &mut String, case: &str, rule: &Verdict) {
+    let Some(stored) = super::long::stored(&crate::root(), case) else {
+        let _ = writeln!(
+            text,
+            "At the thesis's own length (2·10⁵ equilibration + 2·10⁶ discarded + 10⁵ averaged steps): no stored result yet under `{}/{case}` (`cargo xtask reproduce --long` makes it, resuming from its checkpoints).\n",
+            super::long::RESULTS_DIR
+        );
+        return;
+    };
+    let pv = &stored.provenance;
+    let Some(p) = &stored.result.profile else {
+        let _ = writeln!(
+            text,
+            "The stored thesis-length run of case {case} has no profile.\n"
+        );
+        return;
+    };
+    let steady = p.drift < rule.steady_drift;
+    let banded = p.deviation_from_linear > rule.deviation || p.fastest_relative > rule.fastest;
+    let verdict = match (steady, banded) {
+        (false, _) => "not judged: the flow is still developing",
+        (true, true) => "yes",
+        (true, false) => "no",
+    };
+    let versions: std::collections::BTreeSet<&str> =
+        pv.legs.iter().map(|l| l.code_version.as_str()).collect();
+    let _ = writeln!(
+        text,
+        "At the thesis's own length (stored data, `{}/{case}`: {} monomers, {} equilibration + {} discarded + {} averaged steps, seed {}, {} legs, {:.1} h of wall time, code {}): RMS deviation from linear {:.3} of the wall speed, fastest layer {:.3}, drift {:.3}. Banding by the same rule: **{verdict}**.\n",
+        super::long::RESULTS_DIR,
+        pv.monomers,
+        pv.equilibration_steps,
+        pv.discard_steps,
+        pv.averaged_steps,
+        pv.seed,
+        pv.legs.len(),
+        pv.wall_seconds / 3600.0,
+        versions.into_iter().collect::<Vec<_>>().join(", "),
+        p.deviation_from_linear,
+        p.fastest_relative,
+        p.drift,
+    );
 }

@@ -713,8 +713,16 @@ impl Plan {
                     [&xs[0][b..b + len], &xs[1][b..b + len], &xs[2][b..b + len]],
                     &k[q],
                     &rest[q],
-                    [&mut fax[a..a + len], &mut fay[a..a + len], &mut faz[a..a + len]],
-                    [&mut fbx[b..b + len], &mut fby[b..b + len], &mut fbz[b..b + len]],
+                    [
+                        &mut fax[a..a + len],
+                        &mut fay[a..a + len],
+                        &mut faz[a..a + len],
+                    ],
+                    [
+                        &mut fbx[b..b + len],
+                        &mut fby[b..b + len],
+                        &mut fbz[b..b + len],
+                    ],
                     q == 0,
                 );
             }
