@@ -1,7 +1,9 @@
-//! `somersault analyze`: a recorded run → versioned JSON result (+ CSV series).
+//! `somersault analyze`: a recorded run of either model → versioned JSON result (+ CSV
+//! series); [`dispatch`] sends a micelle recording to `cmd_micelle`.
 
 use crate::console::say;
 use crate::exit::Failure;
+use crate::kind::{Input, Model, Stage};
 use crate::outputs::{self, Output};
 use crate::text_out::{self, TextOut};
 use std::path::Path;
@@ -156,10 +158,26 @@ pub fn read_and_analyse<R: serde::Serialize>(
     Ok((rec, result, json))
 }
 
-/// Analyses `file`, writes the JSON result to `out` and prints the headline numbers. Every
+/// What `analyze` (and `inspect`) take.
+pub const RECORDING: &str = "a recording (.mcap, or the .mcap.part of an interrupted run)";
+
+/// Analyses a recording of either model, by the `kind` its metadata declares; `only` (the
+/// `micelle` alias) refuses the other model's recordings.
+pub fn dispatch(file: &Path, args: &AnalyzeArgs, only: Option<Model>) -> Result<(), Failure> {
+    let input = Input::detect(file)?;
+    if !matches!(input.stage, Stage::Recording | Stage::Unknown) {
+        return Err(input.refuse(file, "analyze", RECORDING).into());
+    }
+    match input.model_for(file, only, "analyze")? {
+        Model::Hydra => analyze(file, args),
+        Model::Micelle => crate::cmd_micelle::analyze(file, args),
+    }
+}
+
+/// Analyses a Hydra recording `file`, writes the JSON result to `out` and prints the headline numbers. Every
 /// output is checked and created (as `NAME.part`) before the file is read. A damaged file is
 /// refused unless `readable_prefix`.
-pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
+fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
     let outputs = open_outputs(file, args, &["observables.csv", "bending.csv"])?;
     let analysed = read_and_analyse(file, args.readable_prefix, |rec, source| {
         analyze::run::analyze(rec, source).map_err(|e| format!("{e}{}", recorded_status(rec)))

@@ -1,8 +1,9 @@
-//! `somersault export lammps SPEC --out DIR`: the same model as LAMMPS input files.
+//! `somersault export lammps INPUT --out DIR`: the same model as LAMMPS input files, for a
+//! spec or a built file of either model.
 
 use crate::exit::{Exit, Failure};
+use crate::kind::{Input, Model, Stage};
 use crate::outputs::{self, Output};
-use spec::micelle::MicelleSpec;
 use std::path::Path;
 
 /// The files a micelle export writes into its folder.
@@ -47,7 +48,7 @@ fn write_files(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes LAMMPS files for a spec into `dir`; `state` takes positions and velocities from the
+/// Writes LAMMPS files for a spec or a built file into `dir`; `state` (micelles) takes positions and velocities from the
 /// last state of a recorded run instead of the built start.
 pub fn lammps(
     spec_path: &Path,
@@ -59,7 +60,17 @@ pub fn lammps(
 ) -> Result<(), Failure> {
     crate::text_out::refuse_dash(Some(dir), "--out", "it names a folder for several files")?;
     let inputs: Vec<&Path> = std::iter::once(spec_path).chain(state).collect();
-    if !crate::source::is_micelle_spec(spec_path)? {
+    let input = Input::detect(spec_path)?;
+    if !matches!(input.stage, Stage::Spec | Stage::Built | Stage::Unknown) {
+        return Err(input
+            .refuse(
+                spec_path,
+                "export lammps",
+                "a spec (TOML, either model) or a file from `somersault build`",
+            )
+            .into());
+    }
+    if input.model == Model::Hydra {
         if let Some(p) = state {
             return Err(Failure::from(format!(
                 "--state {}: not supported for Hydra exports: the LAMMPS script starts the network from its built pose at rest (`velocity all set 0 0 0`), and a recorded state would need the run's elapsed time and remaining steps as well; export without --state",
@@ -71,22 +82,27 @@ pub fn lammps(
     }
     check_outputs(dir, &MICELLE_FILES, &inputs, force)?;
     let steps = if steps == 0 { 10_000 } else { steps };
-    let spec = MicelleSpec::load(spec_path, sets).map_err(|e| e.to_string())?;
-    let sys =
-        model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", spec_path.display()))?;
+    let sys = if input.stage == Stage::Built {
+        crate::source::refuse_sets(spec_path, sets, "micelle system")?;
+        network::micelle::read(spec_path).map_err(|e| e.to_string())?
+    } else {
+        crate::cmd_micelle::build_spec(spec_path, sets)?.1
+    };
     let (x, v) = match state {
         None => (sys.x.clone(), sys.v.clone()),
         Some(p) => {
             let rec = record::reader::read(p).map_err(|e| e.to_string())?;
             // the last state before a damage is not the run's last state
             crate::cmd_analyze::refuse_damaged(&rec, p, None)?;
-            let f = rec
-                .micelle_states
-                .last()
-                .ok_or_else(|| format!("{}: no micelle state recorded", p.display()))?;
+            let f = rec.micelle_states.last().ok_or_else(|| {
+                format!(
+                    "--state {}: no micelle state recorded (--state takes a micelle recording with at least one state)",
+                    p.display()
+                )
+            })?;
             if f.x.len() != sys.x.len() || f.v.len() != f.x.len() {
                 return Err(Failure::from(format!(
-                    "{}: {} monomers, the spec builds {}",
+                    "--state {}: {} monomers, the spec builds {}",
                     p.display(),
                     f.x.len(),
                     sys.x.len()

@@ -1,4 +1,5 @@
-//! `somersault inspect`: what an MCAP trajectory holds, as text or JSON (`--json`).
+//! `somersault inspect`: what an MCAP trajectory of either model holds, as text or JSON
+//! (`--json`).
 
 use crate::console::{Verbosity, verbosity};
 use crate::exit::Failure;
@@ -35,6 +36,15 @@ fn state_of(rec: &record::reader::Recording) -> String {
 /// Prints channels, counts, time span, metadata and whether the file was finished. A damaged
 /// file is listed up to its damage, then reported as an error (non-zero exit).
 pub fn inspect(file: &Path, json: bool) -> Result<(), Failure> {
+    let input = crate::kind::Input::detect(file)?;
+    if !matches!(
+        input.stage,
+        crate::kind::Stage::Recording | crate::kind::Stage::Unknown
+    ) {
+        return Err(input
+            .refuse(file, "inspect", crate::cmd_analyze::RECORDING)
+            .into());
+    }
     let rec = record::reader::read(file).map_err(|e| e.to_string())?;
     if json {
         print_json(file, &rec)?;

@@ -1,6 +1,9 @@
-//! `somersault micelle run | resume | analyze`: the wormlike-micelle model of chapter 5.
+//! The micelle half of `somersault run`, `resume` and `analyze` (the wormlike-micelle model of
+//! chapter 5), which dispatch here on a micelle file; `somersault micelle run | resume |
+//! analyze` is an alias over those verbs.
 
 use crate::cmd_analyze::AnalyzeArgs;
+use crate::cmd_run::RunArgs;
 use crate::console::{self, say};
 use crate::ending::Ending;
 use crate::exit::{self, Exit, Failure};
@@ -9,21 +12,20 @@ use crate::outputs::{self, Output};
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use record::micelle::MicelleRecorder;
+use network::micelle::MicelleSystem;
 use spec::micelle::MicelleSpec;
 use std::path::Path;
 use std::sync::Arc;
 use trajectory::micelle::{MicelleFrame, MicelleObservables, MicelleSink};
 
-/// What `micelle run` and `micelle resume` write.
-pub struct MicelleArgs<'a> {
-    pub out: &'a Path,
-    pub steps: Option<u64>,
-    pub checkpoint_every: Option<u64>,
-    pub threads: Option<usize>,
-    /// Thermo lines, log and JSON summary.
-    pub watch: &'a crate::Watch,
-    /// Replace existing outputs and discard leftover `.part` files.
-    pub force: bool,
+/// Where a micelle run starts.
+pub enum Start<'a> {
+    /// A micelle spec and its overrides: built, then run.
+    Spec(&'a Path, &'a [String]),
+    /// A micelle system file from `somersault build` (overrides refused: they apply to specs).
+    System(&'a Path, &'a [String]),
+    /// A micelle checkpoint to continue.
+    Checkpoint(&'a Path),
 }
 
 /// The thermo columns of a micelle run (step, rate and ETA are added by [`Thermo`]).
@@ -78,17 +80,25 @@ impl MicelleSink for Tee {
     }
 }
 
-/// Runs a micelle spec, or resumes a micelle checkpoint, and records it.
-pub fn run(
-    spec_path: Option<(&Path, &[String])>,
-    checkpoint: Option<&Path>,
-    args: &MicelleArgs,
-) -> Result<(), Failure> {
-    text_out::refuse_dash(
-        Some(args.out),
-        "--out",
-        "the trajectory is a binary MCAP file",
-    )?;
+/// The spec a built system or a checkpoint carries (resolved, as it was built).
+fn carried_spec(sys: &MicelleSystem, path: &Path) -> Result<MicelleSpec, String> {
+    MicelleSpec::from_toml(&sys.spec_toml, &path.display().to_string(), &[])
+        .map_err(|e| e.to_string())
+}
+
+/// Runs a micelle spec or system, or resumes a micelle checkpoint, and records it.
+pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
+    let input = match start {
+        Start::Spec(p, _) | Start::System(p, _) | Start::Checkpoint(p) => p,
+    };
+    text_out::refuse_dash(args.out, "--out", "the trajectory is a binary MCAP file")?;
+    let Some(out) = args.out else {
+        return Err(format!(
+            "--out: a micelle run needs one ({}: a micelle file; only a Hydra run has a summary-only mode): name the trajectory with -o RUN.mcap",
+            input.display()
+        )
+        .into());
+    };
     text_out::refuse_dash(
         args.watch.log.as_deref(),
         "--log",
@@ -101,21 +111,24 @@ pub fn run(
             .build_global()
             .map_err(|e| format!("--threads {n}: {e}"))?;
     }
-    let (spec, sys, cp) = match (spec_path, checkpoint) {
-        (Some((path, sets)), _) => {
-            let spec = MicelleSpec::load(path, sets).map_err(|e| e.to_string())?;
-            let sys = model_build::micelle::build(&spec)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+    let (spec, sys, cp) = match start {
+        Start::Spec(path, sets) => {
+            let (spec, sys) = build_spec(path, sets)?;
             (spec, sys, None)
         }
-        (None, Some(path)) => {
-            let cp = record::checkpoint::read_micelle(path).map_err(|e| e.to_string())?;
-            let spec =
-                MicelleSpec::from_toml(&cp.system.spec_toml, &path.display().to_string(), &[])
-                    .map_err(|e| e.to_string())?;
-            (spec, cp.system.clone(), Some(cp))
+        Start::System(path, sets) => {
+            crate::source::refuse_sets(path, sets, "micelle system")?;
+            let sys = network::micelle::read(path).map_err(|e| e.to_string())?;
+            (carried_spec(&sys, path)?, sys, None)
         }
-        (None, None) => return Err(Failure::new(Exit::Other, "nothing to run")),
+        Start::Checkpoint(path) => {
+            let cp = record::checkpoint::read_micelle(path).map_err(|e| e.to_string())?;
+            (carried_spec(&cp.system, path)?, cp.system.clone(), Some(cp))
+        }
+    };
+    let checkpoint = match start {
+        Start::Checkpoint(p) => Some(p),
+        _ => None,
     };
     let first = cp.as_ref().map_or(0, |c| c.frame.step);
     let planned = sys.plan.equilibration_steps + sys.plan.shear_steps;
@@ -149,9 +162,8 @@ pub fn run(
     let every_checkpoint = args
         .checkpoint_every
         .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
-    let checkpoint_path = every_checkpoint.map(|_| args.out.with_extension("ckpt"));
-    let input = spec_path.map(|(p, _)| p).or(checkpoint).unwrap_or(args.out);
-    let planned_outputs = vec![Output::staged(args.out, "--out")];
+    let checkpoint_path = every_checkpoint.map(|_| out.with_extension("ckpt"));
+    let planned_outputs = vec![Output::staged(out, "--out")];
     let log = outputs::prepare_run(
         input,
         planned_outputs,
@@ -159,7 +171,7 @@ pub fn run(
         checkpoint_path.as_deref(),
         args.force,
     )?;
-    let recorder = match MicelleRecorder::create(args.out, &sys, model_build::CODE_VERSION) {
+    let recorder = match MicelleRecorder::create(out, &sys, model_build::CODE_VERSION) {
         Ok(r) => r,
         Err(e) => {
             if let Some(l) = log {
@@ -189,7 +201,7 @@ pub fn run(
     let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
     let checkpoint_fn: Option<(u64, Arc<runner::micelle::MicelleCheckpointFn>)> = every_checkpoint
         .map(|n| {
-            let path = args.out.with_extension("ckpt");
+            let path = out.with_extension("ckpt");
             let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
                 record::checkpoint::write_micelle(cp, &path).map_err(|e| Box::new(e) as _)
             });
@@ -260,7 +272,7 @@ pub fn run(
                 exit::of_run_error(&e, stop.terminated()),
                 format!(
                     "{e}; also: {f} (the unfinished trajectory is kept as {})",
-                    record::writer::Recorder::partial_path(args.out).display()
+                    record::writer::Recorder::partial_path(out).display()
                 ),
             ));
         }
@@ -374,6 +386,14 @@ impl Summary<'_> {
         println!("{text}");
         Ok(())
     }
+}
+
+/// Loads a micelle spec with overrides and builds its system.
+pub fn build_spec(path: &Path, sets: &[String]) -> Result<(MicelleSpec, MicelleSystem), String> {
+    let spec = MicelleSpec::load(path, sets).map_err(|e| e.to_string())?;
+    let sys =
+        model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((spec, sys))
 }
 
 /// Measures a recorded micelle run: averaged layer profiles and chain statistics. A damaged

@@ -1,9 +1,11 @@
-//! `somersault run`: spec or network → MCAP trajectory, with a printed summary. Every output
-//! (trajectory, CSV, checkpoint) is checked and created before the first step; the CSV is
-//! streamed like the trajectory and ends with the run's status.
+//! `somersault run` and `resume`: spec, network or micelle system → MCAP trajectory, with a
+//! printed summary; [`dispatch`] sends each model's files to its runner (Hydra here, micelles
+//! in `cmd_micelle`). Every output (trajectory, CSV, checkpoint) is checked and created before
+//! the first step; the CSV is streamed like the trajectory and ends with the run's status.
 
 use crate::ending::Ending;
 use crate::exit::{self, Exit, Failure};
+use crate::kind::{Input, Model, Stage};
 use crate::outputs::{self, Output};
 use crate::staged::Staged;
 use crate::text_out::{self, TextOut};
@@ -88,6 +90,8 @@ pub struct RunArgs<'a> {
     pub steps: Option<u64>,
     pub csv: Option<&'a Path>,
     pub checkpoint_every: Option<u64>,
+    /// Worker threads for the forces (micelles only).
+    pub threads: Option<usize>,
     /// Thermo lines, log and JSON summary.
     pub watch: &'a crate::Watch,
     /// Replace existing outputs and discard leftover `.part` files.
@@ -167,8 +171,84 @@ fn open_outputs(
     Ok(Opened { recorder, csv, log })
 }
 
-/// Runs (or resumes) and records.
-pub fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
+/// Runs (or resumes) a file of either model: the spec, built file or checkpoint goes to its
+/// model's runner; `only` (the `micelle` alias) refuses the other model's files. Options of
+/// the other model are refused by name.
+pub fn dispatch(source: Source, args: &RunArgs, only: Option<Model>) -> Result<(), Failure> {
+    let (path, verb) = match source {
+        Source::Input(path, _, _) => (path, "run"),
+        Source::Checkpoint(path) => (path, "resume"),
+    };
+    let input = Input::detect(path)?;
+    match (&source, input.stage) {
+        (Source::Input(..), Stage::Spec | Stage::Built | Stage::Unknown)
+        | (Source::Checkpoint(_), Stage::Checkpoint | Stage::Unknown) => {}
+        (Source::Input(..), _) => {
+            return Err(input
+                .refuse(
+                    path,
+                    "run",
+                    "a spec (TOML, either model) or a file from `somersault build`",
+                )
+                .into());
+        }
+        (Source::Checkpoint(_), _) => {
+            return Err(input
+                .refuse(
+                    path,
+                    "resume",
+                    "a checkpoint (.ckpt) written by `run --checkpoint-every`",
+                )
+                .into());
+        }
+    }
+    let model = input.model_for(path, only, verb)?;
+    let not_for = |option: &str, why: &str| -> Failure {
+        format!(
+            "{option}: not an option of a {} {verb} ({}: {}); {why}",
+            model.name(),
+            path.display(),
+            input.describe()
+        )
+        .into()
+    };
+    match model {
+        Model::Hydra => {
+            if args.threads.is_some() {
+                return Err(not_for(
+                    "--threads",
+                    "a Hydra run steps on one thread (only the micelle forces run in parallel); leave it out",
+                ));
+            }
+            run(source, args)
+        }
+        Model::Micelle => {
+            if args.csv.is_some() {
+                return Err(not_for(
+                    "--csv",
+                    "a micelle run's observables are in its recording: `somersault analyze RUN.mcap -o RESULT.json --csv DIR` writes them as DIR/observables.csv",
+                ));
+            }
+            let source = match source {
+                Source::Input(_, _, source::Trial::Skip) => {
+                    return Err(not_for(
+                        "--no-trial",
+                        "the step trial is Hydra's (its time step comes from the stiffest bead); a micelle spec sets dynamics.dt",
+                    ));
+                }
+                Source::Input(path, sets, _) if input.stage == Stage::Built => {
+                    crate::cmd_micelle::Start::System(path, sets)
+                }
+                Source::Input(path, sets, _) => crate::cmd_micelle::Start::Spec(path, sets),
+                Source::Checkpoint(path) => crate::cmd_micelle::Start::Checkpoint(path),
+            };
+            crate::cmd_micelle::run(source, args)
+        }
+    }
+}
+
+/// Runs (or resumes) a Hydra network and records.
+fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let input = match source {
         Source::Input(input, _, _) | Source::Checkpoint(input) => input,
     };

@@ -1,5 +1,7 @@
 //! `somersault`: the command line. Each verb is one pipeline stage:
-//! spec → `build` → network → `run` → trajectory (MCAP) → `inspect`.
+//! spec → `build` → network or micelle system → `run` → trajectory (MCAP) → `inspect`,
+//! `analyze`. Every verb takes the files of every model and dispatches on the model the file
+//! declares (`kind.rs`); `somersault micelle …` is an alias kept for older scripts.
 
 mod cmd_analyze;
 mod cmd_build;
@@ -14,6 +16,7 @@ mod console;
 mod ending;
 mod exit;
 mod extxyz;
+mod kind;
 mod limits;
 mod outputs;
 mod signals;
@@ -49,11 +52,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build a network file from a spec.
+    /// Build a spec into the file `run` takes: a Hydra network (kind = "hydra") or a micelle
+    /// system (kind = "micelle": the placed monomers, pair terms and run plan).
     Build {
-        /// The spec (TOML).
+        /// The spec (TOML, either model).
         spec: PathBuf,
-        /// Where to write the network (postcard with a versioned header; a file, not `-`).
+        /// Where to write the network or system (postcard with a versioned header and a
+        /// CRC-32; a file, not `-`).
         #[arg(long, short)]
         out: PathBuf,
         /// Override a spec field: --set elasticity.alpha=1 (repeatable).
@@ -64,54 +69,62 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Run a spec or a built network and record the trajectory (MCAP).
+    /// Run a spec or a built file of either model and record the trajectory (MCAP): Hydra
+    /// (release, contraction, somersault) or micelles (equilibration, then shear).
     Run {
-        /// A spec (TOML) or a network file from `build`.
+        /// A spec (TOML, either model) or a file from `build` (a Hydra network or a micelle
+        /// system).
         input: PathBuf,
         /// Override a spec field (specs only; repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
-        /// Skip the step check by trial (docs/model.md section 5.1) and run even a step that
-        /// blows up in the first su, e.g. to record the blow-up; the spec records
+        /// Hydra only: skip the step check by trial (docs/model.md section 5.1) and run even a
+        /// step that blows up in the first su, e.g. to record the blow-up; the spec records
         /// trial_duration = 0.
         #[arg(long)]
         no_trial: bool,
         #[command(flatten)]
         output: RunOutput,
     },
-    /// Continue a run from a checkpoint written by `run --checkpoint-every`; the trajectory it
-    /// writes (from the checkpoint's step on) is bit-identical to the uninterrupted run's.
+    /// Continue a run of either model from a checkpoint written by `run --checkpoint-every`;
+    /// the trajectory it writes (from the checkpoint's step on) is bit-identical to the
+    /// uninterrupted run's.
     Resume {
-        /// The checkpoint file (.ckpt).
+        /// The checkpoint file (.ckpt, Hydra or micelle).
         checkpoint: PathBuf,
         #[command(flatten)]
         output: RunOutput,
     },
-    /// Check a spec and print the resolved form, or the first error.
+    /// Check a spec or a built file of either model and print the resolved spec (and the
+    /// run's estimate on stderr), or the first error.
     Validate {
-        /// The spec (TOML).
+        /// A spec (TOML, either model) or a file from `build`.
         spec: PathBuf,
         /// Override a spec field (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
     },
-    /// Print the simulation-unit table (Table 2.2) derived from a spec's units (default: the built-in inputs).
+    /// Print Hydra's simulation-unit table (Table 2.2) derived from a spec's units (default:
+    /// the built-in inputs). Hydra only: the micelle model is in reduced units.
     Units {
-        /// A spec whose `units` table to use.
+        /// A Hydra spec whose `units` table to use.
         spec: Option<PathBuf>,
         /// Override a spec field (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
     },
-    /// Measure a recorded run: phases, rise fit, power, threshold energy, junction force, bending.
+    /// Measure a recorded run of either model. Hydra: phases, rise fit, power, threshold
+    /// energy, junction force, bending; micelles: layer profiles against the linear shear
+    /// profile, chain statistics.
     Analyze {
         /// The .mcap trajectory (a recovered .mcap.part works too).
         file: PathBuf,
-        /// Where to write the result (versioned JSON, schemas/analysis-result.schema.json;
-        /// `-`: stdout).
+        /// Where to write the result (versioned JSON, Hydra:
+        /// schemas/analysis-result.schema.json; `-`: stdout).
         #[arg(long, short)]
         out: PathBuf,
-        /// Also write observables.csv and bending.csv into this folder.
+        /// Also write the CSV series into this folder: observables.csv and bending.csv
+        /// (Hydra), profile.csv and observables.csv (micelles).
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Print the result as JSON on stdout instead of the human-readable summary.
@@ -131,7 +144,8 @@ enum Command {
         #[command(subcommand)]
         command: ExportCommand,
     },
-    /// The wormlike-micelle model of chapter 5: run, resume, analyze.
+    /// Alias kept for older scripts: `micelle run | resume | analyze` are `run`, `resume` and
+    /// `analyze` (which take every model) restricted to micelle files.
     Micelle {
         #[command(subcommand)]
         command: MicelleCommand,
@@ -156,7 +170,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Summarise an MCAP trajectory: channels, counts, time span, metadata, finished or recovered.
+    /// Summarise an MCAP trajectory of either model: channels, counts, time span, metadata,
+    /// finished or recovered.
     Inspect {
         /// The .mcap file (or a .mcap.part left by an interrupted run).
         file: PathBuf,
@@ -171,7 +186,8 @@ enum ExportCommand {
     /// LAMMPS data file and input script: Hydra (bonds, drag, gravity, floor, anchors) or
     /// micelles (pair tables, Langevin; the shear phase with its walls in `in.shear`).
     Lammps {
-        /// The spec (TOML).
+        /// A spec (TOML, either model) or a file from `build` (a Hydra network or a micelle
+        /// system).
         spec: PathBuf,
         /// Output folder.
         #[arg(long, short)]
@@ -179,7 +195,8 @@ enum ExportCommand {
         /// Override a spec field (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
         sets: Vec<String>,
-        /// Start from the last state recorded in this run instead of the built start.
+        /// Micelles only: start from the last state recorded in this micelle run instead of
+        /// the built start.
         #[arg(long)]
         state: Option<PathBuf>,
         /// Steps of the LAMMPS run script (0: the Hydra spec's whole run; micelles: 10000).
@@ -216,9 +233,10 @@ enum ExportCommand {
 
 #[derive(Subcommand)]
 enum MicelleCommand {
-    /// Build the system of a micelle spec and run it (equilibration, then shear), recording MCAP.
+    /// `somersault run` for micelle files: build the system of a micelle spec (or take a
+    /// built system) and run it (equilibration, then shear), recording MCAP.
     Run {
-        /// The micelle spec (TOML, `kind = "micelle"`).
+        /// The micelle spec (TOML, `kind = "micelle"`) or a micelle system from `build`.
         spec: PathBuf,
         /// Override a spec field: --set shear.shear_rate=0.005 (repeatable).
         #[arg(long = "set", value_name = "FIELD=VALUE")]
@@ -226,14 +244,15 @@ enum MicelleCommand {
         #[command(flatten)]
         output: MicelleOutput,
     },
-    /// Continue a micelle run from its checkpoint, bit-identically.
+    /// `somersault resume` for micelle checkpoints: continue a micelle run, bit-identically.
     Resume {
         /// The checkpoint (.ckpt) written by `micelle run --checkpoint-every`.
         checkpoint: PathBuf,
         #[command(flatten)]
         output: MicelleOutput,
     },
-    /// Average the layer profiles and count chains in a recorded micelle run.
+    /// `somersault analyze` for micelle recordings: average the layer profiles and count
+    /// chains.
     Analyze {
         /// The .mcap recording.
         file: PathBuf,
@@ -300,10 +319,12 @@ struct Watch {
 }
 
 impl MicelleOutput {
-    fn args(&self) -> cmd_micelle::MicelleArgs<'_> {
-        cmd_micelle::MicelleArgs {
-            out: &self.out,
+    /// The options of the common `run` and `resume` (no CSV: micelle runs write none).
+    fn args(&self) -> cmd_run::RunArgs<'_> {
+        cmd_run::RunArgs {
+            out: Some(&self.out),
             steps: self.steps,
+            csv: None,
             checkpoint_every: self.checkpoint_every,
             threads: self.threads,
             watch: &self.watch,
@@ -316,20 +337,27 @@ impl MicelleOutput {
 #[derive(clap::Args)]
 struct RunOutput {
     /// Where to write the trajectory (.mcap, a file, not `-`); written as OUT.part until the
-    /// run ends. An existing OUT or OUT.part is refused (see --force).
+    /// run ends. An existing OUT or OUT.part is refused (see --force). Hydra runs may leave it
+    /// out (summary and --csv only); micelle runs need it.
     #[arg(long, short)]
     out: Option<PathBuf>,
-    /// Stop at this step (default: the spec's duration / time step); a run stopped before that
-    /// end is recorded as truncated and leaves a checkpoint if it writes them.
+    /// Stop at this step (default: the spec's duration / time step for Hydra, equilibration +
+    /// shear steps for micelles); a run stopped before that end is recorded as truncated and
+    /// leaves a checkpoint if it writes them.
     #[arg(long)]
     steps: Option<u64>,
-    /// Also write the observables as CSV to this file (as CSV.part until the run ends; the
-    /// last line, `# status: ...`, says how the run ended; `-`: stdout).
+    /// Hydra only: also write the observables as CSV to this file (as CSV.part until the run
+    /// ends; the last line, `# status: ...`, says how the run ended; `-`: stdout). Micelle
+    /// runs: `analyze RUN.mcap --csv DIR` writes their observables.csv.
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Write a checkpoint (OUT.ckpt, replaced each time) every N steps; needs --out.
     #[arg(long, value_name = "N")]
     checkpoint_every: Option<u64>,
+    /// Micelles only: worker threads for the forces (default: all cores); results do not
+    /// depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
     #[command(flatten)]
     watch: Watch,
     /// Replace existing outputs, and delete a leftover NAME.part that no run holds (by
@@ -345,6 +373,7 @@ impl RunOutput {
             steps: self.steps,
             csv: self.csv.as_deref(),
             checkpoint_every: self.checkpoint_every,
+            threads: self.threads,
             watch: &self.watch,
             force: self.force,
         }
@@ -408,13 +437,16 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
             sets,
             no_trial,
             output,
-        } => cmd_run::run(
+        } => cmd_run::dispatch(
             cmd_run::Source::Input(&input, &sets, source::Trial::from_skip(no_trial)),
             &output.args(),
+            None,
         ),
-        Command::Resume { checkpoint, output } => {
-            cmd_run::run(cmd_run::Source::Checkpoint(&checkpoint), &output.args())
-        }
+        Command::Resume { checkpoint, output } => cmd_run::dispatch(
+            cmd_run::Source::Checkpoint(&checkpoint),
+            &output.args(),
+            None,
+        ),
         Command::Validate { spec, sets } => Ok(cmd_build::validate(&spec, &sets)?),
         Command::Units { spec, sets } => Ok(cmd_units::units(spec.as_deref(), &sets)?),
         Command::Export { command } => match command {
@@ -441,12 +473,16 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
             )?),
         },
         Command::Micelle { command } => match command {
-            MicelleCommand::Run { spec, sets, output } => {
-                cmd_micelle::run(Some((&spec, &sets)), None, &output.args())
-            }
-            MicelleCommand::Resume { checkpoint, output } => {
-                cmd_micelle::run(None, Some(&checkpoint), &output.args())
-            }
+            MicelleCommand::Run { spec, sets, output } => cmd_run::dispatch(
+                cmd_run::Source::Input(&spec, &sets, source::Trial::Check),
+                &output.args(),
+                Some(kind::Model::Micelle),
+            ),
+            MicelleCommand::Resume { checkpoint, output } => cmd_run::dispatch(
+                cmd_run::Source::Checkpoint(&checkpoint),
+                &output.args(),
+                Some(kind::Model::Micelle),
+            ),
             MicelleCommand::Analyze {
                 file,
                 out,
@@ -454,7 +490,7 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
                 json,
                 readable_prefix,
                 force,
-            } => cmd_micelle::analyze(
+            } => cmd_analyze::dispatch(
                 &file,
                 &cmd_analyze::AnalyzeArgs {
                     out: &out,
@@ -463,6 +499,7 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
                     readable_prefix,
                     force,
                 },
+                Some(kind::Model::Micelle),
             ),
         },
         Command::Inspect { file, json } => cmd_inspect::inspect(&file, json),
@@ -486,7 +523,7 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
             json,
             readable_prefix,
             force,
-        } => cmd_analyze::analyze(
+        } => cmd_analyze::dispatch(
             &file,
             &cmd_analyze::AnalyzeArgs {
                 out: &out,
@@ -495,6 +532,7 @@ fn dispatch(command: Command) -> Result<(), exit::Failure> {
                 readable_prefix,
                 force,
             },
+            None,
         ),
     }
 }

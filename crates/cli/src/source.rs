@@ -1,19 +1,20 @@
-//! Loading what a command is given: a spec (TOML) or a built network file.
+//! Loading what a Hydra command is given: a spec (TOML) or a built network file (which model a
+//! file is, `kind.rs` says).
 
 use network::Network;
 use spec::hydra::HydraSpec;
 use std::path::Path;
 
-/// Whether the spec at `path` declares `kind = "micelle"` (anything else is read as Hydra,
-/// whose errors then name the fields).
-pub fn is_micelle_spec(path: &Path) -> Result<bool, String> {
-    let text = spec::read_text(path).map_err(|e| e.to_string())?;
-    Ok(text
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|t| t.get("kind").and_then(|k| k.as_str().map(String::from)))
-        .as_deref()
-        == Some("micelle"))
+/// Refuses `--set` for a built file (`what`: "network", "micelle system"): overrides apply
+/// to specs.
+pub fn refuse_sets(path: &Path, sets: &[String], what: &str) -> Result<(), String> {
+    if sets.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "{}: --set applies to specs; this is a built {what} (rebuild it from its spec with the overrides)",
+        path.display()
+    ))
 }
 
 /// Loads and validates a spec with overrides.
@@ -90,12 +91,7 @@ pub fn network_from(
 ) -> Result<(Network, Option<String>), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     if network::file::looks_like_network(&bytes) {
-        if !sets.is_empty() {
-            return Err(format!(
-                "{}: --set applies to specs; this is a built network (rebuild it from its spec with the overrides)",
-                path.display()
-            ));
-        }
+        refuse_sets(path, sets, "network")?;
         let net = network::file::from_bytes(&bytes, &path.display().to_string())
             .map_err(|e| e.to_string())?;
         if trial == Trial::Check {

@@ -1,6 +1,8 @@
 //! A built micelle system (chapter 5): monomer types and positions, the pair terms of eq.
 //! 5.1–5.2 per type pair, and the run plan. Plain data, written as framed postcard like a
-//! Hydra network, and attached to every micelle recording.
+//! Hydra network: as the system file of `somersault build` (magic `SMSLTMIC`, [`write`],
+//! [`read`]: checked like a network file, then validated by [`MicelleSystem::check`]), and
+//! attached to every micelle recording as `system.bin`.
 
 use serde::{Deserialize, Serialize};
 
@@ -110,4 +112,76 @@ impl MicelleSystem {
     pub fn to_bytes(&self) -> Vec<u8> {
         crate::frame::encode(&MAGIC, FORMAT_VERSION, self)
     }
+}
+
+/// Why a micelle system file could not be read or written: the file and what is wrong (which
+/// check failed, or the field at fault and what is allowed).
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {detail}")]
+pub struct SystemFileError {
+    /// The file.
+    pub path: String,
+    /// What is wrong.
+    pub detail: String,
+}
+
+/// True when the bytes start with the micelle system magic (or one a bit or two off it, in
+/// bytes that are not text: a damaged system file).
+pub fn looks_like_system(bytes: &[u8]) -> bool {
+    crate::frame::has_magic(bytes, &MAGIC)
+}
+
+/// Decodes a micelle system file (the [`crate::frame`]d postcard of [`MicelleSystem::to_bytes`],
+/// the same bytes a recording attaches as `system.bin`) and validates it
+/// ([`MicelleSystem::check`]); `path` names the source in errors.
+pub fn from_bytes(bytes: &[u8], path: &str) -> Result<MicelleSystem, SystemFileError> {
+    use crate::frame::FrameError;
+    let err = |detail: String| SystemFileError {
+        path: path.into(),
+        detail,
+    };
+    let sys: MicelleSystem =
+        crate::frame::decode(bytes, &MAGIC, FORMAT_VERSION).map_err(|e| {
+            err(match e {
+                FrameError::Magic(found) => format!(
+                    "not a somersault micelle system file (expected magic {:?}, found {found:?})",
+                    String::from_utf8_lossy(&MAGIC)
+                ),
+                FrameError::Version(found) => format!(
+                    "micelle system format version {found} is not supported (this build reads version {FORMAT_VERSION}); {}",
+                    if found < FORMAT_VERSION {
+                        "rebuild it from its spec with `somersault build`"
+                    } else {
+                        "it was written by a newer build of somersault: run it with that build"
+                    }
+                ),
+                FrameError::Damaged(detail) => {
+                    format!("the micelle system file is damaged ({detail}); rebuild it from its spec")
+                }
+                FrameError::Body(detail) => {
+                    format!("micelle system body does not decode ({detail})")
+                }
+            })
+        })?;
+    sys.check()
+        .map_err(|detail| err(format!("invalid micelle system: {detail}")))?;
+    Ok(sys)
+}
+
+/// Writes a micelle system file atomically (to `PATH.part`, then renamed).
+pub fn write(sys: &MicelleSystem, path: &std::path::Path) -> Result<(), SystemFileError> {
+    crate::frame::write_atomic(path, &sys.to_bytes()).map_err(|e| SystemFileError {
+        path: path.display().to_string(),
+        detail: e.to_string(),
+    })
+}
+
+/// Reads and validates a micelle system file.
+pub fn read(path: &std::path::Path) -> Result<MicelleSystem, SystemFileError> {
+    let shown = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| SystemFileError {
+        path: shown.clone(),
+        detail: format!("cannot read: {e}"),
+    })?;
+    from_bytes(&bytes, &shown)
 }

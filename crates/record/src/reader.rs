@@ -272,3 +272,33 @@ fn decode_state<T: serde::de::DeserializeOwned>(
 pub fn sane_prefix_for_tests(bytes: &[u8]) -> (usize, Option<String>) {
     crate::guard::sane_prefix(bytes)
 }
+
+/// How many bytes at the start of a recording [`declared_kind`] needs: the writer puts the
+/// metadata first, before the attachments and the first chunk.
+pub const KIND_PREFIX_LEN: usize = 1 << 16;
+
+/// The model a recording declares in its `run` metadata (`kind`: `"hydra"` or `"micelle"`),
+/// read from the records before the first chunk of `prefix`, the first bytes of the file
+/// ([`KIND_PREFIX_LEN`] are enough). `None` when `prefix` is not MCAP or no `run.kind` is
+/// there: recordings of the first builds (Hydra only) had none, and a damaged file may have
+/// lost it ([`read`] then says what is wrong).
+pub fn declared_kind(prefix: &[u8]) -> Option<String> {
+    if !prefix.starts_with(mcap::MAGIC) {
+        return None;
+    }
+    let reader = mcap::read::LinearReader::new_with_options(
+        prefix,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    )
+    .ok()?;
+    for record in reader {
+        match record {
+            Ok(mcap::records::Record::Metadata(m)) if m.name == "run" => {
+                return m.metadata.get("kind").cloned();
+            }
+            Ok(mcap::records::Record::Chunk { .. }) | Err(_) => return None,
+            Ok(_) => {}
+        }
+    }
+    None
+}
