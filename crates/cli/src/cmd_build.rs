@@ -107,9 +107,12 @@ pub fn validate(spec: &Path, sets: &[String]) -> Result<(), String> {
         (Stage::Built, Model::Micelle) => {
             source::refuse_sets(spec, sets, "micelle system")?;
             let sys = network::micelle::read(spec).map_err(|e| e.to_string())?;
-            let carried =
-                spec::micelle::MicelleSpec::from_toml(&sys.spec_toml, &spec.display().to_string(), &[])
-                    .map_err(|e| e.to_string())?;
+            let carried = spec::micelle::MicelleSpec::from_toml(
+                &sys.spec_toml,
+                &spec.display().to_string(),
+                &[],
+            )
+            .map_err(|e| e.to_string())?;
             let estimate = crate::limits::start_micelle(&carried, None, 0)?;
             (sys.spec_toml, estimate)
         }

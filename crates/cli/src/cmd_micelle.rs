@@ -11,8 +11,8 @@ use crate::outputs::{self, Output};
 
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
-use record::micelle::MicelleRecorder;
 use network::micelle::MicelleSystem;
+use record::micelle::MicelleRecorder;
 use spec::micelle::MicelleSpec;
 use std::path::Path;
 use std::sync::Arc;
@@ -391,8 +391,7 @@ impl Summary<'_> {
 /// Loads a micelle spec with overrides and builds its system.
 pub fn build_spec(path: &Path, sets: &[String]) -> Result<(MicelleSpec, MicelleSystem), String> {
     let spec = MicelleSpec::load(path, sets).map_err(|e| e.to_string())?;
-    let sys =
-        model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
+    let sys = model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((spec, sys))
 }
 

@@ -163,7 +163,10 @@ impl Input {
             Stage::Recording => format!(
                 "`somersault analyze {p} -o RESULT.json` measures it, `somersault inspect {p}` lists it"
             ),
-            Stage::Unknown => "somersault reads specs (TOML), built files, checkpoints and recordings (MCAP)".into(),
+            Stage::Unknown => {
+                "somersault reads specs (TOML), built files, checkpoints and recordings (MCAP)"
+                    .into()
+            }
         }
     }
 

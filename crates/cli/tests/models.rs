@@ -51,7 +51,12 @@ fn refused(dir: &Path, args: &[&dyn AsRef<std::ffi::OsStr>], needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "{n:?} not in: {err}");
     }
-    for bad in ["unknown field", "panicked", "missing field", "does not decode"] {
+    for bad in [
+        "unknown field",
+        "panicked",
+        "missing field",
+        "does not decode",
+    ] {
         assert!(!err.contains(bad), "{bad:?} in: {err}");
     }
 }
@@ -151,7 +156,10 @@ fn every_verb_takes_a_micelle_file() {
     // the spec run directly, and through the alias, records the same bytes
     ok(
         &dir,
-        &with(&[&"run", &spec, &"-o", &"spec.mcap", &"--quiet"], &SMALL_MICELLE),
+        &with(
+            &[&"run", &spec, &"-o", &"spec.mcap", &"--quiet"],
+            &SMALL_MICELLE,
+        ),
     );
     ok(
         &dir,
@@ -164,10 +172,20 @@ fn every_verb_takes_a_micelle_file() {
     assert!(sys == std::fs::read(dir.join("spec.mcap")).expect("spec.mcap"));
     assert!(sys == std::fs::read(dir.join("alias.mcap")).expect("alias.mcap"));
     // resume (common verb and alias) ends with the uninterrupted run's last state
-    ok(&dir, &[&"resume", &"sys.ckpt", &"-o", &"rest.mcap", &"--quiet"]);
     ok(
         &dir,
-        &[&"micelle", &"resume", &"sys.ckpt", &"-o", &"rest2.mcap", &"--quiet"],
+        &[&"resume", &"sys.ckpt", &"-o", &"rest.mcap", &"--quiet"],
+    );
+    ok(
+        &dir,
+        &[
+            &"micelle",
+            &"resume",
+            &"sys.ckpt",
+            &"-o",
+            &"rest2.mcap",
+            &"--quiet",
+        ],
     );
     let a = record::reader::read(&dir.join("sys.mcap")).expect("whole");
     let b = record::reader::read(&dir.join("rest.mcap")).expect("rest");
@@ -179,16 +197,39 @@ fn every_verb_takes_a_micelle_file() {
     );
     ok(
         &dir,
-        &[&"analyze", &"sys.mcap", &"-o", &"r.json", &"--csv", &"series", &"--quiet"],
+        &[
+            &"analyze",
+            &"sys.mcap",
+            &"-o",
+            &"r.json",
+            &"--csv",
+            &"series",
+            &"--quiet",
+        ],
     );
     assert!(dir.join("series/profile.csv").exists() && dir.join("series/observables.csv").exists());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("r.json")).expect("r.json"))
             .expect("json");
     assert_eq!(json["monomers"], 654);
-    ok(&dir, &[&"micelle", &"analyze", &"sys.mcap", &"-o", &"r2.json", &"--quiet"]);
+    ok(
+        &dir,
+        &[
+            &"micelle",
+            &"analyze",
+            &"sys.mcap",
+            &"-o",
+            &"r2.json",
+            &"--quiet",
+        ],
+    );
     // export lammps from the system file and from the spec: the same data file
-    ok(&dir, &[&"export", &"lammps", &"m.sys", &"-o", &"lmp-sys", &"--quiet"]);
+    ok(
+        &dir,
+        &[
+            &"export", &"lammps", &"m.sys", &"-o", &"lmp-sys", &"--quiet",
+        ],
+    );
     ok(
         &dir,
         &with(
@@ -200,7 +241,17 @@ fn every_verb_takes_a_micelle_file() {
         std::fs::read(dir.join("lmp-sys/micelle.data")).expect("data"),
         std::fs::read(dir.join("lmp-spec/micelle.data")).expect("data")
     );
-    ok(&dir, &[&"export", &"xyz", &"sys.mcap", &"-o", &"m.extxyz", &"--quiet"]);
+    ok(
+        &dir,
+        &[
+            &"export",
+            &"xyz",
+            &"sys.mcap",
+            &"-o",
+            &"m.extxyz",
+            &"--quiet",
+        ],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -210,18 +261,38 @@ fn every_verb_takes_a_hydra_file() {
     let spec = hydra_spec();
     ok(&dir, &[&"validate", &spec]);
     ok(&dir, &[&"units", &spec]);
-    ok(&dir, &with(&[&"build", &spec, &"-o", &"h.net"], &SMALL_HYDRA));
+    ok(
+        &dir,
+        &with(&[&"build", &spec, &"-o", &"h.net"], &SMALL_HYDRA),
+    );
     let checked = ok(&dir, &[&"validate", &"h.net"]);
     assert!(checked.contains("valid: a Hydra network file"), "{checked}");
     ok(
         &dir,
-        &[&"run", &"h.net", &"-o", &"h.mcap", &"--checkpoint-every", &"20", &"--quiet"],
+        &[
+            &"run",
+            &"h.net",
+            &"-o",
+            &"h.mcap",
+            &"--checkpoint-every",
+            &"20",
+            &"--quiet",
+        ],
     );
-    ok(&dir, &[&"resume", &"h.ckpt", &"-o", &"rest.mcap", &"--quiet"]);
+    ok(
+        &dir,
+        &[&"resume", &"h.ckpt", &"-o", &"rest.mcap", &"--quiet"],
+    );
     assert!(ok(&dir, &[&"inspect", &"h.mcap"]).contains("kind = hydra"));
     ok(&dir, &[&"analyze", &"h.mcap", &"-o", &"h.json", &"--quiet"]);
-    ok(&dir, &[&"export", &"lammps", &"h.net", &"-o", &"lmp", &"--quiet"]);
-    ok(&dir, &[&"export", &"xyz", &"h.mcap", &"-o", &"h.extxyz", &"--quiet"]);
+    ok(
+        &dir,
+        &[&"export", &"lammps", &"h.net", &"-o", &"lmp", &"--quiet"],
+    );
+    ok(
+        &dir,
+        &[&"export", &"xyz", &"h.mcap", &"-o", &"h.extxyz", &"--quiet"],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -229,27 +300,56 @@ fn every_verb_takes_a_hydra_file() {
 fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
     let dir = tmp("wrong");
     let (m, h) = (micelle_spec(), hydra_spec());
-    ok(&dir, &with(&[&"build", &m, &"-o", &"m.sys"], &SMALL_MICELLE));
+    ok(
+        &dir,
+        &with(&[&"build", &m, &"-o", &"m.sys"], &SMALL_MICELLE),
+    );
     ok(&dir, &with(&[&"build", &h, &"-o", &"h.net"], &SMALL_HYDRA));
     ok(
         &dir,
-        &[&"run", &"m.sys", &"-o", &"m.mcap", &"--checkpoint-every", &"60", &"--quiet"],
+        &[
+            &"run",
+            &"m.sys",
+            &"-o",
+            &"m.mcap",
+            &"--checkpoint-every",
+            &"60",
+            &"--quiet",
+        ],
     );
     ok(
         &dir,
-        &[&"run", &"h.net", &"-o", &"h.mcap", &"--checkpoint-every", &"20", &"--quiet"],
+        &[
+            &"run",
+            &"h.net",
+            &"-o",
+            &"h.mcap",
+            &"--checkpoint-every",
+            &"20",
+            &"--quiet",
+        ],
     );
     // a verb that does not apply to the model
     refused(
         &dir,
         &[&"units", &m],
-        &["micelle spec", "`somersault units`", "Hydra", "reduced units", "somersault validate"],
+        &[
+            "micelle spec",
+            "`somersault units`",
+            "Hydra",
+            "reduced units",
+            "somersault validate",
+        ],
     );
     // the alias given the other model's file names the common verb
     refused(
         &dir,
         &[&"micelle", &"run", &h, &"-o", &"x.mcap"],
-        &["Hydra spec", "`somersault micelle run`", "use `somersault run"],
+        &[
+            "Hydra spec",
+            "`somersault micelle run`",
+            "use `somersault run",
+        ],
     );
     refused(
         &dir,
@@ -270,7 +370,11 @@ fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
     refused(
         &dir,
         &[&"run", &"m.mcap", &"-o", &"x.mcap"],
-        &["micelle recording", "`somersault run` takes", "somersault analyze m.mcap"],
+        &[
+            "micelle recording",
+            "`somersault run` takes",
+            "somersault analyze m.mcap",
+        ],
     );
     refused(
         &dir,
@@ -280,20 +384,36 @@ fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
     refused(
         &dir,
         &[&"resume", &"m.sys", &"-o", &"x.mcap"],
-        &["micelle system file", "`somersault resume` takes a checkpoint", "somersault run m.sys"],
+        &[
+            "micelle system file",
+            "`somersault resume` takes a checkpoint",
+            "somersault run m.sys",
+        ],
     );
     refused(
         &dir,
         &[&"analyze", &m, &"-o", &"x.json"],
-        &["micelle spec", "`somersault analyze` takes a recording", "somersault run"],
+        &[
+            "micelle spec",
+            "`somersault analyze` takes a recording",
+            "somersault run",
+        ],
     );
-    refused(&dir, &[&"inspect", &"h.ckpt"], &["Hydra checkpoint", "`somersault inspect`"]);
+    refused(
+        &dir,
+        &[&"inspect", &"h.ckpt"],
+        &["Hydra checkpoint", "`somersault inspect`"],
+    );
     refused(
         &dir,
         &[&"build", &"m.sys", &"-o", &"y.sys"],
         &["micelle system file", "`somersault build` takes a spec"],
     );
-    refused(&dir, &[&"validate", &"h.mcap"], &["Hydra recording", "`somersault validate`"]);
+    refused(
+        &dir,
+        &[&"validate", &"h.mcap"],
+        &["Hydra recording", "`somersault validate`"],
+    );
     refused(
         &dir,
         &[&"export", &"lammps", &"m.mcap", &"-o", &"lmp"],
@@ -328,14 +448,19 @@ fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
         &["foo.toml", "kind", "\"hydra\"", "\"micelle\""],
     );
     // nothing was written by a refused verb
-    assert!(!dir.join("x.mcap").exists() && !dir.join("x.json").exists() && !dir.join("y.sys").exists());
+    assert!(
+        !dir.join("x.mcap").exists() && !dir.join("x.json").exists() && !dir.join("y.sys").exists()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn outputs_of_earlier_builds_still_read() {
     let dir = tmp("old");
-    ok(&dir, &with(&[&"build", &hydra_spec(), &"-o", &"h.net"], &SMALL_HYDRA));
+    ok(
+        &dir,
+        &with(&[&"build", &hydra_spec(), &"-o", &"h.net"], &SMALL_HYDRA),
+    );
     ok(&dir, &[&"run", &"h.net", &"-o", &"h.mcap", &"--quiet"]);
     // a Hydra recording of the first builds had no run.kind: analysed as Hydra
     let net = network::file::read(&dir.join("h.net")).expect("network");
@@ -363,8 +488,14 @@ fn outputs_of_earlier_builds_still_read() {
             message: status["message"].clone(),
         })
         .expect("finish");
-    ok(&dir, &[&"analyze", &"h.mcap", &"-o", &"new.json", &"--quiet"]);
-    ok(&dir, &[&"analyze", &"old.mcap", &"-o", &"old.json", &"--quiet"]);
+    ok(
+        &dir,
+        &[&"analyze", &"h.mcap", &"-o", &"new.json", &"--quiet"],
+    );
+    ok(
+        &dir,
+        &[&"analyze", &"old.mcap", &"-o", &"old.json", &"--quiet"],
+    );
     let read = |p: &str| -> serde_json::Value {
         let mut v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join(p)).expect("json"))
@@ -377,13 +508,20 @@ fn outputs_of_earlier_builds_still_read() {
     // the system attached to a micelle recording is a micelle system file `run` takes
     ok(
         &dir,
-        &with(&[&"run", &micelle_spec(), &"-o", &"m.mcap", &"--quiet"], &SMALL_MICELLE),
+        &with(
+            &[&"run", &micelle_spec(), &"-o", &"m.mcap", &"--quiet"],
+            &SMALL_MICELLE,
+        ),
     );
     let rec = record::reader::read(&dir.join("m.mcap")).expect("micelle recording");
     std::fs::write(dir.join("attached.sys"), &rec.attachments["system.bin"]).expect("write");
-    ok(&dir, &[&"run", &"attached.sys", &"-o", &"again.mcap", &"--quiet"]);
+    ok(
+        &dir,
+        &[&"run", &"attached.sys", &"-o", &"again.mcap", &"--quiet"],
+    );
     assert!(
-        std::fs::read(dir.join("m.mcap")).expect("m") == std::fs::read(dir.join("again.mcap")).expect("again")
+        std::fs::read(dir.join("m.mcap")).expect("m")
+            == std::fs::read(dir.join("again.mcap")).expect("again")
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -391,14 +529,24 @@ fn outputs_of_earlier_builds_still_read() {
 #[test]
 fn a_damaged_or_foreign_system_file_is_refused_with_what_is_wrong() {
     let dir = tmp("badsys");
-    ok(&dir, &with(&[&"build", &micelle_spec(), &"-o", &"m.sys"], &SMALL_MICELLE));
+    ok(
+        &dir,
+        &with(
+            &[&"build", &micelle_spec(), &"-o", &"m.sys"],
+            &SMALL_MICELLE,
+        ),
+    );
     let bytes = std::fs::read(dir.join("m.sys")).expect("sys");
     // a flipped bit in the payload: damaged
     let mut flipped = bytes.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 4;
     std::fs::write(dir.join("flip.sys"), &flipped).expect("write");
-    refused(&dir, &[&"run", &"flip.sys", &"-o", &"x.mcap"], &["flip.sys", "damaged"]);
+    refused(
+        &dir,
+        &[&"run", &"flip.sys", &"-o", &"x.mcap"],
+        &["flip.sys", "damaged"],
+    );
     // another version
     let mut newer = bytes.clone();
     newer[8] = 9;
@@ -412,6 +560,10 @@ fn a_damaged_or_foreign_system_file_is_refused_with_what_is_wrong() {
     let mut sys = network::micelle::read(&dir.join("m.sys")).expect("system");
     sys.types[3] = 7;
     std::fs::write(dir.join("bad.sys"), sys.to_bytes()).expect("write");
-    refused(&dir, &[&"run", &"bad.sys", &"-o", &"x.mcap"], &["bad.sys", "types[3]", "allowed"]);
+    refused(
+        &dir,
+        &[&"run", &"bad.sys", &"-o", &"x.mcap"],
+        &["bad.sys", "types[3]", "allowed"],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
