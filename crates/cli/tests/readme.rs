@@ -69,7 +69,7 @@ fn the_using_it_block_of_the_readme_runs_as_written() {
         })
         .collect();
     assert!(
-        lines.iter().any(|l| l.contains("micelle run")) && lines.len() >= 15,
+        lines.iter().any(|l| l.contains("run mic.sys")) && lines.len() >= 15,
         "the block lost its commands: {lines:?}"
     );
     let mut script = String::from("set -eu\n");
@@ -106,11 +106,13 @@ fn the_using_it_block_of_the_readme_runs_as_written() {
         "result.json",
         "result-copy.json",
         "series/observables.csv",
+        "mic.sys",
         "mic.mcap",
         "mic.ckpt",
         "mic-rest.mcap",
         "mic.json",
         "mic/profile.csv",
+        "mic-alias.json",
         "kv.mcap",
         "lmp/in.hydra",
     ] {
