@@ -49,7 +49,8 @@ pub enum Stage {
     Checkpoint,
     /// A recorded run (MCAP).
     Recording,
-    /// None of these: text that is not a TOML table, or bytes of no kind somersault writes.
+    /// None of these: text that is not a TOML table, bytes of no kind somersault writes, or a
+    /// recording whose first records do not read or name no model (damage).
     /// Each verb hands it to the reader of what it takes, whose error says what is wrong
     /// (the spec loader names the line, the recording reader says it is not MCAP).
     Unknown,
@@ -79,16 +80,16 @@ impl Input {
             .read_to_end(&mut bytes)
             .map_err(cannot)?;
         if network::frame::has_magic(&bytes, &MCAP_MAGIC) {
-            let model = match record::reader::declared_kind(&bytes).as_deref() {
-                Some("micelle") => Model::Micelle,
-                // no kind: a Hydra recording of the first builds (or a damaged file, which
-                // the verb's reader reports)
-                _ => Model::Hydra,
+            let (stage, model) = match record::reader::declared_kind(&bytes) {
+                Ok(Some(kind)) if kind == "micelle" => (Stage::Recording, Model::Micelle),
+                // no kind: a Hydra recording of the first builds
+                Ok(None) => (Stage::Recording, Model::Hydra),
+                Ok(Some(kind)) if kind == "hydra" => (Stage::Recording, Model::Hydra),
+                // a kind of no model, or records before the first chunk that do not read:
+                // damage, which the verb's reader reports
+                Ok(Some(_)) | Err(_) => (Stage::Unknown, Model::Hydra),
             };
-            return Ok(Input {
-                stage: Stage::Recording,
-                model,
-            });
+            return Ok(Input { stage, model });
         }
         file.read_to_end(&mut bytes).map_err(cannot)?;
         let binary = [

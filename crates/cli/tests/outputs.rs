@@ -90,12 +90,16 @@ fn no_verb_writes_over_one_of_its_inputs_however_it_is_named() {
         vec![&"run", &spec, &"--steps", &"10", &"--csv", &spec],
         vec![&"build", &spec, &"--out", &spec],
         vec![&"analyze", &mcap, &"--out", &mcap],
-        vec![&"micelle", &"analyze", &mcap, &"--out", &mcap],
         vec![&"resume", &ckpt, &"--steps", &"10", &"--out", &ckpt],
     ];
     for args in &cases {
         refused(&somersault(args), &["is the input"]);
     }
+    // the micelle alias refuses a Hydra recording before it looks at its outputs
+    refused(
+        &somersault(&[&"micelle", &"analyze", &mcap, &"--out", &mcap]),
+        &["Hydra recording", "somersault analyze"],
+    );
     // a symlink and a hard link to the spec are the spec, even with --force
     let link = dir.join("link.mcap");
     let hard = dir.join("hard.mcap");

@@ -279,26 +279,24 @@ pub const KIND_PREFIX_LEN: usize = 1 << 16;
 
 /// The model a recording declares in its `run` metadata (`kind`: `"hydra"` or `"micelle"`),
 /// read from the records before the first chunk of `prefix`, the first bytes of the file
-/// ([`KIND_PREFIX_LEN`] are enough). `None` when `prefix` is not MCAP or no `run.kind` is
-/// there: recordings of the first builds (Hydra only) had none, and a damaged file may have
-/// lost it ([`read`] then says what is wrong).
-pub fn declared_kind(prefix: &[u8]) -> Option<String> {
-    if !prefix.starts_with(mcap::MAGIC) {
-        return None;
-    }
+/// ([`KIND_PREFIX_LEN`] are enough). `Ok(None)` when those records read but declare no
+/// `run.kind` (recordings of the first builds, Hydra only, had none); `Err` when they do not
+/// read (not MCAP, or damaged: [`read`] then says what is wrong).
+pub fn declared_kind(prefix: &[u8]) -> Result<Option<String>, String> {
     let reader = mcap::read::LinearReader::new_with_options(
         prefix,
         mcap::read::Options::IgnoreEndMagic.into(),
     )
-    .ok()?;
+    .map_err(|e| e.to_string())?;
     for record in reader {
         match record {
             Ok(mcap::records::Record::Metadata(m)) if m.name == "run" => {
-                return m.metadata.get("kind").cloned();
+                return Ok(m.metadata.get("kind").cloned());
             }
-            Ok(mcap::records::Record::Chunk { .. }) | Err(_) => return None,
+            Ok(mcap::records::Record::Chunk { .. }) => return Ok(None),
             Ok(_) => {}
+            Err(e) => return Err(e.to_string()),
         }
     }
-    None
+    Ok(None)
 }
