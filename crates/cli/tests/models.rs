@@ -110,6 +110,49 @@ fn with<'a>(
     v
 }
 
+/// Builds the small Hydra into `h.net` and runs it into `h.mcap`, with `h.ckpt`.
+fn hydra_run(dir: &Path) {
+    ok(
+        dir,
+        &with(&[&"build", &hydra_spec(), &"-o", &"h.net"], &SMALL_HYDRA),
+    );
+    ok(
+        dir,
+        &[
+            &"run",
+            &"h.net",
+            &"-o",
+            &"h.mcap",
+            &"--checkpoint-every",
+            &"20",
+            &"--quiet",
+        ],
+    );
+}
+
+/// Builds the small micelle system into `m.sys` and runs it into `m.mcap`, with `m.ckpt`.
+fn micelle_run(dir: &Path) {
+    ok(
+        dir,
+        &with(
+            &[&"build", &micelle_spec(), &"-o", &"m.sys"],
+            &SMALL_MICELLE,
+        ),
+    );
+    ok(
+        dir,
+        &[
+            &"run",
+            &"m.sys",
+            &"-o",
+            &"m.mcap",
+            &"--checkpoint-every",
+            &"60",
+            &"--quiet",
+        ],
+    );
+}
+
 #[test]
 fn every_verb_takes_a_micelle_file() {
     let dir = tmp("micelle");
@@ -261,24 +304,9 @@ fn every_verb_takes_a_hydra_file() {
     let spec = hydra_spec();
     ok(&dir, &[&"validate", &spec]);
     ok(&dir, &[&"units", &spec]);
-    ok(
-        &dir,
-        &with(&[&"build", &spec, &"-o", &"h.net"], &SMALL_HYDRA),
-    );
+    hydra_run(&dir);
     let checked = ok(&dir, &[&"validate", &"h.net"]);
     assert!(checked.contains("valid: a Hydra network file"), "{checked}");
-    ok(
-        &dir,
-        &[
-            &"run",
-            &"h.net",
-            &"-o",
-            &"h.mcap",
-            &"--checkpoint-every",
-            &"20",
-            &"--quiet",
-        ],
-    );
     ok(
         &dir,
         &[&"resume", &"h.ckpt", &"-o", &"rest.mcap", &"--quiet"],
@@ -300,35 +328,8 @@ fn every_verb_takes_a_hydra_file() {
 fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
     let dir = tmp("wrong");
     let (m, h) = (micelle_spec(), hydra_spec());
-    ok(
-        &dir,
-        &with(&[&"build", &m, &"-o", &"m.sys"], &SMALL_MICELLE),
-    );
-    ok(&dir, &with(&[&"build", &h, &"-o", &"h.net"], &SMALL_HYDRA));
-    ok(
-        &dir,
-        &[
-            &"run",
-            &"m.sys",
-            &"-o",
-            &"m.mcap",
-            &"--checkpoint-every",
-            &"60",
-            &"--quiet",
-        ],
-    );
-    ok(
-        &dir,
-        &[
-            &"run",
-            &"h.net",
-            &"-o",
-            &"h.mcap",
-            &"--checkpoint-every",
-            &"20",
-            &"--quiet",
-        ],
-    );
+    hydra_run(&dir);
+    micelle_run(&dir);
     // a verb that does not apply to the model
     refused(
         &dir,
@@ -457,11 +458,7 @@ fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
 #[test]
 fn outputs_of_earlier_builds_still_read() {
     let dir = tmp("old");
-    ok(
-        &dir,
-        &with(&[&"build", &hydra_spec(), &"-o", &"h.net"], &SMALL_HYDRA),
-    );
-    ok(&dir, &[&"run", &"h.net", &"-o", &"h.mcap", &"--quiet"]);
+    hydra_run(&dir);
     // a Hydra recording of the first builds had no run.kind: analysed as Hydra
     let net = network::file::read(&dir.join("h.net")).expect("network");
     let rec = record::reader::read(&dir.join("h.mcap")).expect("recording");
