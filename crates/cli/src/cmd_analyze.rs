@@ -3,7 +3,7 @@
 
 use crate::console::say;
 use crate::exit::Failure;
-use crate::kind::{Input, Model, Stage};
+use crate::kind::{Input, Model};
 use crate::outputs::{self, Output};
 use crate::text_out::{self, TextOut};
 use std::path::Path;
@@ -158,16 +158,10 @@ pub fn read_and_analyse<R: serde::Serialize>(
     Ok((rec, result, json))
 }
 
-/// What `analyze` (and `inspect`) take.
-pub const RECORDING: &str = "a recording (.mcap, or the .mcap.part of an interrupted run)";
-
 /// Analyses a recording of either model, by the `kind` its metadata declares; `only` (the
 /// `micelle` alias) refuses the other model's recordings.
 pub fn dispatch(file: &Path, args: &AnalyzeArgs, only: Option<Model>) -> Result<(), Failure> {
-    let input = Input::detect(file)?;
-    if !matches!(input.stage, Stage::Recording | Stage::Unknown) {
-        return Err(input.refuse(file, "analyze", RECORDING).into());
-    }
+    let input = Input::recording(file, "analyze")?;
     match input.model_for(file, only, "analyze")? {
         Model::Hydra => analyze(file, args),
         Model::Micelle => crate::cmd_micelle::analyze(file, args),

@@ -75,6 +75,7 @@ pub fn xyz(file: &Path, out: &Path, select: &Selection, force: bool) -> Result<(
                 .into(),
         );
     }
+    crate::kind::Input::recording(file, "export xyz")?;
     let to_stdout = out.as_os_str() == "-";
     let mut sink = if to_stdout {
         Sink::Stdout(std::io::BufWriter::new(std::io::stdout().lock()))

@@ -36,15 +36,7 @@ fn state_of(rec: &record::reader::Recording) -> String {
 /// Prints channels, counts, time span, metadata and whether the file was finished. A damaged
 /// file is listed up to its damage, then reported as an error (non-zero exit).
 pub fn inspect(file: &Path, json: bool) -> Result<(), Failure> {
-    let input = crate::kind::Input::detect(file)?;
-    if !matches!(
-        input.stage,
-        crate::kind::Stage::Recording | crate::kind::Stage::Unknown
-    ) {
-        return Err(input
-            .refuse(file, "inspect", crate::cmd_analyze::RECORDING)
-            .into());
-    }
+    crate::kind::Input::recording(file, "inspect")?;
     let rec = record::reader::read(file).map_err(|e| e.to_string())?;
     if json {
         print_json(file, &rec)?;

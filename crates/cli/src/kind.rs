@@ -182,6 +182,20 @@ impl Input {
         )
     }
 
+    /// Detects the file at `path` for a verb that reads recordings (`analyze`, `inspect`,
+    /// `export xyz`): any other kind of file is refused, naming the verb that takes it.
+    pub fn recording(path: &Path, verb: &str) -> Result<Input, String> {
+        let input = Input::detect(path)?;
+        match input.stage {
+            Stage::Recording | Stage::Unknown => Ok(input),
+            _ => Err(input.refuse(
+                path,
+                verb,
+                "a recording (.mcap, or the .mcap.part of an interrupted run)",
+            )),
+        }
+    }
+
     /// The model to run the verb for: the file's, refused when it is not `expected` (the
     /// `somersault micelle …` alias) with an error naming the common verb that takes it. A
     /// file of unknown kind goes to the expected model's reader (Hydra's by default).

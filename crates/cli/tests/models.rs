@@ -417,6 +417,14 @@ fn a_file_of_the_wrong_kind_is_refused_naming_the_verb_that_takes_it() {
     );
     refused(
         &dir,
+        &[&"export", &"xyz", &"h.net", &"-o", &"x.xyz"],
+        &[
+            "Hydra network file",
+            "`somersault export xyz` takes a recording",
+        ],
+    );
+    refused(
+        &dir,
         &[&"export", &"lammps", &"m.mcap", &"-o", &"lmp"],
         &["micelle recording", "`somersault export lammps`"],
     );
