@@ -1,7 +1,7 @@
 //! A built micelle system (chapter 5): monomer types and positions, the pair terms of eq.
 //! 5.1–5.2 per type pair, and the run plan. Plain data, written as framed postcard like a
-//! Hydra network: as the system file of `somersault build` (magic `SMSLTMIC`, [`write`],
-//! [`read`]: checked like a network file, then validated by [`MicelleSystem::check`]), and
+//! Hydra network: as the system file of `somersault build` (magic `SMSLTMIC`, [`write()`],
+//! [`read()`]: checked like a network file, then validated by [`MicelleSystem::check`]), and
 //! attached to every micelle recording as `system.bin`.
 
 use serde::{Deserialize, Serialize};
