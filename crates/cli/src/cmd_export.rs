@@ -112,6 +112,14 @@ pub fn lammps(
         }
     };
     let every = (steps / 10).max(1);
+    // the layer thermostat, friction reference and profile cadence are the spec's (a built
+    // system carries the spec it was built from)
+    let spec = spec::micelle::MicelleSpec::from_toml(
+        &sys.spec_toml,
+        &spec_path.display().to_string(),
+        &[],
+    )
+    .map_err(|e| e.to_string())?;
     write_files(
         dir,
         &[
