@@ -79,7 +79,7 @@ fn the_options_of_every_subcommand_are_the_documented_ones() {
     };
     assert_eq!(
         longs("reproduce"),
-        ["merge", "only", "out", "plan", "quick", "quiet", "shard"]
+        ["long", "merge", "only", "out", "plan", "quick", "quiet", "shard"]
     );
     assert_eq!(
         longs("bench"),
@@ -181,7 +181,7 @@ fn the_values_reach_the_subcommands() {
     };
     assert_eq!(
         format!("{a:?}"),
-        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false }"#
+        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false, long: false }"#
     );
     let Ok(Cli {
         command: super::Command::Bench(b),
