@@ -31,6 +31,7 @@ use crate::layers::{LayerMoments, LayerThermostat, Layers};
 use crate::noise::NoiseSource;
 use crate::pair::forces::PairForces;
 use crate::simbox::SimBox;
+use crate::stress::LayerStress;
 use crate::{BlowUp, FINITE_CHECK_EVERY, Vec3};
 use rayon::prelude::*;
 
@@ -237,6 +238,22 @@ impl MicelleSim {
     /// Total pair energy.
     pub fn potential_energy(&mut self) -> f64 {
         self.forces.energy(&self.state.x, &self.bx)
+    }
+
+    /// The per-layer stress sums of the current state into `stress`: the kinetic part of the
+    /// free monomers relative to their layer's mean velocity and the pair virial with
+    /// Irving–Kirkwood slab shares ([`crate::stress`]). A pass of its own over the neighbour
+    /// list (current after every step), so steps that do not sample cost nothing extra.
+    pub fn layer_stress(&mut self, layers: &Layers, stress: &mut LayerStress) {
+        stress.gather_kinetic(
+            layers,
+            &self.state.x,
+            &self.state.v,
+            &self.free,
+            self.params.mass,
+        );
+        self.forces
+            .layer_virial(&self.state.x, &self.bx, layers, &mut stress.virial);
     }
 
     /// Advances one step.

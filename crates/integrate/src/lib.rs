@@ -40,6 +40,7 @@ pub mod noise;
 pub mod pair;
 pub mod simbox;
 pub mod springs;
+pub mod stress;
 pub mod verlet;
 
 use force::ForceSet;

@@ -1,6 +1,6 @@
 //! Short-ranged pair forces between typed particles: the potentials of chapter 5
 //! ([`potential`]), Verlet neighbour lists built from cell lists ([`list`]), and the force
-//! evaluation ([`forces`]).
+//! evaluation ([`forces`]); the per-layer virial of the pair forces for the stress ([`virial`]).
 //!
 //! Forces are computed over a half neighbour list (each pair once, Newton's third law) over
 //! particles sorted by space, cut into slabs one list radius thick: the even slabs in
@@ -11,3 +11,4 @@
 pub mod forces;
 pub mod list;
 pub mod potential;
+pub mod virial;

@@ -16,8 +16,8 @@ pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
 /// carries the payload's length and CRC-32).
 pub const VERSION: u32 = 3;
 /// Format version of micelle checkpoints (2: the header carries the payload's length and
-/// CRC-32).
-pub const MICELLE_VERSION: u32 = 2;
+/// CRC-32; 3: the profile block carries the stress sums).
+pub const MICELLE_VERSION: u32 = 3;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {

@@ -3,9 +3,12 @@
 //!
 //! Per step the runner advances the simulation ([`integrate::langevin`] gives the order
 //! inside a step), then fires, in this order: the profile sample (every `profile_every` shear
-//! steps), the observables (every `observables_every`; the layer arrays are the means of the
-//! profile samples since the previous observables), the scene, the state, and the checkpoint
-//! callback. The first and last states are always recorded.
+//! steps), the stress sample (every `stress_every` shear steps: the per-layer pressure tensor
+//! of [`integrate::stress`], a pass of its own over the neighbour list), the observables
+//! (every `observables_every`; the layer profile and pressure arrays are the means of the
+//! samples since the previous observables, the bond, branching and persistence measurements
+//! are of the state at that step), the scene, the state, and the checkpoint callback. The
+//! first and last states are always recorded.
 
 use crate::{RunError, RunOptions};
 use integrate::langevin::{
@@ -16,6 +19,7 @@ use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{PairParams, PairPotential, Shift};
 use integrate::simbox::SimBox;
+use integrate::stress::LayerStress;
 use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
 use spec::micelle::MicelleSpec;
 use trajectory::micelle::{
@@ -55,6 +59,7 @@ struct Cadence {
     state: u64,
     scene: u64,
     profile: u64,
+    stress: u64,
     bond_cutoff: f64,
     thermostat: Option<(ThermostatMode, u64)>,
     reference: FrictionReference,
@@ -67,6 +72,7 @@ fn cadence(spec: &MicelleSpec) -> Cadence {
         state: spec.output.state_every,
         scene: spec.output.scene_every,
         profile: spec.analysis.profile_every.max(1),
+        stress: spec.analysis.stress_every,
         bond_cutoff: spec.analysis.bond_cutoff,
         thermostat: match spec.shear.thermostat {
             T::Off => None,
@@ -307,6 +313,7 @@ fn drive<S: MicelleSink>(
     };
     let l = layers(sys);
     let mut moments = LayerMoments::default();
+    let mut stress = LayerStress::default();
     let report_every = (total / 200).max(1);
     if sim.state.step == 0 {
         sink.state(&frame(&sim)).map_err(sink_err(0))?;
@@ -320,6 +327,7 @@ fn drive<S: MicelleSink>(
     let next_event = |step: u64| {
         let periodic = [
             c.profile,
+            c.stress,
             c.observables,
             c.scene,
             c.state,
@@ -353,6 +361,9 @@ fn drive<S: MicelleSink>(
         let step = sim.state.step;
         if step > plan.equilibration_steps && step.is_multiple_of(c.profile) {
             sample_profile(&sim, sys, &l, &mut moments, &mut block);
+        }
+        if step > plan.equilibration_steps && c.stress > 0 && step.is_multiple_of(c.stress) {
+            sample_stress(&mut sim, &l, &mut stress, &mut block);
         }
         if step.is_multiple_of(c.observables) {
             let o = observe(&mut sim, sys, &c, &l, &mut block);
@@ -428,6 +439,24 @@ fn sample_profile(
     }
 }
 
+/// Adds one stress sample (the pressure tensor per layer, and its kinetic part) to the block.
+fn sample_stress(sim: &mut MicelleSim, l: &Layers, stress: &mut LayerStress, block: &mut ProfileBlock) {
+    sim.layer_stress(l, stress);
+    if block.pressure.len() != l.count {
+        block.pressure = vec![[0.0; 6]; l.count];
+        block.pressure_kinetic = vec![[0.0; 6]; l.count];
+    }
+    let volume = sim.bx.lengths[0] * sim.bx.lengths[1] * l.thickness;
+    block.stress_samples += 1;
+    for k in 0..l.count {
+        for c in 0..6 {
+            let kinetic = stress.kinetic[k][c] / volume;
+            block.pressure_kinetic[k][c] += kinetic;
+            block.pressure[k][c] += kinetic + stress.virial[k][c] / volume;
+        }
+    }
+}
+
 fn observe(
     sim: &mut MicelleSim,
     sys: &MicelleSystem,
@@ -462,14 +491,29 @@ fn observe(
         sys.mass * rel / (3.0 * m)
     };
     let potential = sim.potential_energy() / n.max(1) as f64;
-    let chains = analyze::micelle::chains::analyse(
+    let bonds = analyze::micelle::chains::bonds(
         &sim.state.x,
         &sys.types,
         sim.bx.lengths,
         sim.bx.periodic,
         c.bond_cutoff,
     );
+    let chains = analyze::micelle::chains::analyse_bonds(n, &bonds);
+    let s = structure(sim, l, &bonds, shearing);
     let layer_volume = sim.bx.lengths[0] * sim.bx.lengths[1] * l.thickness;
+    let (stress_samples, layer_pressure, layer_pressure_kinetic) = if block.stress_samples > 0 {
+        let w = block.stress_samples as f64;
+        let mean = |sums: &[[f64; 6]]| -> Vec<[f64; 6]> {
+            sums.iter().map(|p| p.map(|c| c / w)).collect()
+        };
+        (
+            block.stress_samples,
+            mean(&block.pressure),
+            mean(&block.pressure_kinetic),
+        )
+    } else {
+        (0, Vec::new(), Vec::new())
+    };
     let (layer_z, layer_vx, layer_temperature, layer_density, samples) = if block.samples > 0 {
         let s = block.samples as f64;
         (
@@ -499,6 +543,56 @@ fn observe(
         layer_vx,
         layer_temperature,
         layer_density,
+        stress_samples,
+        layer_pressure,
+        layer_pressure_kinetic,
+        bonds: s.all.bonds,
+        mean_bond_length: s.all.mean_length(),
+        bond_p2_x: s.all.p2_x(),
+        layer_bonds: s.layers.iter().map(|b| b.bonds).collect(),
+        layer_bond_length: s.layers.iter().map(|b| b.mean_length()).collect(),
+        layer_bond_p2_x: s.layers.iter().map(|b| b.p2_x()).collect(),
+        layer_bond_angle_deg: s.layers.iter().map(|b| b.angle_deg()).collect(),
+        layer_branched_fraction: s.branched,
+        persistence_length: s.correlation.fit().map_or(0.0, |f| f.length),
+        bond_correlation_sum: s.correlation.sum,
+        bond_correlation_pairs: s.correlation.pairs,
+    }
+}
+
+/// The position-only measurements of one state beyond the chain statistics.
+struct Structure {
+    all: analyze::micelle::orientation::BondSums,
+    layers: Vec<analyze::micelle::orientation::BondSums>,
+    branched: Vec<f64>,
+    correlation: analyze::micelle::persistence::BondCorrelation,
+}
+
+/// Bond length and alignment (whole box, and per layer under shear), the branched fraction
+/// per layer (under shear), and the bond-angle correlation along the linear chains.
+fn structure(sim: &MicelleSim, l: &Layers, bonds: &[(u32, u32)], shearing: bool) -> Structure {
+    use analyze::micelle::{orientation, persistence};
+    let grid = orientation::LayerGrid {
+        z0: l.z0,
+        thickness: l.thickness,
+        count: l.count,
+    };
+    let grid = shearing.then_some(grid);
+    let (x, lengths, periodic) = (&sim.state.x, sim.bx.lengths, sim.bx.periodic);
+    let (all, layers) = orientation::bond_sums(x, bonds, lengths, periodic, grid.as_ref());
+    let branched = grid.map_or_else(Vec::new, |g| {
+        orientation::branching_per_layer(x, bonds, &g)
+            .into_iter()
+            .map(|(n, b)| b as f64 / n.max(1) as f64)
+            .collect()
+    });
+    let correlation =
+        persistence::correlation(x, bonds, lengths, periodic, persistence::MAX_SEPARATION);
+    Structure {
+        all,
+        layers,
+        branched,
+        correlation,
     }
 }
 

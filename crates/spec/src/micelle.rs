@@ -214,6 +214,20 @@ pub struct MicelleAnalysisSpec {
     pub profile_every: u64,
     /// Shear steps discarded before averaging; printed 2·10⁶.
     pub discard_steps: u64,
+    /// The per-layer pressure tensor (kinetic part and Irving–Kirkwood pair virial) is
+    /// sampled every this many shear steps and averaged into the observables like the
+    /// profiles (0: not measured). Not in the thesis (section 5.6 lists it as future work);
+    /// each sample is one pass over the neighbour list, so the default keeps it under 2 % of
+    /// a run (docs/model.md).
+    #[serde(default = "default_stress_every")]
+    pub stress_every: u64,
+}
+
+/// The default `analysis.stress_every` (specs written before it existed get it).
+pub const DEFAULT_STRESS_EVERY: u64 = 200;
+
+fn default_stress_every() -> u64 {
+    DEFAULT_STRESS_EVERY
 }
 
 /// Output intervals.
@@ -411,6 +425,12 @@ impl MicelleSpec {
             "analysis.profile_every",
             a.profile_every,
             "an integer >= 1",
+        )?;
+        c.require(
+            a.stress_every <= 1_000_000_000,
+            "analysis.stress_every",
+            a.stress_every,
+            "an integer in [0, 1e9] (0: the stress is not measured)",
         )?;
         c.require(
             a.discard_steps <= sh.steps,

@@ -54,6 +54,57 @@ pub struct MicelleObservables {
     pub layer_temperature: Vec<f64>,
     /// Number density per layer [σ⁻³].
     pub layer_density: Vec<f64>,
+    /// Stress samples averaged into the layer pressure tensors (every `analysis.stress_every`
+    /// shear steps; 0 in recordings of builds before the stress was measured).
+    #[serde(default)]
+    pub stress_samples: u64,
+    /// Pressure tensor per layer [k_BT/σ³] as \[xx, yy, zz, xy, xz, yz\]: kinetic part
+    /// (velocities relative to the layer flow) plus the pair virial shared by the
+    /// Irving–Kirkwood slab rule; mean over the stress samples. The stress is its negative
+    /// (shear stress σ_xz = −P_xz).
+    #[serde(default)]
+    pub layer_pressure: Vec<[f64; 6]>,
+    /// The kinetic part of `layer_pressure` [k_BT/σ³].
+    #[serde(default)]
+    pub layer_pressure_kinetic: Vec<[f64; 6]>,
+    /// A–B bonds in this state.
+    #[serde(default)]
+    pub bonds: u64,
+    /// Mean A–B bond length in this state [σ] (0 without bonds).
+    #[serde(default)]
+    pub mean_bond_length: f64,
+    /// ⟨P2(cos θ_x)⟩ = ⟨(3 cos² θ_x − 1)/2⟩ over the bonds of this state, θ_x the angle of a
+    /// bond to the flow direction x (1: all along x, −1/2: all perpendicular, 0: isotropic).
+    #[serde(default)]
+    pub bond_p2_x: f64,
+    /// Bonds per layer in this state (by the height of the bond's midpoint; empty before
+    /// the shear). The layer arrays of bonds and branching below are of this state, not block
+    /// means.
+    #[serde(default)]
+    pub layer_bonds: Vec<u64>,
+    /// Mean bond length per layer [σ] (0 in a layer without bonds).
+    #[serde(default)]
+    pub layer_bond_length: Vec<f64>,
+    /// ⟨P2(cos θ_x)⟩ per layer (0 in a layer without bonds).
+    #[serde(default)]
+    pub layer_bond_p2_x: Vec<f64>,
+    /// Angle [degrees] between x and the principal axis of the bond alignment tensor's x–z
+    /// block per layer, ½ atan2(2Q_xz, Q_xx − Q_zz) (positive: tilted towards +z).
+    #[serde(default)]
+    pub layer_bond_angle_deg: Vec<f64>,
+    /// Fraction of the bulk monomers of each layer with three or more bonds.
+    #[serde(default)]
+    pub layer_branched_fraction: Vec<f64>,
+    /// Σ over linear chains and bond pairs s apart of b̂_i · b̂_{i+s}, for s = 1, 2, … (the
+    /// bond-angle correlation along chains before division; see `bond_correlation_pairs`).
+    #[serde(default)]
+    pub bond_correlation_sum: Vec<f64>,
+    /// Bond pairs counted for each s in `bond_correlation_sum`.
+    #[serde(default)]
+    pub bond_correlation_pairs: Vec<u64>,
+    /// Persistence length of this state [σ], from ⟨cos θ(s)⟩ = exp(−s b/l_p) (0 when no fit).
+    #[serde(default)]
+    pub persistence_length: f64,
 }
 
 impl MicelleObservables {
@@ -67,12 +118,24 @@ impl MicelleObservables {
             ("mean_chain_length", self.mean_chain_length),
             ("two_bonded_fraction", self.two_bonded_fraction),
             ("branched_fraction", self.branched_fraction),
+            ("mean_bond_length", self.mean_bond_length),
+            ("bond_p2_x", self.bond_p2_x),
+            ("persistence_length", self.persistence_length),
         ];
         let layers = [
             ("layer_z", &self.layer_z),
             ("layer_vx", &self.layer_vx),
             ("layer_temperature", &self.layer_temperature),
             ("layer_density", &self.layer_density),
+            ("layer_bond_length", &self.layer_bond_length),
+            ("layer_bond_p2_x", &self.layer_bond_p2_x),
+            ("layer_bond_angle_deg", &self.layer_bond_angle_deg),
+            ("layer_branched_fraction", &self.layer_branched_fraction),
+            ("bond_correlation_sum", &self.bond_correlation_sum),
+        ];
+        let tensors = [
+            ("layer_pressure", &self.layer_pressure),
+            ("layer_pressure_kinetic", &self.layer_pressure_kinetic),
         ];
         scalars
             .into_iter()
@@ -82,6 +145,13 @@ impl MicelleObservables {
                 layers.into_iter().find_map(|(name, values)| {
                     let k = values.iter().position(|v| !v.is_finite())?;
                     Some((format!("{name}[{k}]"), values[k]))
+                })
+            })
+            .or_else(|| {
+                tensors.into_iter().find_map(|(name, values)| {
+                    let k = values.iter().position(|v| !v.iter().all(|c| c.is_finite()))?;
+                    let c = values[k].iter().position(|c| !c.is_finite())?;
+                    Some((format!("{name}[{k}][{c}]"), values[k][c]))
                 })
             })
     }
@@ -95,7 +165,8 @@ pub struct MicelleCheckpoint {
     pub system: network::micelle::MicelleSystem,
     /// The state at the checkpoint.
     pub frame: MicelleFrame,
-    /// Profile sums of the block in progress (samples, then per layer Σ n, Σ v̄_x, Σ T).
+    /// Profile sums of the block in progress (samples, then per layer Σ n, Σ v̄_x, Σ T, and
+    /// the stress samples with their Σ P).
     pub block: ProfileBlock,
     /// Positions the neighbour list was last built from (so the resumed run rebuilds, and
     /// folds positions into the box, at the same steps as the uninterrupted one).
@@ -115,6 +186,15 @@ pub struct ProfileBlock {
     pub vx: Vec<f64>,
     /// Σ over samples of the layer temperature.
     pub temperature: Vec<f64>,
+    /// Stress samples taken.
+    #[serde(default)]
+    pub stress_samples: u64,
+    /// Σ over stress samples of the pressure tensor per layer.
+    #[serde(default)]
+    pub pressure: Vec<[f64; 6]>,
+    /// Σ over stress samples of its kinetic part.
+    #[serde(default)]
+    pub pressure_kinetic: Vec<[f64; 6]>,
 }
 
 /// Receives what a micelle run produces.

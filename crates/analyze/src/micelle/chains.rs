@@ -130,8 +130,30 @@ pub fn analyse(
     periodic: [bool; 3],
     cutoff: f64,
 ) -> ChainStats {
-    let n = x.len();
     let bonds = bonds(x, types, lengths, periodic, cutoff);
+    analyse_bonds(x.len(), &bonds)
+}
+
+/// Bonds per monomer of `n` monomers joined by `bonds`.
+pub fn degrees(n: usize, bonds: &[(u32, u32)]) -> Vec<u32> {
+    let mut degree = vec![0u32; n];
+    for &(i, j) in bonds {
+        for k in [i, j] {
+            if let Some(d) = degree.get_mut(k as usize) {
+                *d += 1;
+            }
+        }
+    }
+    degree
+}
+
+/// Chain statistics of `n` monomers joined by `bonds` (as [`bonds`] finds them).
+pub fn analyse_bonds(n: usize, bonds: &[(u32, u32)]) -> ChainStats {
+    let bonds: Vec<(u32, u32)> = bonds
+        .iter()
+        .copied()
+        .filter(|&(i, j)| (i as usize) < n && (j as usize) < n)
+        .collect();
     let mut parent: Vec<u32> = (0..n as u32).collect();
     fn root(parent: &mut [u32], mut i: u32) -> u32 {
         while parent[i as usize] != i {

@@ -37,6 +37,8 @@ pub struct PairForces {
     slot_x: Vec<Vec3>,
     slot_f: Vec<Vec3>,
     slot_e: Vec<f64>,
+    /// Per-chunk layer sums of the virial pass ([`super::virial`]).
+    pub(crate) virial_parts: Vec<crate::stress::Sym6>,
 }
 
 impl PairForces {
@@ -51,6 +53,7 @@ impl PairForces {
             slot_x: Vec::new(),
             slot_f: Vec::new(),
             slot_e: Vec::new(),
+            virial_parts: Vec::new(),
         }
     }
 
@@ -102,6 +105,16 @@ impl PairForces {
                 };
             }
         });
+    }
+
+    /// Gathers `x` into slot order (for passes over the list outside this module).
+    pub(crate) fn gather_slots(&mut self, x: &[Vec3]) {
+        self.gather(x);
+    }
+
+    /// The positions in slot order, as last gathered.
+    pub(crate) fn slots_x(&self) -> &[Vec3] {
+        &self.slot_x
     }
 
     /// The positions in slot order.
