@@ -720,9 +720,11 @@ fn the_pressure_of_an_ideal_gas_is_rho_kt() {
     });
     let forces = PairForces::new(vec![0; n], 1, vec![none], 0.5);
     let (kt, mass) = (1.7, 2.0);
+    // BAOAB samples free particles exactly at any Δt: a long step and a strong friction
+    // (velocity relaxation time m/Γ = 0.1 = 2 steps) make the test cheap
     let params = LangevinParams {
-        dt: 0.01,
-        friction: 1.0,
+        dt: 0.05,
+        friction: 20.0,
         kt,
         mass,
     };
@@ -739,14 +741,14 @@ fn the_pressure_of_an_ideal_gas_is_rho_kt() {
         thickness: l / 4.0,
         count: 4,
     };
-    // from rest: 5 velocity relaxation times (m/Γ = 2) of burn-in
-    sim.advance(1000).expect("burn-in");
+    // from rest: 25 velocity relaxation times of burn-in
+    sim.advance(50).expect("burn-in");
     let mut stress = LayerStress::default();
     let (mut trace, mut off, mut samples) = (0.0, [0.0; 3], 0);
     let volume = l * l * layers.thickness;
-    for _ in 0..50 {
-        // one relaxation time between samples
-        sim.advance(200).expect("steps");
+    for _ in 0..100 {
+        // three relaxation times between samples: v² correlates as e^{-6}, independent
+        sim.advance(6).expect("steps");
         sim.layer_stress(&layers, &mut stress);
         for k in 0..layers.count {
             let p: Vec<f64> = (0..6)
@@ -763,16 +765,16 @@ fn the_pressure_of_an_ideal_gas_is_rho_kt() {
     let p = trace / samples as f64;
     let expected = n as f64 / (l * l * l) * kt;
     // tr P/3 of one sample is Σ m v²/(3V) over n particles: relative standard deviation
-    // sqrt(2/(3n)); v² decorrelates as e^{-2} over the relaxation time between samples, so
-    // `samples`/2 independent ones is conservative (the Bessel factor N_L/(N_L - 1) makes the
-    // mean exact, where the layer means would otherwise take 4 of the 3n degrees of freedom)
-    let se = expected * (2.0 / (3.0 * n as f64) / (samples as f64 / 2.0)).sqrt();
+    // sqrt(2/(3n)), over `samples` independent samples (the Bessel factor N_L/(N_L - 1)
+    // makes the mean exact, where the 4 layer means would otherwise take 12 of the 3n degrees
+    // of freedom, a bias of 0.2 %, about one standard error here)
+    let se = expected * (2.0 / (3.0 * n as f64) / samples as f64).sqrt();
     assert!(
         (p - expected).abs() < 4.0 * se,
         "tr P/3 = {p}, rho kT = {expected} ± {se}"
     );
     // off-diagonal parts vanish: m v_a v_b has standard deviation m (kT/m) per particle
-    let se_off = expected * (1.0 / n as f64 / (samples as f64 / 2.0)).sqrt();
+    let se_off = expected * (1.0 / n as f64 / samples as f64).sqrt();
     for (c, o) in off.iter().enumerate() {
         let mean = o / samples as f64;
         assert!(

@@ -394,7 +394,11 @@ pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
         }
     };
     let series = [
-        analyze::micelle::csv::profile(result.profile.as_ref()),
+        analyze::micelle::csv::profile(
+            result.profile.as_ref(),
+            result.stress.as_ref(),
+            result.bonds.as_ref(),
+        ),
         analyze::micelle::csv::observables(&rec.micelle_observables),
     ];
     if !args.json {

@@ -150,3 +150,51 @@ impl LayerStress {
         self.moments.count.get(k).copied().unwrap_or(0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shares(za: f64, zb: f64, layers: &Layers, period: Option<f64>) -> Vec<f64> {
+        let mut out = vec![0.0; layers.count];
+        share_segment(za, zb, layers, period, |k, f| out[k] += f);
+        out
+    }
+
+    fn close(a: &[f64], b: &[f64]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-14)
+    }
+
+    #[test]
+    fn a_pair_across_layer_boundaries_is_shared_by_the_length_in_each_layer() {
+        let layers = Layers {
+            z0: 2.0,
+            thickness: 1.0,
+            count: 5,
+        };
+        // 2.3 … 4.8: 0.7 in layer 0, 1 in layer 1, 0.8 in layer 2, of 2.5
+        let s = shares(4.8, 2.3, &layers, None);
+        assert!(close(&s, &[0.28, 0.4, 0.32, 0.0, 0.0]), "{s:?}");
+        // within one layer, and at equal heights
+        assert!(close(&shares(3.2, 3.7, &layers, None), &[0.0, 1.0, 0.0, 0.0, 0.0]));
+        assert!(close(&shares(5.5, 5.5, &layers, None), &[0.0, 0.0, 0.0, 1.0, 0.0]));
+        // the part in a wall (below z0 or above the last layer) is dropped
+        let s = shares(1.0, 3.0, &layers, None);
+        assert!(close(&s, &[0.5, 0.0, 0.0, 0.0, 0.0]), "{s:?}");
+        let s = shares(6.5, 8.5, &layers, None);
+        assert!(close(&s, &[0.0, 0.0, 0.0, 0.0, 0.25]), "{s:?}");
+        // across a periodic boundary: half in the top layer, half in the bottom one
+        let ring = Layers {
+            z0: 0.0,
+            thickness: 1.0,
+            count: 10,
+        };
+        let s = shares(9.5, 10.5, &ring, Some(10.0));
+        let mut expected = vec![0.0; 10];
+        (expected[9], expected[0]) = (0.5, 0.5);
+        assert!(close(&s, &expected), "{s:?}");
+        let s = shares(-0.25, 0.75, &ring, Some(10.0));
+        (expected[9], expected[0]) = (0.25, 0.75);
+        assert!(close(&s, &expected), "{s:?}");
+    }
+}

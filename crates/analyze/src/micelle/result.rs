@@ -1,13 +1,16 @@
 //! The measured result of one micelle run: the averaged layer profiles against the linear
-//! shear profile, and the chain statistics of the last recorded state.
+//! shear profile, the layer stress and the flow curve, bond extension, alignment and branching
+//! per layer, the persistence length, and the chain statistics of the first and last recorded
+//! states.
 
-use super::{chains, profile};
+use super::{chains, persistence, profile, stress};
 use network::micelle::MicelleSystem;
 use record::reader::Recording;
 use serde::{Deserialize, Serialize};
 
-/// Result format version.
-pub const MICELLE_RESULT_VERSION: u32 = 1;
+/// Result format version (2: the stress, bond and persistence summaries; version 1 results
+/// read with those absent).
+pub const MICELLE_RESULT_VERSION: u32 = 2;
 
 /// Why a recording could not be analysed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -58,6 +61,92 @@ pub struct MicelleResult {
     pub chains_first: Option<ChainSummary>,
     /// Chains in the last recorded state.
     pub chains_last: Option<ChainSummary>,
+    /// Averaged layer stress and the flow curve (absent when no stress sample fell into the
+    /// averaging window, or in results of version 1).
+    #[serde(default)]
+    pub stress: Option<StressSummary>,
+    /// Bond extension, alignment and branching per layer, averaged over the observables
+    /// samples of the averaging window.
+    #[serde(default)]
+    pub bonds: Option<BondSummary>,
+    /// The persistence length from the bond-angle correlation summed over the observables
+    /// samples of the averaging window (the last sample when none is in it).
+    #[serde(default)]
+    pub persistence: Option<PersistenceSummary>,
+}
+
+/// The averaged layer stress and the flow curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StressSummary {
+    /// Layer centres [σ].
+    pub z: Vec<f64>,
+    /// Pressure tensor per layer [k_BT/σ³], \[xx, yy, zz, xy, xz, yz\] (stress = −P).
+    pub pressure: Vec<[f64; 6]>,
+    /// Its kinetic part [k_BT/σ³].
+    pub pressure_kinetic: Vec<[f64; 6]>,
+    /// tr P / 3 per layer [k_BT/σ³].
+    pub pressure_trace: Vec<f64>,
+    /// Shear stress σ_xz = −P_xz per layer [k_BT/σ³]: the flow curve's ordinate.
+    pub shear_stress: Vec<f64>,
+    /// Local shear rate dv_x/dz of the averaged v_x profile per layer [τ⁻¹]: the flow curve's
+    /// abscissa (empty without a profile).
+    pub shear_rate: Vec<f64>,
+    /// First normal-stress difference N₁ = σ_xx − σ_zz = P_zz − P_xx per layer [k_BT/σ³].
+    pub normal_stress_1: Vec<f64>,
+    /// Second normal-stress difference N₂ = σ_zz − σ_yy = P_yy − P_zz per layer [k_BT/σ³].
+    pub normal_stress_2: Vec<f64>,
+    /// Mean σ_xz over the layers [k_BT/σ³] (in steady shear every layer carries the same
+    /// stress; the spread across layers measures the error).
+    pub mean_shear_stress: f64,
+    /// Stress samples averaged.
+    pub samples: u64,
+    /// Steps spanned (first, last block).
+    pub steps: (u64, u64),
+}
+
+/// Bond measurements per layer, means over the observables samples of the averaging window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BondSummary {
+    /// Observables samples averaged.
+    pub samples: u64,
+    /// Mean bond length over the whole box [σ].
+    pub mean_length: f64,
+    /// ⟨P2(cos θ_x)⟩ over the whole box.
+    pub p2_x: f64,
+    /// Fraction of monomers with three or more bonds (whole box).
+    pub branched_fraction: f64,
+    /// Layer centres [σ] (empty before the shear).
+    pub z: Vec<f64>,
+    /// Mean bonds per layer and sample.
+    pub layer_bonds: Vec<f64>,
+    /// Mean bond length per layer [σ] (weighted by the bonds of each sample).
+    pub layer_length: Vec<f64>,
+    /// ⟨P2(cos θ_x)⟩ per layer (weighted by the bonds of each sample).
+    pub layer_p2_x: Vec<f64>,
+    /// Flow-alignment angle per layer [degrees] (weighted by the bonds of each sample).
+    pub layer_angle_deg: Vec<f64>,
+    /// Fraction of the monomers with three or more bonds per layer.
+    pub layer_branched_fraction: Vec<f64>,
+}
+
+/// The persistence length of the linear chains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PersistenceSummary {
+    /// Observables samples whose correlation sums were added.
+    pub samples: u64,
+    /// C(s) = ⟨b̂_i · b̂_{i+s}⟩ for s = 1, 2, … (NaN-free: cut where no pair was counted).
+    pub correlation: Vec<f64>,
+    /// Bond pairs behind each C(s).
+    pub pairs: Vec<u64>,
+    /// Mean bond length b [σ] (of every A–B bond of the samples, which stands in for that of
+    /// the linear chains).
+    pub bond_length: f64,
+    /// l_p [σ] from ln C(s) = −s b / l_p (absent when C does not decay or C(1) < 0.1).
+    pub length: Option<f64>,
+    /// l_p / b: in bonds.
+    pub length_in_bonds: Option<f64>,
+    /// Separations s = 1 ..= this used in the fit.
+    pub separations: usize,
 }
 
 /// Averaged profiles with the linear expectation.
@@ -110,6 +199,23 @@ impl MicelleResult {
                 )
             }
             None => s += "; no profile (the run did not reach the averaging window)",
+        }
+        if let Some(st) = &self.stress {
+            s += &format!(
+                "; shear stress over {} samples: mean over the layers {:.4} kT/σ³, virial pressure {:.4} kT/σ³",
+                st.samples,
+                st.mean_shear_stress,
+                st.pressure_trace.iter().sum::<f64>() / st.pressure_trace.len().max(1) as f64
+            );
+        }
+        if let Some(b) = &self.bonds {
+            s += &format!(
+                "; bonds: mean length {:.4} σ, <P2(cos θ_x)> {:.4}",
+                b.mean_length, b.p2_x
+            );
+        }
+        if let Some(l) = self.persistence.as_ref().and_then(|p| p.length) {
+            s += &format!("; persistence length {l:.2} σ");
         }
         s
     }
@@ -214,6 +320,31 @@ pub fn analyse_recording(
             steps: p.steps,
         }
     });
+    let stress = stress::average(&rec.micelle_observables, discard_until).map(|st| {
+        let z = profile
+            .as_ref()
+            .map_or_else(Vec::new, |p: &ProfileSummary| p.z.clone());
+        let shear_rate = profile
+            .as_ref()
+            .map_or_else(Vec::new, |p| stress::local_shear_rate(&p.z, &p.vx));
+        let shear_stress = st.shear_stress();
+        let (n1, n2): (Vec<f64>, Vec<f64>) = st.normal_stress_differences().into_iter().unzip();
+        StressSummary {
+            z,
+            pressure_trace: st.pressure_trace(),
+            mean_shear_stress: shear_stress.iter().sum::<f64>() / shear_stress.len().max(1) as f64,
+            shear_stress,
+            shear_rate,
+            normal_stress_1: n1,
+            normal_stress_2: n2,
+            pressure: st.pressure,
+            pressure_kinetic: st.kinetic,
+            samples: st.samples,
+            steps: st.steps,
+        }
+    });
+    let bonds = bond_summary(&rec.micelle_observables, discard_until);
+    let persistence = persistence_summary(&rec.micelle_observables, discard_until);
     let cutoff = spec.analysis.bond_cutoff;
     let outcome = rec
         .status()
@@ -235,6 +366,126 @@ pub fn analyse_recording(
             .micelle_states
             .last()
             .map(|f| chain_summary(&sys, f, cutoff)),
+        stress,
+        bonds,
+        persistence,
+    })
+}
+
+/// The observables samples after `discard_until`, or the last one when none is.
+fn window(
+    observables: &[trajectory::micelle::MicelleObservables],
+    discard_until: u64,
+) -> Vec<&trajectory::micelle::MicelleObservables> {
+    let after: Vec<_> = observables
+        .iter()
+        .filter(|o| o.step > discard_until)
+        .collect();
+    if after.is_empty() {
+        observables.last().into_iter().collect()
+    } else {
+        after
+    }
+}
+
+/// Bond measurements averaged over the averaging window (recordings of builds without them:
+/// `None`).
+fn bond_summary(
+    observables: &[trajectory::micelle::MicelleObservables],
+    discard_until: u64,
+) -> Option<BondSummary> {
+    let w = window(observables, discard_until);
+    let measured: Vec<_> = w.into_iter().filter(|o| o.bonds > 0).collect();
+    let first = measured.first()?;
+    let n = first.layer_bonds.len();
+    let s = measured.len() as f64;
+    let mut out = BondSummary {
+        samples: measured.len() as u64,
+        mean_length: 0.0,
+        p2_x: 0.0,
+        branched_fraction: 0.0,
+        z: first.layer_z.clone(),
+        layer_bonds: vec![0.0; n],
+        layer_length: vec![0.0; n],
+        layer_p2_x: vec![0.0; n],
+        layer_angle_deg: vec![0.0; n],
+        layer_branched_fraction: vec![0.0; n],
+    };
+    let mut bonds_all = 0.0;
+    let mut layer_total = vec![0.0; n];
+    for o in &measured {
+        let b = o.bonds as f64;
+        bonds_all += b;
+        out.mean_length += b * o.mean_bond_length;
+        out.p2_x += b * o.bond_p2_x;
+        out.branched_fraction += o.branched_fraction / s;
+        if o.layer_bonds.len() != n
+            || o.layer_bond_length.len() != n
+            || o.layer_bond_p2_x.len() != n
+            || o.layer_bond_angle_deg.len() != n
+            || o.layer_branched_fraction.len() != n
+        {
+            continue;
+        }
+        for k in 0..n {
+            let bk = o.layer_bonds[k] as f64;
+            layer_total[k] += bk;
+            out.layer_bonds[k] += bk / s;
+            out.layer_length[k] += bk * o.layer_bond_length[k];
+            out.layer_p2_x[k] += bk * o.layer_bond_p2_x[k];
+            out.layer_angle_deg[k] += bk * o.layer_bond_angle_deg[k];
+            out.layer_branched_fraction[k] += o.layer_branched_fraction[k] / s;
+        }
+    }
+    out.mean_length /= bonds_all.max(1.0);
+    out.p2_x /= bonds_all.max(1.0);
+    for k in 0..n {
+        let t = layer_total[k].max(1.0);
+        out.layer_length[k] /= t;
+        out.layer_p2_x[k] /= t;
+        out.layer_angle_deg[k] /= t;
+    }
+    if out.z.len() != n {
+        out.z.clear();
+    }
+    Some(out)
+}
+
+/// The bond-angle correlation summed over the averaging window and its persistence length.
+fn persistence_summary(
+    observables: &[trajectory::micelle::MicelleObservables],
+    discard_until: u64,
+) -> Option<PersistenceSummary> {
+    let mut sum = persistence::BondCorrelation::default();
+    let mut samples = 0;
+    for o in window(observables, discard_until) {
+        if o.bond_correlation_pairs.is_empty() || o.bond_correlation_sum.len() != o.bond_correlation_pairs.len() {
+            continue;
+        }
+        sum.merge(&persistence::BondCorrelation {
+            sum: o.bond_correlation_sum.clone(),
+            pairs: o.bond_correlation_pairs.clone(),
+            // the bond length of the whole box stands in for that of the linear chains
+            length: o.mean_bond_length * o.bonds as f64,
+            bonds: o.bonds,
+            chains: 0,
+        });
+        samples += 1;
+    }
+    if samples == 0 {
+        return None;
+    }
+    let used = sum.pairs.iter().take_while(|&&p| p > 0).count();
+    let fit = sum.fit();
+    let mean = sum.mean();
+    Some(PersistenceSummary {
+        samples,
+        correlation: mean[..used].to_vec(),
+        pairs: sum.pairs[..used].to_vec(),
+        bond_length: sum.bond_length(),
+        length: fit.map(|f| f.length),
+        length_in_bonds: fit.map(|f| f.bonds),
+        separations: fit.map_or(0, |f| f.separations),
     })
 }
 
