@@ -815,3 +815,44 @@ fn a_sheared_run_records_the_layer_stress_and_the_bond_measurements() {
         assert!(o.bonds > 0 && o.mean_bond_length > 0.9 && o.mean_bond_length < 1.3);
     }
 }
+
+/// The cost of one stress sample against one step on the default system (12 960 monomers),
+/// interleaved so that the load of the machine affects both alike: `cargo test --release -p
+/// workspace-tests --test micelle -- --ignored stress_sample_cost --nocapture`. The numbers
+/// behind the default `analysis.stress_every` (docs/model.md).
+#[test]
+#[ignore = "a measurement, not a check"]
+fn stress_sample_cost() {
+    let spec = default_spec(&[]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let mut sim =
+        runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
+    sim.advance(500).expect("warm-up");
+    sim.start_walls(integrate::langevin::Walls {
+        thickness: sys.plan.wall_thickness,
+        top_velocity: sys.plan.top_wall_velocity,
+    });
+    let layers = runner::micelle::layers(&sys);
+    let mut stress = integrate::stress::LayerStress::default();
+    let (mut t_step, mut t_stress, mut steps, mut samples) = (0.0, 0.0, 0, 0);
+    for _ in 0..5 {
+        let t = std::time::Instant::now();
+        sim.advance(100).expect("steps");
+        t_step += t.elapsed().as_secs_f64();
+        steps += 100;
+        let t = std::time::Instant::now();
+        for _ in 0..5 {
+            sim.layer_stress(&layers, &mut stress);
+        }
+        t_stress += t.elapsed().as_secs_f64();
+        samples += 5;
+    }
+    let (per_step, per_sample) = (t_step / steps as f64, t_stress / samples as f64);
+    println!(
+        "step {:.3} ms, stress sample {:.3} ms = {:.2} steps; every 200 steps: {:.2} % of a run",
+        1e3 * per_step,
+        1e3 * per_sample,
+        per_sample / per_step,
+        100.0 * per_sample / (200.0 * per_step)
+    );
+}
