@@ -235,3 +235,21 @@ impl MicelleSink for MicelleMemory {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observables_recorded_before_the_stress_and_bond_fields_still_read() {
+        let old = r#"{"step":1000,"time":1.0,"phase":"shear","temperature":1.0,
+            "potential_per_monomer":-5.0,"frozen":10,"mean_chain_length":2.0,
+            "two_bonded_fraction":0.5,"branched_fraction":0.0,"list_builds":3,
+            "profile_samples":50,"layer_z":[3.0],"layer_vx":[0.1],"layer_temperature":[1.0],
+            "layer_density":[0.16]}"#;
+        let o: MicelleObservables = serde_json::from_str(old).expect("an old sample");
+        assert_eq!(o.stress_samples, 0);
+        assert!(o.layer_pressure.is_empty() && o.bond_correlation_sum.is_empty());
+        assert_eq!(o.first_non_finite(), None);
+    }
+}
