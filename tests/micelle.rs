@@ -607,7 +607,9 @@ fn the_virial_of_three_monomers_is_the_sum_of_r_outer_f_over_their_pairs() {
     };
     pf.layer_virial(&x, &bx, &thin, &mut w);
     let mut expected = vec![[0.0; 6]; 10];
-    let pairs: [((usize, usize), Vec<(usize, f64)>); 3] = [
+    // (pair, [(layer, share)])
+    type Shares = ((usize, usize), Vec<(usize, f64)>);
+    let pairs: [Shares; 3] = [
         ((0, 1), vec![(5, 0.8 / 1.1), (6, 0.3 / 1.1)]),
         ((0, 2), vec![(4, 0.9 / 1.1), (5, 0.2 / 1.1)]),
         ((1, 2), vec![(4, 0.9 / 2.2), (5, 1.0 / 2.2), (6, 0.3 / 2.2)]),

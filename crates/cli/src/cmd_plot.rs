@@ -146,7 +146,8 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
         let result: analyze::micelle::result::MicelleResult = serde_json::from_value(value)
             .map_err(|e| format!("{shown}: not a micelle analysis result: {e}"))?;
         // version 1 results read with the stress, bond and persistence summaries absent
-        if !(1..=analyze::micelle::result::MICELLE_RESULT_VERSION).contains(&result.format_version) {
+        if !(1..=analyze::micelle::result::MICELLE_RESULT_VERSION).contains(&result.format_version)
+        {
             return Err(format!(
                 "{shown}: version = {}: this build reads {}",
                 result.format_version,

@@ -63,7 +63,7 @@ pub fn share_segment(
         &[0.0]
     };
     let p = period.unwrap_or(0.0);
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         for m in images {
             if let Some(k) = layers.of(lo + m * p) {
                 visit(k, 1.0);
@@ -78,14 +78,11 @@ pub fn share_segment(
         let (a, b) = (lo + m * p, hi + m * p);
         let fa = ((a - layers.z0) / t).floor().max(0.0);
         let fb = ((b - layers.z0) / t).floor().min(top - 1.0);
-        if !(fa <= fb) {
+        if fa.is_nan() || fb.is_nan() || fa > fb {
             continue;
         }
         for k in fa as usize..=fb as usize {
-            let (bottom, ceiling) = (
-                layers.z0 + k as f64 * t,
-                layers.z0 + (k + 1) as f64 * t,
-            );
+            let (bottom, ceiling) = (layers.z0 + k as f64 * t, layers.z0 + (k + 1) as f64 * t);
             let overlap = b.min(ceiling) - a.max(bottom);
             if overlap > 0.0 {
                 visit(k, overlap / len);
@@ -176,8 +173,14 @@ mod tests {
         let s = shares(4.8, 2.3, &layers, None);
         assert!(close(&s, &[0.28, 0.4, 0.32, 0.0, 0.0]), "{s:?}");
         // within one layer, and at equal heights
-        assert!(close(&shares(3.2, 3.7, &layers, None), &[0.0, 1.0, 0.0, 0.0, 0.0]));
-        assert!(close(&shares(5.5, 5.5, &layers, None), &[0.0, 0.0, 0.0, 1.0, 0.0]));
+        assert!(close(
+            &shares(3.2, 3.7, &layers, None),
+            &[0.0, 1.0, 0.0, 0.0, 0.0]
+        ));
+        assert!(close(
+            &shares(5.5, 5.5, &layers, None),
+            &[0.0, 0.0, 0.0, 1.0, 0.0]
+        ));
         // the part in a wall (below z0 or above the last layer) is dropped
         let s = shares(1.0, 3.0, &layers, None);
         assert!(close(&s, &[0.5, 0.0, 0.0, 0.0, 0.0]), "{s:?}");

@@ -440,7 +440,12 @@ fn sample_profile(
 }
 
 /// Adds one stress sample (the pressure tensor per layer, and its kinetic part) to the block.
-fn sample_stress(sim: &mut MicelleSim, l: &Layers, stress: &mut LayerStress, block: &mut ProfileBlock) {
+fn sample_stress(
+    sim: &mut MicelleSim,
+    l: &Layers,
+    stress: &mut LayerStress,
+    block: &mut ProfileBlock,
+) {
     sim.layer_stress(l, stress);
     if block.pressure.len() != l.count {
         block.pressure = vec![[0.0; 6]; l.count];

@@ -149,7 +149,9 @@ impl MicelleObservables {
             })
             .or_else(|| {
                 tensors.into_iter().find_map(|(name, values)| {
-                    let k = values.iter().position(|v| !v.iter().all(|c| c.is_finite()))?;
+                    let k = values
+                        .iter()
+                        .position(|v| !v.iter().all(|c| c.is_finite()))?;
                     let c = values[k].iter().position(|c| !c.is_finite())?;
                     Some((format!("{name}[{k}][{c}]"), values[k][c]))
                 })

@@ -47,7 +47,7 @@ impl BondSums {
     /// Adds a bond vector.
     pub fn add(&mut self, b: [f64; 3]) {
         let r = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-        if !(r > 0.0) {
+        if r.is_nan() || r <= 0.0 {
             return;
         }
         let u = b.map(|c| c / r);
@@ -240,7 +240,11 @@ mod tests {
             let s = (1.0 - c * c).max(0.0).sqrt();
             let phi = 2.0 * std::f64::consts::PI * uniform(seed);
             let last = *x.last().expect("one monomer at least");
-            x.push([last[0] + c, last[1] + s * phi.cos(), last[2] + s * phi.sin()]);
+            x.push([
+                last[0] + c,
+                last[1] + s * phi.cos(),
+                last[2] + s * phi.sin(),
+            ]);
         }
         let bonds = (0..n as u32).map(|i| (i, i + 1)).collect();
         (x, bonds)

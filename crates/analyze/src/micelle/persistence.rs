@@ -88,7 +88,7 @@ impl BondCorrelation {
         let c = self.mean();
         let (mut sxy, mut sxx, mut used) = (0.0, 0.0, 0);
         for (k, &ck) in c.iter().enumerate() {
-            if !(ck >= FIT_FLOOR) {
+            if ck.is_nan() || ck < FIT_FLOOR {
                 break;
             }
             let s = (k + 1) as f64;
@@ -98,7 +98,7 @@ impl BondCorrelation {
         }
         let slope = sxy / sxx;
         let b = self.bond_length();
-        if used == 0 || !(slope < 0.0) || !(b > 0.0) {
+        if used == 0 || slope.is_nan() || slope >= 0.0 || b.is_nan() || b <= 0.0 {
             return None;
         }
         Some(PersistenceFit {
@@ -170,7 +170,7 @@ pub fn correlation(
                 break;
             };
             let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if !(r > 0.0) {
+            if r.is_nan() || r <= 0.0 {
                 linear = false;
                 break;
             }
@@ -239,7 +239,11 @@ mod tests {
         let sin_theta = (1.0 - cos_theta * cos_theta).sqrt();
         for c in 0..chains {
             let mut p = [1000.0 * c as f64, 0.0, 0.0];
-            let mut u = unit([uniform(seed) - 0.5, uniform(seed) - 0.5, uniform(seed) - 0.5]);
+            let mut u = unit([
+                uniform(seed) - 0.5,
+                uniform(seed) - 0.5,
+                uniform(seed) - 0.5,
+            ]);
             let first = x.len() as u32;
             x.push(p);
             for k in 0..bonds {

@@ -459,7 +459,9 @@ fn persistence_summary(
     let mut sum = persistence::BondCorrelation::default();
     let mut samples = 0;
     for o in window(observables, discard_until) {
-        if o.bond_correlation_pairs.is_empty() || o.bond_correlation_sum.len() != o.bond_correlation_pairs.len() {
+        if o.bond_correlation_pairs.is_empty()
+            || o.bond_correlation_sum.len() != o.bond_correlation_pairs.len()
+        {
             continue;
         }
         sum.merge(&persistence::BondCorrelation {

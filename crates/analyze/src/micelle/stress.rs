@@ -113,7 +113,13 @@ mod tests {
         // two bands: slope 0.01 below, 0.05 above; the layers inside each band see its slope
         let vx: Vec<f64> = z
             .iter()
-            .map(|&z| if z <= 5.0 { 0.01 * z } else { 0.05 + 0.05 * (z - 5.0) })
+            .map(|&z| {
+                if z <= 5.0 {
+                    0.01 * z
+                } else {
+                    0.05 + 0.05 * (z - 5.0)
+                }
+            })
             .collect();
         let g = local_shear_rate(&z, &vx);
         assert!((g[0] - 0.01).abs() < 1e-12 && (g[4] - 0.05).abs() < 1e-12);
