@@ -121,3 +121,72 @@ fn resume_is_exact_with_dashpots_and_anisotropic_drag() {
         ],
     );
 }
+
+#[test]
+fn a_micelle_checkpoint_of_format_2_still_resumes() {
+    // a checkpoint as builds before the stress sums wrote it (format 2: the profile block
+    // without them), from a short run of a small system
+    let spec = workspace_tests::small_micelle_spec(&[
+        "equilibration.steps=300",
+        "equilibration.warmup_steps=200",
+        "shear.steps=200",
+        "analysis.discard_steps=0",
+        "output.observables_every=100",
+        "output.state_every=0",
+        "output.scene_every=0",
+    ]);
+    let sys = model_build::micelle::build(&spec).expect("build");
+    let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let keep = kept.clone();
+    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+        std::sync::Arc::new(move |cp| {
+            *keep.lock().expect("lock") = Some(cp.clone());
+            Ok(())
+        });
+    let options = runner::micelle::MicelleOptions {
+        common: runner::RunOptions {
+            steps: Some(350),
+            ..Default::default()
+        },
+        checkpoint: Some((350, save)),
+    };
+    let mut mem = trajectory::micelle::MicelleMemory::default();
+    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    let cp = kept.lock().expect("lock").clone().expect("a checkpoint");
+    assert!(
+        cp.block.samples > 0,
+        "the block in progress has profile samples"
+    );
+    let b = &cp.block;
+    let old = (
+        &cp.system,
+        &cp.frame,
+        (b.samples, &b.count, &b.vx, &b.temperature),
+        &cp.list_reference,
+        cp.list_builds,
+    );
+    let bytes = network::frame::encode(&record::checkpoint::MICELLE_MAGIC, 2, &old);
+    let read = record::checkpoint::micelle_from_bytes(&bytes, "old.ckpt").expect("format 2 reads");
+    assert_eq!(read.frame, cp.frame);
+    assert_eq!(read.system, cp.system);
+    assert_eq!(
+        (
+            read.block.samples,
+            &read.block.count,
+            &read.block.vx,
+            &read.block.temperature
+        ),
+        (b.samples, &b.count, &b.vx, &b.temperature)
+    );
+    assert_eq!(read.block.stress_samples, 0, "no stress sums in format 2");
+    // and it resumes to the same trajectory as the current format's checkpoint
+    let finish = |cp: &trajectory::micelle::MicelleCheckpoint| {
+        let mut mem = trajectory::micelle::MicelleMemory::default();
+        runner::micelle::resume(cp, &spec, &mut mem, &Default::default(), &mut |_, _| {})
+            .expect("resume")
+            .state
+    };
+    let (a, b) = (finish(&cp), finish(&read));
+    assert_eq!(bits(&a.x), bits(&b.x));
+    assert_eq!(bits(&a.v), bits(&b.v));
+}

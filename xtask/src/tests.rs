@@ -79,7 +79,9 @@ fn the_options_of_every_subcommand_are_the_documented_ones() {
     };
     assert_eq!(
         longs("reproduce"),
-        ["long", "merge", "only", "out", "plan", "quick", "quiet", "shard"]
+        [
+            "long", "merge", "only", "out", "plan", "quick", "quiet", "shard"
+        ]
     );
     assert_eq!(
         longs("bench"),

@@ -16,7 +16,7 @@ pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
 /// carries the payload's length and CRC-32).
 pub const VERSION: u32 = 3;
 /// Format version of micelle checkpoints (2: the header carries the payload's length and
-/// CRC-32; 3: the profile block carries the stress sums).
+/// CRC-32; 3: the profile block carries the stress sums). Format 2 is still read.
 pub const MICELLE_VERSION: u32 = 3;
 
 /// Writes `cp` to `path` atomically.
@@ -52,9 +52,61 @@ pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
 
 /// [`read_micelle`] on bytes; `shown` names the source in errors.
 pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint, RecordError> {
-    let cp: MicelleCheckpoint = decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?;
+    // a version 2 checkpoint (no stress sums in its profile block; the same header) still
+    // resumes: a long run started by an older build goes on with this one
+    let version = (bytes.len() >= 12 && bytes[..8] == MICELLE_MAGIC[..])
+        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let cp: MicelleCheckpoint = if version == Some(2) {
+        decode_framed::<legacy::MicelleCheckpointV2>(bytes, shown, &MICELLE_MAGIC, 2)?.into()
+    } else {
+        decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?
+    };
     check_micelle(&cp).map_err(|detail| invalid(shown, detail))?;
     Ok(cp)
+}
+
+/// Older micelle checkpoint layouts, read and converted to the current one.
+mod legacy {
+    use serde::Deserialize;
+    use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, ProfileBlock};
+
+    /// The profile block of format 2: no stress sums.
+    #[derive(Deserialize)]
+    pub struct ProfileBlockV2 {
+        samples: u64,
+        count: Vec<f64>,
+        vx: Vec<f64>,
+        temperature: Vec<f64>,
+    }
+
+    /// A micelle checkpoint of format 2.
+    #[derive(Deserialize)]
+    pub struct MicelleCheckpointV2 {
+        system: network::micelle::MicelleSystem,
+        frame: MicelleFrame,
+        block: ProfileBlockV2,
+        list_reference: Vec<[f64; 3]>,
+        list_builds: u64,
+    }
+
+    impl From<MicelleCheckpointV2> for MicelleCheckpoint {
+        /// The block in progress carries no stress samples (the next one starts its sums).
+        fn from(c: MicelleCheckpointV2) -> Self {
+            MicelleCheckpoint {
+                system: c.system,
+                frame: c.frame,
+                block: ProfileBlock {
+                    samples: c.block.samples,
+                    count: c.block.count,
+                    vx: c.block.vx,
+                    temperature: c.block.temperature,
+                    ..Default::default()
+                },
+                list_reference: c.list_reference,
+                list_builds: c.list_builds,
+            }
+        }
+    }
 }
 
 /// The bytes of a micelle checkpoint file, as [`write_micelle`] writes them.
