@@ -344,23 +344,7 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     let sys = model_build::micelle::build(&spec).expect("build");
     let equilibration = sys.plan.equilibration_steps;
     // our run up to the start of the shear, kept as a checkpoint
-    let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
-    let keep = kept.clone();
-    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
-        std::sync::Arc::new(move |cp| {
-            *keep.lock().expect("lock") = Some(cp.clone());
-            Ok(())
-        });
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(equilibration),
-            ..Default::default()
-        },
-        checkpoint: Some((equilibration, save)),
-    };
-    let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
-    let start = kept.lock().expect("lock").clone().expect("a checkpoint");
+    let start = workspace_tests::micelle_checkpoint_at(&sys, &spec, equilibration);
     // the shear twice from there with independent noise (seeds 1 and 2): our run-to-run scatter
     let ours = |seed: u64| {
         let mut cp = start.clone();

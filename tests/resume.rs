@@ -136,23 +136,7 @@ fn a_micelle_checkpoint_of_format_2_still_resumes() {
         "output.scene_every=0",
     ]);
     let sys = model_build::micelle::build(&spec).expect("build");
-    let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
-    let keep = kept.clone();
-    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
-        std::sync::Arc::new(move |cp| {
-            *keep.lock().expect("lock") = Some(cp.clone());
-            Ok(())
-        });
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(350),
-            ..Default::default()
-        },
-        checkpoint: Some((350, save)),
-    };
-    let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
-    let cp = kept.lock().expect("lock").clone().expect("a checkpoint");
+    let cp = workspace_tests::micelle_checkpoint_at(&sys, &spec, 350);
     assert!(
         cp.block.samples > 0,
         "the block in progress has profile samples"

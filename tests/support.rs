@@ -67,6 +67,32 @@ pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
     sink
 }
 
+/// A micelle run of `sys` from its start to step `until`, and the checkpoint it leaves there.
+pub fn micelle_checkpoint_at(
+    sys: &network::micelle::MicelleSystem,
+    spec: &spec::micelle::MicelleSpec,
+    until: u64,
+) -> trajectory::micelle::MicelleCheckpoint {
+    let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let keep = kept.clone();
+    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+        std::sync::Arc::new(move |cp| {
+            *keep.lock().expect("lock") = Some(cp.clone());
+            Ok(())
+        });
+    let options = runner::micelle::MicelleOptions {
+        common: runner::RunOptions {
+            steps: Some(until),
+            ..Default::default()
+        },
+        checkpoint: Some((until, save)),
+    };
+    let mut mem = trajectory::micelle::MicelleMemory::default();
+    runner::micelle::run(sys, spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    let cp = kept.lock().expect("lock").clone();
+    cp.expect("a checkpoint at the last step")
+}
+
 /// The default micelle spec on a 16³ box with these overrides (a few seconds to run).
 pub fn small_micelle_spec(sets: &[&str]) -> spec::micelle::MicelleSpec {
     let mut all: Vec<String> = vec!["system.box_lengths=[16.0, 16.0, 16.0]".into()];

@@ -39,6 +39,20 @@ struct Verdict {
     fastest: f64,
 }
 
+impl Verdict {
+    /// Banded or not, judged only for a developed flow (the two halves of the averaging
+    /// window agree).
+    fn judge(&self, p: &analyze::micelle::result::ProfileSummary) -> &'static str {
+        let steady = p.drift < self.steady_drift;
+        let banded = p.deviation_from_linear > self.deviation || p.fastest_relative > self.fastest;
+        match (steady, banded) {
+            (false, _) => "not judged: the flow is still developing",
+            (true, true) => "yes",
+            (true, false) => "no",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Fig52 {
@@ -522,15 +536,8 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             .copied()
             .fold(f64::NEG_INFINITY, f64::max)
             - p.temperature.iter().copied().fold(f64::INFINITY, f64::min);
-        // a verdict only for a developed flow: the two halves of the window must agree
         let rule = &m.verdict;
-        let steady = p.drift < rule.steady_drift;
-        let banded = p.deviation_from_linear > rule.deviation || p.fastest_relative > rule.fastest;
-        let verdict = match (steady, banded) {
-            (false, _) => "not judged: the flow is still developing",
-            (true, true) => "yes",
-            (true, false) => "no",
-        };
+        let verdict = rule.judge(&p);
         let _ = writeln!(
             text,
             "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < {}). Banding (steady, and deviation > {} or a layer faster than {} × the wall; thresholds from `data/reproduce/micelle.toml`): **{}**.\n",
@@ -593,13 +600,7 @@ fn long_result(text: &mut String, case: &str, rule: &Verdict) {
         );
         return;
     };
-    let steady = p.drift < rule.steady_drift;
-    let banded = p.deviation_from_linear > rule.deviation || p.fastest_relative > rule.fastest;
-    let verdict = match (steady, banded) {
-        (false, _) => "not judged: the flow is still developing",
-        (true, true) => "yes",
-        (true, false) => "no",
-    };
+    let verdict = rule.judge(p);
     let versions: std::collections::BTreeSet<&str> =
         pv.legs.iter().map(|l| l.code_version.as_str()).collect();
     let _ = writeln!(
