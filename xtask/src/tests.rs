@@ -80,7 +80,7 @@ fn the_options_of_every_subcommand_are_the_documented_ones() {
     assert_eq!(
         longs("reproduce"),
         [
-            "long", "merge", "only", "out", "plan", "quick", "quiet", "shard"
+            "case", "long", "merge", "only", "out", "plan", "quick", "quiet", "shard"
         ]
     );
     assert_eq!(
@@ -183,8 +183,16 @@ fn the_values_reach_the_subcommands() {
     };
     assert_eq!(
         format!("{a:?}"),
-        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false, long: false }"#
+        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false, long: false, case: [] }"#
     );
+    let Ok(Cli {
+        command: super::Command::Reproduce(a),
+    }) = parse("reproduce --long --case A,B --case C")
+    else {
+        panic!("reproduce --long --case parses")
+    };
+    assert!(format!("{a:?}").ends_with(r#"long: true, case: ["A", "B", "C"] }"#));
+    assert!(parse("reproduce --case A").is_err(), "--case needs --long");
     let Ok(Cli {
         command: super::Command::Bench(b),
     }) = parse("bench --only micelle --reps 1 --no-lammps")

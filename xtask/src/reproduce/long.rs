@@ -12,6 +12,11 @@
 //! checkpoint of its own, measurements added later can be made on the same averaging window
 //! by deleting `window.mcap` and running again.
 //!
+//! The progress of a case — `run.ckpt`, `window.ckpt` and `legs.json`, about a megabyte — lives
+//! in the repository beside its results (`data/results/fig5_5_long/CASE/progress/`), so that a
+//! run longer than a machine's life is committed where it stopped and the next checkout goes on
+//! from there; the recordings, hundreds of megabytes, stay in `OUT/long/CASE/`.
+//!
 //! The results go to `data/results/fig5_5_long/CASE/` (the report shows them beside the short
 //! runs, with their provenance): `result.json` (the micelle analysis of the window: layer
 //! profiles, drift, chains, valence fractions), `profile.csv`, and `provenance.json` (the
@@ -85,9 +90,14 @@ pub struct Provenance {
     pub wall_seconds: f64,
 }
 
-/// A case's folder of work in progress under `out/long/`.
+/// A case's folder of recordings under `out/long/`.
 fn case_dir(out: &Path, case: &str) -> PathBuf {
     out.join("long").join(case)
+}
+
+/// A case's folder of progress (checkpoints, legs) beside its results under `results`.
+fn progress_dir(results: &Path, case: &str) -> PathBuf {
+    results.join(case).join("progress")
 }
 
 /// The progress file of a case (its legs so far).
@@ -127,16 +137,21 @@ pub fn run(
     let mut done = Vec::new();
     for (name, sets) in cases {
         let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
-        let dir = case_dir(out, name);
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let Some(window) = first_leg(&spec, name, &dir, limits)? else {
+        let dirs = Dirs {
+            recordings: case_dir(out, name),
+            progress: progress_dir(results, name),
+        };
+        for d in [&dirs.recordings, &dirs.progress] {
+            std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+        }
+        let Some(window) = first_leg(&spec, name, &dirs, limits)? else {
             eprintln!(
                 "  long {name}: stopped before the averaging window; run again to continue from {}",
-                dir.join("run.ckpt").display()
+                dirs.progress.join("run.ckpt").display()
             );
             continue;
         };
-        let (result, legs) = second_leg(&spec, name, &dir, &window)?;
+        let (result, legs) = second_leg(&spec, name, &dirs, &window)?;
         store(&spec, name, sets, &result, &legs, &results.join(name))?;
         eprintln!("  long {name}: stored in {}", results.join(name).display());
         done.push(name.clone());
@@ -144,14 +159,23 @@ pub fn run(
     Ok(done)
 }
 
+/// Where a case keeps its recordings and its progress.
+struct Dirs {
+    /// The legs' MCAP recordings (`OUT/long/CASE`).
+    recordings: PathBuf,
+    /// Checkpoints and `legs.json` (`RESULTS/CASE/progress`).
+    progress: PathBuf,
+}
+
 /// The first leg: from the start (or the last checkpoint) to the averaging window's first
 /// step; returns the window's checkpoint, or `None` when `limits` stopped it before.
 fn first_leg(
     spec: &MicelleSpec,
     name: &str,
-    dir: &Path,
+    dirs: &Dirs,
     limits: &Limits,
 ) -> Result<Option<PathBuf>, String> {
+    let dir = dirs.progress.as_path();
     let window = dir.join("window.ckpt");
     if window.exists() {
         return Ok(Some(window));
@@ -175,7 +199,7 @@ fn first_leg(
     let stop = limits.stop_at.map_or(until, |s| s.clamp(from, until));
     if from < stop {
         let recording = format!("leg1-{from}.mcap");
-        let path = dir.join(&recording);
+        let path = dirs.recordings.join(&recording);
         let mut recorder =
             record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
@@ -191,7 +215,7 @@ fn first_leg(
         // each checkpoint also records how far this leg got and how long it took, so a
         // killed command loses neither the state nor the wall time up to its last checkpoint
         let shared = Arc::new(std::sync::Mutex::new((legs, started)));
-        let (at, progress_dir, record) = (checkpoint.clone(), dir.to_path_buf(), shared.clone());
+        let (at, legs_dir, record) = (checkpoint.clone(), dir.to_path_buf(), shared.clone());
         let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
             record::checkpoint::write_micelle(cp, &at)?;
             let mut guard = record.lock().map_err(|e| e.to_string())?;
@@ -200,7 +224,7 @@ fn first_leg(
                 last.steps.1 = cp.frame.step;
                 last.seconds = elapsed;
             }
-            write_legs(&progress_dir, &guard.0)?;
+            write_legs(&legs_dir, &guard.0)?;
             Ok(())
         });
         let options = runner::micelle::MicelleOptions {
@@ -246,7 +270,8 @@ fn first_leg(
             cp.frame.step
         ));
     }
-    std::fs::copy(&checkpoint, &window).map_err(|e| format!("{}: {e}", window.display()))?;
+    // the window's checkpoint replaces the running one (they are the same state)
+    std::fs::rename(&checkpoint, &window).map_err(|e| format!("{}: {e}", window.display()))?;
     Ok(Some(window))
 }
 
@@ -254,10 +279,11 @@ fn first_leg(
 fn second_leg(
     spec: &MicelleSpec,
     name: &str,
-    dir: &Path,
+    dirs: &Dirs,
     window: &Path,
 ) -> Result<(MicelleResult, Vec<Leg>), String> {
-    let path = dir.join("window.mcap");
+    let dir = dirs.progress.as_path();
+    let path = dirs.recordings.join("window.mcap");
     let mut legs = read_legs(dir);
     if !path.exists() {
         let cp = record::checkpoint::read_micelle(window).map_err(|e| e.to_string())?;
@@ -368,6 +394,14 @@ pub fn stored(root: &Path, name: &str) -> Option<Stored> {
     })
 }
 
+/// How far an unfinished case got: the last step checkpointed and the wall seconds so far, from
+/// its committed `progress/legs.json` under the repository root.
+pub fn progress(root: &Path, name: &str) -> Option<(u64, f64)> {
+    let legs = read_legs(&progress_dir(&root.join(RESULTS_DIR), name));
+    let last = legs.last()?;
+    Some((last.steps.1, legs.iter().map(|l| l.seconds).sum()))
+}
+
 /// `v` as pretty JSON with a final newline.
 fn pretty<T: Serialize>(v: &T) -> Result<Vec<u8>, String> {
     let mut text = serde_json::to_vec_pretty(v).map_err(|e| e.to_string())?;
@@ -426,8 +460,12 @@ mod tests {
                 .is_empty()
         );
         assert!(
-            !results_b.join("T").exists(),
+            !results_b.join("T/result.json").exists(),
             "nothing stored before the end"
+        );
+        assert!(
+            results_b.join("T/progress/run.ckpt").exists(),
+            "the progress is kept beside the results"
         );
         assert_eq!(
             run(&base, &cases, &cut, &results_b, &limits).expect("rest"),

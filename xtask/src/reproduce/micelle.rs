@@ -585,9 +585,17 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
 /// judged by the same rule, with its provenance.
 fn long_result(text: &mut String, case: &str, rule: &Verdict) {
     let Some(stored) = super::long::stored(&crate::root(), case) else {
+        let so_far = match super::long::progress(&crate::root(), case) {
+            Some((step, seconds)) => format!(
+                "it has run to step {step} in {:.1} h of wall time, checkpointed in `{}/{case}/progress/`",
+                seconds / 3600.0,
+                super::long::RESULTS_DIR
+            ),
+            None => "it has not been started".to_string(),
+        };
         let _ = writeln!(
             text,
-            "At the thesis's own length (2·10⁵ equilibration + 2·10⁶ discarded + 10⁵ averaged steps): no stored result yet under `{}/{case}` (`cargo xtask reproduce --long` makes it, resuming from its checkpoints).\n",
+            "At the thesis's own length (2·10⁵ equilibration + 2·10⁶ discarded + 10⁵ averaged steps): no stored result yet under `{}/{case}`; {so_far} (`cargo xtask reproduce --long` goes on from its last checkpoint).\n",
             super::long::RESULTS_DIR
         );
         return;

@@ -75,6 +75,12 @@ pub struct Args {
     /// stored results are only read.
     #[arg(long, conflicts_with_all = ["quick", "shard", "merge", "plan"])]
     long: bool,
+    /// With --long, only these cases of fig. 5.5 (A, B; repeat the option or separate them by
+    /// commas), e.g. to run the two cases side by side in two commands of one thread each
+    /// (RAYON_NUM_THREADS=1), which uses two cores better than one command on two threads.
+    /// By default both.
+    #[arg(long, value_name = "CASE", value_delimiter = ',', requires = "long")]
+    case: Vec<String>,
 }
 
 /// `--shard K/N`: two whole numbers with 1 <= K <= N.
@@ -120,7 +126,17 @@ pub fn run(args: Args) -> Result<(), String> {
         manifest
     };
     if args.long {
-        let (micelle_base, cases) = micelle::long_cases(&crate::root())?;
+        let (micelle_base, mut cases) = micelle::long_cases(&crate::root())?;
+        if let Some(unknown) = args.case.iter().find(|c| !cases.iter().any(|k| &k.0 == *c)) {
+            let names: Vec<&str> = cases.iter().map(|k| k.0.as_str()).collect();
+            return Err(format!(
+                "--case {unknown}: no such case of fig. 5.5 in data/reproduce/micelle.toml; the cases are {}",
+                names.join(", ")
+            ));
+        }
+        if !args.case.is_empty() {
+            cases.retain(|k| args.case.contains(&k.0));
+        }
         long::run(
             &micelle_base,
             &cases,
