@@ -112,3 +112,77 @@ pub fn assert_second_order(errors: &[f64]) {
         );
     }
 }
+
+/// Micelle fixtures shared by the micelle test files: specs, the chapter's pair parameters,
+/// test random numbers, an in-memory run.
+pub mod micelle {
+    use integrate::pair::potential::{PairParams, Shift};
+    use spec::micelle::MicelleSpec;
+    use trajectory::micelle::MicelleMemory;
+
+    /// The default micelle spec with these overrides.
+    pub fn default_spec(sets: &[&str]) -> MicelleSpec {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        MicelleSpec::load(&crate::root().join("data/micelle/default.toml"), &sets)
+            .expect("default micelle spec")
+    }
+
+    /// A small system that runs equilibration (with warm-up) and shear in a few hundred steps.
+    pub fn small_spec() -> MicelleSpec {
+        default_spec(&[
+            "system.box_lengths=[16.0, 16.0, 16.0]",
+            "equilibration.steps=200",
+            "equilibration.warmup_steps=150",
+            "shear.steps=150",
+            "shear.shear_rate=0.05",
+            "analysis.discard_steps=0",
+            "analysis.stress_every=20",
+            "output.observables_every=50",
+            "output.state_every=50",
+            "output.scene_every=0",
+        ])
+    }
+
+    /// The chapter's like-pair parameters (A–A, B–B), force-shifted.
+    pub fn like() -> PairParams {
+        PairParams {
+            lj: 0.0,
+            sigma: 1.0,
+            yukawa: 2.5e5,
+            range: 0.23,
+            cutoff: 3.0,
+            shift: Shift::Force,
+        }
+    }
+
+    /// The chapter's cross-pair parameters (A–B), force-shifted.
+    pub fn cross() -> PairParams {
+        PairParams {
+            lj: 113.4,
+            sigma: 1.0,
+            yukawa: 23.1,
+            range: 1.9,
+            cutoff: 4.75,
+            shift: Shift::Force,
+        }
+    }
+
+    /// A uniform number in [0, 1) from a splitmix64 sequence (test data only).
+    pub fn uniform(seed: &mut u64) -> f64 {
+        // splitmix64: test data only
+        *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A whole micelle run of `spec` in memory.
+    pub fn run_small(spec: &MicelleSpec) -> MicelleMemory {
+        let sys = model_build::micelle::build(spec).expect("build");
+        let mut mem = MicelleMemory::default();
+        runner::micelle::run(&sys, spec, &mut mem, &Default::default(), &mut |_, _| {})
+            .expect("run");
+        mem
+    }
+}

@@ -20,7 +20,11 @@ impl Rng {
     /// (byte, bit) of one flip in a file of `len` bytes.
     fn flip(&mut self, len: usize) -> (usize, u8) {
         let r = self.next();
-        let span = if r % 3 == 0 { len.min(64) } else { len };
+        let span = if r.is_multiple_of(3) {
+            len.min(64)
+        } else {
+            len
+        };
         (((r >> 8) % span as u64) as usize, ((r >> 2) % 8) as u8)
     }
 }

@@ -30,7 +30,7 @@ impl Limits {
             b.memory_bytes = (g * (1u64 << 30) as f64) as u64;
         }
         if let Some(n) = self.max_steps {
-            if !(n.is_finite() && n >= 1.0 && n <= 1e18) {
+            if !(n.is_finite() && (1.0..=1e18).contains(&n)) {
                 return Err(format!("--max-steps {n}: allowed a number in [1, 1e18]"));
             }
             b.steps = n as u64;

@@ -45,7 +45,11 @@ fn flips(len: usize, n: usize, seed: u64) -> Vec<(usize, u8)> {
             z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
             z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
             z ^= z >> 31;
-            let span = if z % 3 == 0 { len.min(64) } else { len };
+            let span = if z.is_multiple_of(3) {
+                len.min(64)
+            } else {
+                len
+            };
             (((z >> 8) % span as u64) as usize, ((z >> 2) % 8) as u8)
         })
         .collect()

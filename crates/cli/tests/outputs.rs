@@ -79,10 +79,13 @@ fn no_verb_writes_over_one_of_its_inputs_however_it_is_named() {
     std::fs::copy(default_spec(), &spec).expect("copy");
     let spec_bytes = std::fs::read(&spec).expect("spec");
     let (mcap, ckpt) = short_run(&dir);
-    let (mcap_bytes, ckpt_bytes) = (std::fs::read(&mcap).unwrap(), std::fs::read(&ckpt).unwrap());
+    let (mcap_bytes, ckpt_bytes) = (
+        std::fs::read(&mcap).expect("fs::read"),
+        std::fs::read(&ckpt).expect("fs::read"),
+    );
     std::os::unix::fs::symlink(&spec, dir.join("link.mcap")).expect("symlink");
     std::fs::hard_link(&spec, dir.join("hard.mcap")).expect("hard link");
-    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    std::fs::create_dir_all(dir.join("sub")).expect("fs::create_dir_all");
     let dotted = dir.join("sub/../x.toml");
     let cases: Vec<Vec<&dyn AsRef<std::ffi::OsStr>>> = vec![
         vec![&"run", &spec, &"--steps", &"10", &"--out", &spec],
@@ -120,23 +123,23 @@ fn no_verb_writes_over_one_of_its_inputs_however_it_is_named() {
     ]);
     refused(&o, &["is the input"]);
     assert_eq!(
-        std::fs::read(&spec).unwrap(),
+        std::fs::read(&spec).expect("fs::read"),
         spec_bytes,
         "the spec changed"
     );
     assert_eq!(
-        std::fs::read(&mcap).unwrap(),
+        std::fs::read(&mcap).expect("fs::read"),
         mcap_bytes,
         "the recording changed"
     );
     assert_eq!(
-        std::fs::read(&ckpt).unwrap(),
+        std::fs::read(&ckpt).expect("fs::read"),
         ckpt_bytes,
         "the checkpoint changed"
     );
     assert!(
         std::fs::symlink_metadata(&link)
-            .unwrap()
+            .expect("fs::symlink_metadata")
             .file_type()
             .is_symlink()
     );
@@ -171,7 +174,7 @@ fn devices_fifos_and_directories_are_never_written_even_with_force() {
     let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
     assert!(made.success());
     let folder = dir.join("folder.mcap");
-    std::fs::create_dir(&folder).unwrap();
+    std::fs::create_dir(&folder).expect("fs::create_dir");
     // a device through a symlink in the temp folder: a program that replaced the output
     // would replace the link, never the device itself
     let null = dir.join("null.mcap");
@@ -194,10 +197,15 @@ fn devices_fifos_and_directories_are_never_written_even_with_force() {
     let o = somersault(&[&"build", &default_spec(), &"--out", &null]);
     refused(&o, &["a device"]);
     use std::os::unix::fs::FileTypeExt;
-    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    assert!(
+        std::fs::metadata(&fifo)
+            .expect("fs::metadata")
+            .file_type()
+            .is_fifo()
+    );
     assert!(
         std::fs::metadata(&null)
-            .unwrap()
+            .expect("fs::metadata")
             .file_type()
             .is_char_device()
     );
@@ -209,7 +217,7 @@ fn a_leftover_part_is_kept_and_refused_until_force_discards_it() {
     let dir = tmp("leftover");
     let out = dir.join("r.mcap");
     let partial = part(&out);
-    std::fs::write(&partial, b"what a killed run left").unwrap();
+    std::fs::write(&partial, b"what a killed run left").expect("fs::write");
     let spec = default_spec();
     let run = |force: bool| {
         let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> =
@@ -228,14 +236,17 @@ fn a_leftover_part_is_kept_and_refused_until_force_discards_it() {
             "--force",
         ],
     );
-    assert_eq!(std::fs::read(&partial).unwrap(), b"what a killed run left");
+    assert_eq!(
+        std::fs::read(&partial).expect("fs::read"),
+        b"what a killed run left"
+    );
     let o = run(true);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(out.exists() && !partial.exists());
     // a finished output is not replaced without --force either
-    let before = std::fs::read(&out).unwrap();
+    let before = std::fs::read(&out).expect("fs::read");
     refused(&run(false), &["already exists", "--force"]);
-    assert_eq!(std::fs::read(&out).unwrap(), before);
+    assert_eq!(std::fs::read(&out).expect("fs::read"), before);
     let o = run(true);
     assert!(o.status.success(), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
@@ -360,7 +371,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
     assert!(!csv.exists() && part(&csv).exists());
     // analyze: the JSON fails first; its CSVs, not yet written, leave no empty .part behind
     let sub = dir.join("analysis");
-    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::create_dir_all(&sub).expect("fs::create_dir_all");
     let (recorded, _) = short_run(&sub);
     let (json, series) = (sub.join("a.json"), sub.join("series"));
     let o = limited(
@@ -470,7 +481,7 @@ fn unwritable_csv_or_checkpoint_paths_fail_before_the_first_step() {
     refused(&o, &["no-such-folder/r.csv.part"]);
     assert!(!out.exists() && !part(&out).exists(), "the run started");
     // the checkpoint's name is taken by a folder
-    std::fs::create_dir(dir.join("r.ckpt")).unwrap();
+    std::fs::create_dir(dir.join("r.ckpt")).expect("fs::create_dir");
     let o = somersault(&[
         &"run",
         &default_spec(),
@@ -494,10 +505,10 @@ fn export_lammps_state_is_refused_for_hydra_and_must_be_a_recording() {
     std::fs::write(
         &random,
         (0..4096u32)
-            .map(|k| (k * 2_654_435_761 >> 13) as u8)
+            .map(|k| ((k * 2_654_435_761) >> 13) as u8)
             .collect::<Vec<_>>(),
     )
-    .unwrap();
+    .expect("fs::write");
     let (mcap, _) = short_run(&dir);
     for state in [&missing, &random, &mcap] {
         let o = somersault(&[
@@ -634,11 +645,14 @@ fn export_lammps_writes_through_temporary_names_and_never_over_a_leftover() {
     assert!(export(true).status.success());
     // a leftover temporary file (a killed export) is kept and named, and nothing is written
     let leftover = part(&lmp.join("in.hydra"));
-    std::fs::write(&leftover, "half").unwrap();
-    std::fs::remove_file(lmp.join("hydra.data")).unwrap();
-    std::fs::remove_file(lmp.join("in.hydra")).unwrap();
+    std::fs::write(&leftover, "half").expect("fs::write");
+    std::fs::remove_file(lmp.join("hydra.data")).expect("fs::remove_file");
+    std::fs::remove_file(lmp.join("in.hydra")).expect("fs::remove_file");
     refused(&export(false), &["in.hydra.part", "already exists"]);
-    assert_eq!(std::fs::read_to_string(&leftover).unwrap(), "half");
+    assert_eq!(
+        std::fs::read_to_string(&leftover).expect("fs::read_to_string"),
+        "half"
+    );
     assert!(!lmp.join("hydra.data").exists() && !part(&lmp.join("hydra.data")).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -55,8 +55,11 @@ pub struct Ctx {
     pub groups: Vec<(String, usize)>,
     /// Micelle runs as they are run or loaded (name, monomers, steps, wall s, CPU s), for the
     /// time table; a cell because the micelle figures read the context without changing it.
-    pub micelle_times: std::cell::RefCell<Vec<(String, usize, u64, f64, Option<f64>)>>,
+    pub micelle_times: std::cell::RefCell<Vec<MicelleTime>>,
 }
+
+/// A micelle run's line of the time table: name, monomers, steps, wall seconds, CPU seconds.
+pub type MicelleTime = (String, usize, u64, f64, Option<f64>);
 
 impl Ctx {
     pub fn new(manifest: Manifest, base: PathBuf, out: PathBuf, quick: bool) -> Self {

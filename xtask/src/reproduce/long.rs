@@ -49,6 +49,9 @@ impl Default for Limits {
     }
 }
 
+/// A long case: its name and its `--set` overrides on the base spec.
+pub type Case = (String, Vec<String>);
+
 /// Where the stored long results live, relative to the repository root.
 pub const RESULTS_DIR: &str = "data/results/fig5_5_long";
 
@@ -129,7 +132,7 @@ fn write_legs(dir: &Path, legs: &[Leg]) -> Result<(), String> {
 /// the cases stored.
 pub fn run(
     base: &Path,
-    cases: &[(String, Vec<String>)],
+    cases: &[Case],
     out: &Path,
     results: &Path,
     limits: &Limits,
@@ -241,7 +244,7 @@ fn first_leg(
             limits.checkpoint_every
         );
         let mut report = |k: u64, n: u64| {
-            if k % (n / 100).max(1) == 0 {
+            if k.is_multiple_of((n / 100).max(1)) {
                 eprintln!("    {name}: step {k}/{n}");
             }
         };

@@ -100,7 +100,7 @@ fn load(root: &Path) -> Result<(Manifest, PathBuf), String> {
 
 /// The fig. 5.5 cases as (name, `--set` overrides on the default spec) at the default spec's
 /// own lengths (the thesis's: none of the reproduction's shortening sets), and the spec.
-pub fn long_cases(root: &Path) -> Result<(PathBuf, Vec<(String, Vec<String>)>), String> {
+pub fn long_cases(root: &Path) -> Result<(PathBuf, Vec<super::long::Case>), String> {
     let (m, base) = load(root)?;
     let cases = m
         .fig5_5
