@@ -1,0 +1,221 @@
+//! The micelle parts of `cargo xtask bench`: the default system, somersault on 1 and 2 threads
+//! against LAMMPS serial and on 2 ranks, and the production run against the bare shear loop.
+
+use super::{Options, Timed, lammps_loop, pool, rounds, stats};
+use std::fmt::Write;
+use std::time::Instant;
+
+pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
+    let path = crate::root().join("data/micelle/default.toml");
+    let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let n = sys.x.len();
+    // an equilibrated state: our (capped) warm-up plus 1000 steps, untimed
+    let mut sim =
+        runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
+    sim.advance(sys.plan.warmup_steps)
+        .map_err(|e| e.to_string())?;
+    runner::micelle::end_warmup(&mut sim, &sys);
+    sim.advance(1000).map_err(|e| e.to_string())?;
+    let start = sim.state.clone();
+    let steps = o.micelle_steps;
+    let dir = std::env::temp_dir().join(format!("somersault-bench-{}", std::process::id()));
+    let mut lammps_note = String::new();
+    if o.lammps {
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        lammps::write(
+            &dir,
+            "micelle.data",
+            &lammps::micelle::data_file(&sys, &start.x, &start.v),
+        )?;
+        lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys))?;
+        lammps::write(
+            &dir,
+            "in.micelle",
+            &lammps::micelle::input_script(&sys, steps, steps, sys.seed),
+        )?;
+    } else {
+        lammps_note = " (LAMMPS not run: --no-lammps)".into();
+    }
+    let ours = || {
+        let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        let t0 = Instant::now();
+        let builds = s.forces.list.builds();
+        s.advance(steps).map_err(|e| e.to_string())?;
+        let t = t0.elapsed().as_secs_f64();
+        let builds = s.forces.list.builds() - builds;
+        BUILDS.store(builds, std::sync::atomic::Ordering::Relaxed);
+        println!("  {builds} list builds in {steps} steps");
+        Ok(t)
+    };
+    let (one, two) = (pool(1)?, pool(2)?);
+    let mut ours_one = || one.install(ours);
+    let mut ours_two = || two.install(ours);
+    let mut serial = || lammps_loop(&dir, "in.micelle", 1);
+    let mut ranks_two = || lammps_loop(&dir, "in.micelle", 2);
+    let mut contenders: Vec<Timed<'_>> = vec![&mut ours_one, &mut ours_two];
+    let mut names = vec![
+        "somersault, 1 thread(s)".to_string(),
+        "somersault, 2 thread(s)".to_string(),
+    ];
+    if o.lammps {
+        contenders.push(&mut serial);
+        contenders.push(&mut ranks_two);
+        names.push("LAMMPS, 1 MPI rank(s)".into());
+        names.push("LAMMPS, 2 MPI rank(s)".into());
+    }
+    let times = rounds(o.reps, &mut contenders);
+    if o.lammps {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let mut rows: Vec<(String, f64, f64)> = Vec::new();
+    for (name, mut t) in names.into_iter().zip(times?) {
+        let (min, med) = stats(&mut t);
+        println!("micelle, {name}: min {min:.2} s, median {med:.2} s");
+        rows.push((name, min, med));
+    }
+    let _ = writeln!(
+        md,
+        "## Micelles\n\nThe default system ({n} monomers, 90 × 30 × 30 σ³, ρ = 0.160, shifted-force cut-offs 3.0 / 4.75 σ, skin {}, Δt = {}), {steps} steps from an equilibrated state, periodic box, Langevin{lammps_note}; {} repetitions per engine, taken in turn.\n\n| engine | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|",
+        sys.plan.skin, sys.plan.dt, o.reps
+    );
+    for (name, min, med) in &rows {
+        let _ = writeln!(
+            md,
+            "| {name} | {min:.2} | {med:.2} | {:.3e} |",
+            n as f64 * steps as f64 / med
+        );
+    }
+    let builds = BUILDS.load(std::sync::atomic::Ordering::Relaxed);
+    let _ = writeln!(
+        md,
+        "\nThe neighbour list was rebuilt {builds} times in {steps} steps (last repetition)."
+    );
+    let find = |p: &str| rows.iter().find(|r| r.0.starts_with(p)).map(|r| r.2);
+    let mut two_core = None;
+    if let (Some(s1), Some(s2)) = (find("somersault, 1"), find("somersault, 2")) {
+        let _ = writeln!(md, "\nsomersault 1 → 2 threads: {:.2}× faster.", s1 / s2);
+        if let (Some(l1), Some(l2)) = (find("LAMMPS, 1"), find("LAMMPS, 2")) {
+            let _ = writeln!(
+                md,
+                "somersault / LAMMPS speed: {:.2}× on one core (1 thread vs 1 rank), {:.2}× on two (2 threads vs 2 ranks).",
+                l1 / s1,
+                l2 / s2
+            );
+            two_core = Some(l2 / s2);
+        }
+    }
+    Ok(two_core)
+}
+
+/// List builds in the last timed micelle repetition.
+static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The production run against the bare loop, on 2 threads: the default spec's shear phase
+/// (walls, layer thermostat) for `micelle_steps` steps from the same equilibrated state, bare
+/// (`MicelleSim::advance` in one stretch) and through the runner with the default cadences,
+/// recorded to an MCAP file with a checkpoint half way, as `somersault micelle run` records.
+/// Returns the production run's share of the bare loop's speed (medians).
+pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
+    use runner::micelle::{MicelleOptions, assemble, end_warmup, initial_state, start_shear};
+    let steps = o.micelle_steps;
+    let path = crate::root().join("data/micelle/default.toml");
+    let base = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    // equilibrate for the warm-up plus 1000 steps (untimed), then shear for `steps`
+    let equilibration = base.equilibration.warmup_steps + 1000;
+    let sets = [
+        format!("equilibration.steps={equilibration}"),
+        format!("shear.steps={steps}"),
+        "analysis.discard_steps=0".to_string(),
+    ];
+    let spec = spec::micelle::MicelleSpec::load(&path, &sets).map_err(|e| e.to_string())?;
+    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let n = sys.x.len();
+    let two = pool(2)?;
+    let (start, reference, builds) = two.install(|| -> Result<_, String> {
+        let mut sim = assemble(&sys, &spec, initial_state(&sys), None);
+        sim.advance(sys.plan.warmup_steps)
+            .map_err(|e| e.to_string())?;
+        end_warmup(&mut sim, &sys);
+        sim.advance(equilibration - sys.plan.warmup_steps)
+            .map_err(|e| e.to_string())?;
+        Ok((
+            sim.state.clone(),
+            sim.forces.list.reference().to_vec(),
+            sim.forces.list.builds(),
+        ))
+    })?;
+    let dir = std::env::temp_dir().join(format!("somersault-bench-prod-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut bare = || {
+        two.install(|| {
+            let mut s = assemble(&sys, &spec, start.clone(), Some((&reference, builds)));
+            start_shear(&mut s, &sys, &spec);
+            let t0 = Instant::now();
+            s.advance(steps).map_err(|e| e.to_string())?;
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    };
+    let checkpoint = dir.join("production.ckpt");
+    let mut production = || {
+        two.install(|| {
+            let cp = trajectory::micelle::MicelleCheckpoint {
+                system: sys.clone(),
+                frame: trajectory::micelle::MicelleFrame {
+                    step: start.step,
+                    time: start.time,
+                    x: start.x.clone(),
+                    v: start.v.clone(),
+                    zone: start.zone.clone(),
+                },
+                block: Default::default(),
+                list_reference: reference.clone(),
+                list_builds: builds,
+            };
+            let out = dir.join("production.mcap");
+            let _ = std::fs::remove_file(&out);
+            let at = checkpoint.clone();
+            let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+                std::sync::Arc::new(move |cp| {
+                    record::checkpoint::write_micelle(cp, &at).map_err(|e| Box::new(e) as _)
+                });
+            let options = MicelleOptions {
+                common: runner::RunOptions::default(),
+                checkpoint: Some(((equilibration + steps / 2).max(1), save)),
+            };
+            let t0 = Instant::now();
+            let mut rec =
+                record::micelle::MicelleRecorder::create(&out, &sys, model_build::CODE_VERSION)
+                    .map_err(|e| e.to_string())?;
+            let done = runner::micelle::resume(&cp, &spec, &mut rec, &options, &mut |_, _| {})
+                .map_err(|e| e.to_string())?;
+            rec.finish("finished", done.state.step, "")
+                .map_err(|e| e.to_string())?;
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    };
+    let times = rounds(o.reps, &mut [&mut bare, &mut production]);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut times = times?;
+    let (bare_min, bare_med) = stats(&mut times[0]);
+    let (prod_min, prod_med) = stats(&mut times[1]);
+    let share = bare_med / prod_med;
+    println!(
+        "micelle shear, bare loop: min {bare_min:.2} s, median {bare_med:.2} s; production run: min {prod_min:.2} s, median {prod_med:.2} s ({:.1} % of the bare loop's speed)",
+        100.0 * share
+    );
+    let c = &spec.output;
+    let _ = writeln!(
+        md,
+        "\n## Micelle production run\n\nThe same system's shear phase (frozen walls, moving top wall, layer thermostat), {steps} steps from a state equilibrated for {equilibration} steps (untimed), 2 threads; {} repetitions of each, taken in turn. The bare loop is `MicelleSim::advance` in one stretch; the production run is the runner as `somersault micelle run` drives it, with the default spec's cadences (a profile sample every {} steps, observables with chain statistics every {}, a scene every {}, the state every {} and at the end) recorded to an MCAP file, plus a checkpoint half way.\n\n| run | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|\n| bare shear loop | {bare_min:.2} | {bare_med:.2} | {:.3e} |\n| production run | {prod_min:.2} | {prod_med:.2} | {:.3e} |\n\nThe production run goes at {:.1} % of the bare loop's speed.",
+        o.reps,
+        spec.analysis.profile_every,
+        c.observables_every,
+        c.scene_every,
+        c.state_every,
+        n as f64 * steps as f64 / bare_med,
+        n as f64 * steps as f64 / prod_med,
+        100.0 * share
+    );
+    Ok(share)
+}
