@@ -424,7 +424,7 @@ fn the_default_spec_builds_equal_numbers_of_a_and_b_without_overlaps() {
     assert_eq!(n, 12960); // 0.160 × 90 × 30 × 30
     let a = sys.types.iter().filter(|t| **t == 0).count();
     assert_eq!(2 * a, n);
-    let stats = analyze::micelle::chains::bonds(
+    let stats = micelle_model::chains::bonds(
         &sys.x,
         &vec![0; n]
             .iter()

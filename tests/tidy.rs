@@ -139,6 +139,32 @@ fn crate_boundaries_hold() {
     ] {
         assert!(!plot.contains_key(forbidden), "plot depends on {forbidden}");
     }
+    // the runner runs; measuring a recording is analyze's, writing files record's: the runner
+    // samples the model's own measurements (micelle-model) and stays off the MCAP stack.
+    let runner = dependencies("runner");
+    for forbidden in ["analyze", "record", "mcap", "plot", "lammps"] {
+        assert!(
+            !runner.contains_key(forbidden),
+            "runner depends on {forbidden}"
+        );
+    }
+    // the LAMMPS exporter writes text and runs nothing.
+    let lammps = dependencies("lammps");
+    for forbidden in ["runner", "record", "analyze"] {
+        assert!(
+            !lammps.contains_key(forbidden),
+            "lammps depends on {forbidden}"
+        );
+    }
+    // the micelle model's physics and measurements compute on a built system: no specs, no
+    // files, no running.
+    let micelle = dependencies("micelle-model");
+    for forbidden in ["spec", "runner", "record", "analyze", "trajectory", "mcap"] {
+        assert!(
+            !micelle.contains_key(forbidden),
+            "micelle-model depends on {forbidden}"
+        );
+    }
     // record knows file layout, not physics.
     let record = dependencies("record");
     for forbidden in ["integrate", "runner", "model-build"] {

@@ -35,7 +35,7 @@ pub const TABLE_INNER: f64 = 0.5;
 
 /// The analytic potential of a pair type, as somersault evaluates it without tables.
 pub fn potential(t: &PairTerms, shift: CutoffShift) -> PairPotential {
-    runner::micelle::potential(t, shift, None)
+    micelle_model::potential::pair_potential(t, shift, None)
 }
 
 /// `micelle.data` for positions `x` (default: the built system's).

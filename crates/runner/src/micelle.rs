@@ -17,10 +17,10 @@ use integrate::langevin::{
 use integrate::layers::{LayerMoments, LayerThermostat, Layers, ThermostatMode};
 use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
 use integrate::simbox::SimBox;
 use integrate::stress::LayerStress;
-use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
+use micelle_model::potential::pair_potential;
+use network::micelle::MicelleSystem;
 use spec::micelle::MicelleSpec;
 use trajectory::micelle::{
     MicelleCheckpoint, MicelleFrame, MicelleObservables, MicelleSink, ProfileBlock,
@@ -86,37 +86,10 @@ fn cadence(spec: &MicelleSpec) -> Cadence {
     }
 }
 
-/// The pair potential of `t` with the cut-off treatment, tabulated when `table` is given as
-/// (inner radius, split radius, inner intervals, outer intervals), analytic otherwise.
-pub fn potential(
-    t: &PairTerms,
-    shift: CutoffShift,
-    table: Option<(f64, f64, u64, u64)>,
-) -> PairPotential {
-    let p = PairParams {
-        lj: t.lj,
-        sigma: t.sigma,
-        yukawa: t.yukawa,
-        range: t.range,
-        cutoff: t.cutoff,
-        shift: match shift {
-            CutoffShift::None => Shift::None,
-            CutoffShift::Energy => Shift::Energy,
-            CutoffShift::Force => Shift::Force,
-        },
-    };
-    match table {
-        Some((inner, split, n1, n2)) => {
-            PairPotential::tabulated(p, inner, split, n1 as usize, n2 as usize)
-        }
-        None => PairPotential::new(p),
-    }
-}
-
 /// The pair forces of a system (types A = 0, B = 1).
 pub fn pair_forces(sys: &MicelleSystem) -> PairForces {
-    let like = potential(&sys.like, sys.shift, sys.table);
-    let cross = potential(&sys.cross, sys.shift, sys.table);
+    let like = pair_potential(&sys.like, sys.shift, sys.table);
+    let cross = pair_potential(&sys.cross, sys.shift, sys.table);
     PairForces::new(
         sys.types.clone(),
         2,
@@ -502,14 +475,14 @@ fn observe(
         sys.mass * rel / (3.0 * m)
     };
     let potential = sim.potential_energy() / n.max(1) as f64;
-    let bonds = analyze::micelle::chains::bonds(
+    let bonds = micelle_model::chains::bonds(
         &sim.state.x,
         &sys.types,
         sim.bx.lengths,
         sim.bx.periodic,
         c.bond_cutoff,
     );
-    let chains = analyze::micelle::chains::analyse_bonds(n, &bonds);
+    let chains = micelle_model::chains::analyse_bonds(n, &bonds);
     let s = structure(sim, l, &bonds, shearing);
     let layer_volume = sim.bx.lengths[0] * sim.bx.lengths[1] * l.thickness;
     let (stress_samples, layer_pressure, layer_pressure_kinetic) = if block.stress_samples > 0 {
@@ -573,16 +546,16 @@ fn observe(
 
 /// The position-only measurements of one state beyond the chain statistics.
 struct Structure {
-    all: analyze::micelle::orientation::BondSums,
-    layers: Vec<analyze::micelle::orientation::BondSums>,
+    all: micelle_model::orientation::BondSums,
+    layers: Vec<micelle_model::orientation::BondSums>,
     branched: Vec<f64>,
-    correlation: analyze::micelle::persistence::BondCorrelation,
+    correlation: micelle_model::persistence::BondCorrelation,
 }
 
 /// Bond length and alignment (whole box, and per layer under shear), the branched fraction
 /// per layer (under shear), and the bond-angle correlation along the linear chains.
 fn structure(sim: &MicelleSim, l: &Layers, bonds: &[(u32, u32)], shearing: bool) -> Structure {
-    use analyze::micelle::{orientation, persistence};
+    use micelle_model::{orientation, persistence};
     let grid = orientation::LayerGrid {
         z0: l.z0,
         thickness: l.thickness,

@@ -282,7 +282,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
 /// The analytic pair potential of a spec (like or cross), as `runner` builds it.
 fn potential(spec: &MicelleSpec, like: bool) -> PairPotential {
     let (l, c, shift) = model_build::micelle::terms(spec);
-    runner::micelle::potential(if like { &l } else { &c }, shift, None)
+    micelle_model::potential::pair_potential(if like { &l } else { &c }, shift, None)
 }
 
 fn curve(p: &PairPotential, from: f64, to: f64) -> Vec<(f64, f64)> {

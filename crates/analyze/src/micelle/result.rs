@@ -3,7 +3,8 @@
 //! per layer, the persistence length, and the chain statistics of the first and last recorded
 //! states.
 
-use super::{chains, persistence, profile, stress};
+use super::{profile, stress};
+use micelle_model::{chains, persistence};
 use network::micelle::MicelleSystem;
 use record::reader::Recording;
 use serde::{Deserialize, Serialize};
