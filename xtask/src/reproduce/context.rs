@@ -193,3 +193,21 @@ pub fn reading(r: &str) -> String {
 pub fn young(pa: f64) -> String {
     format!("elasticity.reference.young_body_pa={pa}")
 }
+
+/// Writes a CSV file under figures/ and returns its name.
+pub fn write_csv(
+    ctx: &Ctx,
+    name: &str,
+    header: &str,
+    rows: &[Vec<String>],
+) -> Result<String, String> {
+    let mut text = String::from(header);
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    let path = ctx.figures_dir().join(name);
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(name.to_string())
+}

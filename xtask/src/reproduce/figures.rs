@@ -9,7 +9,6 @@ pub mod robustness;
 
 use super::context::{Ctx, FigureDoc};
 use super::plot::Series;
-use std::fmt::Write;
 
 /// The figure ids `--only` selects from, in report order (fig3_8's other gravity readings are
 /// `fig3_8_<reading>`; fig5_2 and fig5_3 are one figure, the pair potentials).
@@ -99,22 +98,7 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
     Ok(docs)
 }
 
-/// Writes a CSV file under figures/ and returns its name.
-pub fn write_csv(
-    ctx: &Ctx,
-    name: &str,
-    header: &str,
-    rows: &[Vec<String>],
-) -> Result<String, String> {
-    let mut text = String::from(header);
-    text.push('\n');
-    for row in rows {
-        let _ = writeln!(text, "{}", row.join(","));
-    }
-    let path = ctx.figures_dir().join(name);
-    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(name.to_string())
-}
+pub use super::context::write_csv;
 
 /// Formats a number for CSV (empty when missing).
 pub fn cell(v: Option<f64>) -> String {

@@ -6,8 +6,7 @@
 //! recording like any user's run. A result is cached by the hash of its resolved spec and the
 //! code version, so a rerun with nothing changed costs nothing.
 
-use super::context::{Ctx, FigureDoc};
-use super::figures::write_csv;
+use super::context::{Ctx, FigureDoc, write_csv};
 use super::plot::{self, Axes, Series};
 use analyze::micelle::result::MicelleResult;
 use integrate::pair::potential::PairPotential;
