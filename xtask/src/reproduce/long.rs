@@ -129,7 +129,10 @@ fn write_legs(dir: &Path, legs: &[Leg]) -> Result<(), String> {
 
 /// Runs (or continues) every case of `cases` (name, `--set` overrides on the spec at `base`)
 /// and stores the results of those that reach the end under `results`; returns the names of
-/// the cases stored.
+/// the cases stored. The cases run side by side, as many at once as there are threads (one
+/// thread each on two cores: a case's pair loop scales 1.5× from 1 to 2 threads, so two cases
+/// on one thread each finish sooner than one after the other on two); a run's bits do not
+/// depend on its thread count, so the results are those of one case at a time.
 pub fn run(
     base: &Path,
     cases: &[Case],
@@ -137,29 +140,79 @@ pub fn run(
     results: &Path,
     limits: &Limits,
 ) -> Result<Vec<String>, String> {
+    let width = rayon::current_num_threads().min(cases.len()).max(1);
+    side_by_side(base, cases, out, results, limits, width)
+}
+
+/// [`run`] with `width` cases at a time, each on `threads / width` threads of its own pool.
+fn side_by_side(
+    base: &Path,
+    cases: &[Case],
+    out: &Path,
+    results: &Path,
+    limits: &Limits,
+    width: usize,
+) -> Result<Vec<String>, String> {
+    let threads = (rayon::current_num_threads() / width.max(1)).max(1);
     let mut done = Vec::new();
-    for (name, sets) in cases {
-        let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
-        let dirs = Dirs {
-            recordings: case_dir(out, name),
-            progress: progress_dir(results, name),
-        };
-        for d in [&dirs.recordings, &dirs.progress] {
-            std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+    for group in cases.chunks(width.max(1)) {
+        let outcomes: Vec<Result<Option<String>, String>> = std::thread::scope(|s| {
+            let running: Vec<_> = group
+                .iter()
+                .map(|case| {
+                    s.spawn(move || {
+                        let pool = rayon::ThreadPoolBuilder::new()
+                            .num_threads(threads)
+                            .build()
+                            .map_err(|e| e.to_string())?;
+                        pool.install(|| run_case(base, case, out, results, limits))
+                    })
+                })
+                .collect();
+            running
+                .into_iter()
+                .zip(group)
+                .map(|(h, (name, _))| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(format!("long {name}: the case's thread panicked")))
+                })
+                .collect()
+        });
+        // every case of the group has run as far as it could before an error is reported
+        for outcome in outcomes {
+            done.extend(outcome?);
         }
-        let Some(window) = first_leg(&spec, name, &dirs, limits)? else {
-            eprintln!(
-                "  long {name}: stopped before the averaging window; run again to continue from {}",
-                dirs.progress.join("run.ckpt").display()
-            );
-            continue;
-        };
-        let (result, legs) = second_leg(&spec, name, &dirs, &window)?;
-        store(&spec, name, sets, &result, &legs, &results.join(name))?;
-        eprintln!("  long {name}: stored in {}", results.join(name).display());
-        done.push(name.clone());
     }
     Ok(done)
+}
+
+/// Runs (or continues) one case; its name when it reached the end and was stored.
+fn run_case(
+    base: &Path,
+    (name, sets): &Case,
+    out: &Path,
+    results: &Path,
+    limits: &Limits,
+) -> Result<Option<String>, String> {
+    let spec = MicelleSpec::load(base, sets).map_err(|e| e.to_string())?;
+    let dirs = Dirs {
+        recordings: case_dir(out, name),
+        progress: progress_dir(results, name),
+    };
+    for d in [&dirs.recordings, &dirs.progress] {
+        std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+    }
+    let Some(window) = first_leg(&spec, name, &dirs, limits)? else {
+        eprintln!(
+            "  long {name}: stopped before the averaging window; run again to continue from {}",
+            dirs.progress.join("run.ckpt").display()
+        );
+        return Ok(None);
+    };
+    let (result, legs) = second_leg(&spec, name, &dirs, &window)?;
+    store(&spec, name, sets, &result, &legs, &results.join(name))?;
+    eprintln!("  long {name}: stored in {}", results.join(name).display());
+    Ok(Some(name.clone()))
 }
 
 /// Where a case keeps its recordings and its progress.
@@ -439,6 +492,44 @@ mod tests {
         let d = std::env::temp_dir().join(format!("somersault-long-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    #[test]
+    fn cases_side_by_side_give_the_results_of_one_case_at_a_time() {
+        let (base, mut cases) = tiny();
+        let mut other = cases[0].clone();
+        other.0 = "U".into();
+        other.1.push("seed=7".into());
+        cases.push(other);
+        let limits = Limits::default();
+        let (a, ra) = (tmp("one-by-one"), tmp("results-one-by-one"));
+        let (b, rb) = (tmp("side-by-side"), tmp("results-side-by-side"));
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("pool");
+        let one_by_one = two
+            .install(|| side_by_side(&base, &cases, &a, &ra, &limits, 1))
+            .expect("one by one");
+        let together = two
+            .install(|| side_by_side(&base, &cases, &b, &rb, &limits, 2))
+            .expect("side by side");
+        assert_eq!(one_by_one, ["T", "U"]);
+        assert_eq!(together, ["T", "U"]);
+        for case in ["T", "U"] {
+            let read = |d: &Path| {
+                std::fs::read_to_string(d.join(case).join("profile.csv")).expect("profile")
+            };
+            assert_eq!(read(&ra), read(&rb), "case {case}");
+        }
+        assert_ne!(
+            std::fs::read_to_string(ra.join("T/profile.csv")).expect("T"),
+            std::fs::read_to_string(ra.join("U/profile.csv")).expect("U"),
+            "the two cases differ, so the comparison can fail"
+        );
+        for d in [a, ra, b, rb] {
+            let _ = std::fs::remove_dir_all(d);
+        }
     }
 
     #[test]

@@ -76,9 +76,8 @@ pub struct Args {
     #[arg(long, conflicts_with_all = ["quick", "shard", "merge", "plan"])]
     long: bool,
     /// With --long, only these cases of fig. 5.5 (A, B; repeat the option or separate them by
-    /// commas), e.g. to run the two cases side by side in two commands of one thread each
-    /// (RAYON_NUM_THREADS=1), which uses two cores better than one command on two threads.
-    /// By default both.
+    /// commas), e.g. one case per machine. By default both, side by side (as many at once as
+    /// there are threads, one thread each on two cores).
     #[arg(long, value_name = "CASE", value_delimiter = ',', requires = "long")]
     case: Vec<String>,
 }
