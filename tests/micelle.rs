@@ -10,26 +10,17 @@ use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{PairParams, PairPotential, Shift};
 use integrate::simbox::SimBox;
 use trajectory::micelle::{MicelleCheckpoint, MicelleMemory};
-use workspace_tests::micelle::{cross, default_spec, like, run_small, small_spec, uniform};
+use workspace_tests::micelle::{
+    cross, default_spec, like, no_interactions, periodic_cube, run_small, small_spec, uniform,
+    uniform_positions,
+};
 
 #[test]
 fn langevin_without_interactions_gives_equipartition() {
     let n = 2000;
-    let bx = SimBox {
-        lengths: [20.0; 3],
-        periodic: [true; 3],
-    };
-    let mut seed = 7;
-    let x: Vec<Vec3> = (0..n)
-        .map(|_| [0, 1, 2].map(|_| 20.0 * uniform(&mut seed)))
-        .collect();
-    let none = PairPotential::new(PairParams {
-        lj: 0.0,
-        yukawa: 0.0,
-        cutoff: 0.5,
-        ..like()
-    });
-    let forces = PairForces::new(vec![0; n], 1, vec![none], 0.5);
+    let bx = periodic_cube(20.0);
+    let x = uniform_positions(n, 20.0, 7);
+    let forces = no_interactions(n);
     let kt = 1.7;
     let params = LangevinParams {
         dt: 0.01,

@@ -8,7 +8,10 @@ use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{PairParams, PairPotential, Shift};
 use integrate::simbox::SimBox;
-use workspace_tests::micelle::{cross, default_spec, like, run_small, small_spec, uniform};
+use workspace_tests::micelle::{
+    cross, default_spec, like, no_interactions, periodic_cube, run_small, small_spec,
+    uniform_positions,
+};
 
 /// A screened Coulomb pair term with no cut-off shift, analytic (no table): −V′(r) is known
 /// in closed form, F = ε e^{−r/R}(1/r + 1/R)/r along r̂.
@@ -116,14 +119,8 @@ fn the_layer_virial_of_a_random_fluid_sums_to_the_brute_force_virial() {
     // periodic box: every pair within its cut-off counted once, shares summing to one
     let n = 400;
     let l = 14.0;
-    let bx = SimBox {
-        lengths: [l; 3],
-        periodic: [true; 3],
-    };
-    let mut seed = 21;
-    let x: Vec<Vec3> = (0..n)
-        .map(|_| [0, 1, 2].map(|_| l * uniform(&mut seed)))
-        .collect();
+    let bx = periodic_cube(l);
+    let x = uniform_positions(n, l, 21);
     let types: Vec<u8> = (0..n).map(|i| (i % 2) as u8).collect();
     let (pl, pc) = (PairPotential::new(like()), PairPotential::new(cross()));
     let table = vec![pl.clone(), pc.clone(), pc.clone(), pl.clone()];
@@ -179,21 +176,9 @@ fn the_pressure_of_an_ideal_gas_is_rho_kt() {
     use integrate::stress::LayerStress;
     let n = 2000;
     let l = 20.0;
-    let bx = SimBox {
-        lengths: [l; 3],
-        periodic: [true; 3],
-    };
-    let mut seed = 9;
-    let x: Vec<Vec3> = (0..n)
-        .map(|_| [0, 1, 2].map(|_| l * uniform(&mut seed)))
-        .collect();
-    let none = PairPotential::new(PairParams {
-        lj: 0.0,
-        yukawa: 0.0,
-        cutoff: 0.5,
-        ..like()
-    });
-    let forces = PairForces::new(vec![0; n], 1, vec![none], 0.5);
+    let bx = periodic_cube(l);
+    let x = uniform_positions(n, l, 9);
+    let forces = no_interactions(n);
     let (kt, mass) = (1.7, 2.0);
     // BAOAB samples free particles exactly at any Δt: a long step and a strong friction
     // (velocity relaxation time m/Γ = 0.1 = 2 steps) make the test cheap

@@ -177,6 +177,33 @@ pub mod micelle {
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// A periodic cube of edge `l`.
+    pub fn periodic_cube(l: f64) -> integrate::simbox::SimBox {
+        integrate::simbox::SimBox {
+            lengths: [l; 3],
+            periodic: [true; 3],
+        }
+    }
+
+    /// `n` positions drawn uniformly in a cube of edge `l` from the sequence of `seed`.
+    pub fn uniform_positions(n: usize, l: f64, seed: u64) -> Vec<[f64; 3]> {
+        let mut seed = seed;
+        (0..n)
+            .map(|_| [0, 1, 2].map(|_| l * uniform(&mut seed)))
+            .collect()
+    }
+
+    /// Pair forces of `n` monomers of one type that do not interact (an ideal gas).
+    pub fn no_interactions(n: usize) -> integrate::pair::forces::PairForces {
+        let none = integrate::pair::potential::PairPotential::new(PairParams {
+            lj: 0.0,
+            yukawa: 0.0,
+            cutoff: 0.5,
+            ..like()
+        });
+        integrate::pair::forces::PairForces::new(vec![0; n], 1, vec![none], 0.5)
+    }
+
     /// A whole micelle run of `spec` in memory.
     pub fn run_small(spec: &MicelleSpec) -> MicelleMemory {
         let sys = model_build::micelle::build(spec).expect("build");

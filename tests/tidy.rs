@@ -77,12 +77,15 @@ fn integrate_does_no_io() {
     }
 }
 
+/// The `[dependencies]` of `crates/KRATE/Cargo.toml`; a crate that is not there fails the
+/// check (a renamed crate must not make its boundary pass unchecked).
 fn dependencies(krate: &str) -> toml::Table {
     let path = workspace_tests::root()
         .join("crates")
         .join(krate)
         .join("Cargo.toml");
-    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (a crate the boundaries name)", path.display()));
     let manifest: toml::Table = text
         .parse()
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -93,86 +96,64 @@ fn dependencies(krate: &str) -> toml::Table {
         .unwrap_or_default()
 }
 
+/// Asserts that `krate` depends on none of `forbidden`, naming every one it does.
+fn forbid(krate: &str, forbidden: &[&str]) {
+    let deps = dependencies(krate);
+    let found: Vec<&str> = forbidden
+        .iter()
+        .copied()
+        .filter(|f| deps.contains_key(*f))
+        .collect();
+    assert!(found.is_empty(), "{krate} depends on {found:?}");
+}
+
 #[test]
 fn crate_boundaries_hold() {
     // analyze reads recorded data and never calls the integrator.
-    let analyze = dependencies("analyze");
-    for forbidden in ["integrate", "runner", "model-build"] {
-        assert!(
-            !analyze.contains_key(forbidden),
-            "analyze depends on {forbidden}"
-        );
-    }
+    forbid("analyze", &["integrate", "runner", "model-build"]);
     // integrate knows nothing of specs, networks or file formats.
-    let integrate = dependencies("integrate");
-    for forbidden in [
-        "spec",
-        "network",
-        "record",
-        "mcap",
-        "toml",
-        "serde_json",
-        "postcard",
-    ] {
-        assert!(
-            !integrate.contains_key(forbidden),
-            "integrate depends on {forbidden}"
-        );
-    }
-    // specs are data: spec does not build or run.
-    let spec = dependencies("spec");
-    for forbidden in ["model-build", "integrate", "runner", "network"] {
-        assert!(!spec.contains_key(forbidden), "spec depends on {forbidden}");
-    }
-    // plot draws series, axes and labels: it knows no simulation, spec or file format.
-    let plot = dependencies("plot");
-    for forbidden in [
-        "spec",
-        "network",
-        "model-build",
+    forbid(
         "integrate",
-        "runner",
-        "trajectory",
-        "record",
-        "analyze",
-        "units",
-    ] {
-        assert!(!plot.contains_key(forbidden), "plot depends on {forbidden}");
-    }
+        &[
+            "spec",
+            "network",
+            "record",
+            "mcap",
+            "toml",
+            "serde_json",
+            "postcard",
+        ],
+    );
+    // specs are data: spec does not build or run.
+    forbid("spec", &["model-build", "integrate", "runner", "network"]);
+    // plot draws series, axes and labels: it knows no simulation, spec or file format.
+    forbid(
+        "plot",
+        &[
+            "spec",
+            "network",
+            "model-build",
+            "integrate",
+            "runner",
+            "trajectory",
+            "record",
+            "analyze",
+            "units",
+        ],
+    );
     // the runner runs; measuring a recording is analyze's, writing files record's: the runner
     // samples the model's own measurements (micelle-model) and stays off the MCAP stack.
-    let runner = dependencies("runner");
-    for forbidden in ["analyze", "record", "mcap", "plot", "lammps"] {
-        assert!(
-            !runner.contains_key(forbidden),
-            "runner depends on {forbidden}"
-        );
-    }
+    forbid("runner", &["analyze", "record", "mcap", "plot", "lammps"]);
     // the LAMMPS exporter writes text and runs nothing.
-    let lammps = dependencies("lammps");
-    for forbidden in ["runner", "record", "analyze"] {
-        assert!(
-            !lammps.contains_key(forbidden),
-            "lammps depends on {forbidden}"
-        );
-    }
+    forbid("lammps", &["runner", "record", "analyze"]);
     // the micelle model's physics and measurements compute on a built system: no specs, no
     // files, no running.
-    let micelle = dependencies("micelle-model");
-    for forbidden in ["spec", "runner", "record", "analyze", "trajectory", "mcap"] {
-        assert!(
-            !micelle.contains_key(forbidden),
-            "micelle-model depends on {forbidden}"
-        );
-    }
+    forbid(
+        "micelle-model",
+        &["spec", "runner", "record", "analyze", "trajectory", "mcap"],
+    );
     // record knows file layout, not physics.
-    let record = dependencies("record");
-    for forbidden in ["integrate", "runner", "model-build"] {
-        assert!(
-            !record.contains_key(forbidden),
-            "record depends on {forbidden}"
-        );
-    }
+    forbid("record", &["integrate", "runner", "model-build"]);
 }
 
 #[test]
