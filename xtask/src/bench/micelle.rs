@@ -1,16 +1,35 @@
 //! The micelle parts of `cargo xtask bench`: the default system, somersault on 1 and 2 threads
 //! against LAMMPS serial and on 2 ranks, and the production run against the bare shear loop.
 
-use super::{Options, Timed, lammps_loop, pool, rounds, stats};
+use super::{Options, Timed, lammps_log, pool, rounds, section_time, stats};
+use std::cell::RefCell;
 use std::fmt::Write;
 use std::time::Instant;
 
-pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
+/// The micelle ratios against LAMMPS on two cores (2 threads vs 2 ranks, medians), when
+/// LAMMPS ran.
+#[derive(Default)]
+pub(super) struct Ratios {
+    /// Monomer-steps per second of a whole step.
+    pub step: Option<f64>,
+    /// The pair forces alone: LAMMPS's `Pair` time per step over ours per evaluation.
+    pub pair: Option<f64>,
+}
+
+/// The default system equilibrated (our capped warm-up plus 1000 steps, untimed) and, unless
+/// `--no-lammps`, a LAMMPS input of `steps` steps from the same state in a temporary folder.
+struct Prepared {
+    spec: spec::micelle::MicelleSpec,
+    sys: network::micelle::MicelleSystem,
+    start: integrate::langevin::MicelleState,
+    dir: std::path::PathBuf,
+    lammps_note: String,
+}
+
+fn prepare(o: &Options) -> Result<Prepared, String> {
     let path = crate::root().join("data/micelle/default.toml");
     let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
-    let n = sys.x.len();
-    // an equilibrated state: our (capped) warm-up plus 1000 steps, untimed
     let mut sim =
         runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
     sim.advance(sys.plan.warmup_steps)
@@ -37,6 +56,71 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, Strin
     } else {
         lammps_note = " (LAMMPS not run: --no-lammps)".into();
     }
+    Ok(Prepared {
+        spec,
+        sys,
+        start,
+        dir,
+        lammps_note,
+    })
+}
+
+/// LAMMPS's loop time of `in.micelle` in `dir` on `ranks` ranks, with the `Pair` row of its
+/// timing pushed to `pair_times[ranks - 1]`.
+fn lammps_run(
+    dir: &std::path::Path,
+    ranks: usize,
+    pair_times: &RefCell<[Vec<f64>; 2]>,
+) -> Result<f64, String> {
+    let (t, log) = lammps_log(dir, "in.micelle", ranks)?;
+    let pair = section_time(&log, "Pair")
+        .ok_or_else(|| format!("LAMMPS ({ranks} ranks): no `Pair` row in its timing"))?;
+    pair_times.borrow_mut()[ranks - 1].push(pair);
+    Ok(t)
+}
+
+/// `--only pair`: the pair forces alone against LAMMPS's `Pair` time (whose runs are timed
+/// here too, serial and on 2 ranks); prints the section.
+pub(super) fn pair_only(o: &Options) -> Result<(), String> {
+    let Prepared {
+        spec, sys, start, dir, ..
+    } = prepare(o)?;
+    let pair_times: RefCell<[Vec<f64>; 2]> = RefCell::default();
+    if o.lammps {
+        for _ in 0..o.reps {
+            for ranks in [1, 2] {
+                lammps_run(&dir, ranks, &pair_times)?;
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let mut md = String::new();
+    let ratio = pair_alone(
+        &sys,
+        &spec,
+        &start,
+        o.micelle_steps,
+        o.reps,
+        &pair_times.into_inner(),
+        &mut md,
+    )?;
+    println!("{md}");
+    if let Some(r) = ratio {
+        println!("pair forces alone, LAMMPS (2 ranks) / somersault (2 threads): {r:.2}×");
+    }
+    Ok(())
+}
+
+pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
+    let Prepared {
+        spec,
+        sys,
+        start,
+        dir,
+        lammps_note,
+    } = prepare(o)?;
+    let n = sys.x.len();
+    let steps = o.micelle_steps;
     let ours = || {
         let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
         let t0 = Instant::now();
@@ -51,8 +135,10 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, Strin
     let (one, two) = (pool(1)?, pool(2)?);
     let mut ours_one = || one.install(ours);
     let mut ours_two = || two.install(ours);
-    let mut serial = || lammps_loop(&dir, "in.micelle", 1);
-    let mut ranks_two = || lammps_loop(&dir, "in.micelle", 2);
+    // LAMMPS's `Pair` section of each run's timing breakdown, per rank count
+    let pair_times: RefCell<[Vec<f64>; 2]> = RefCell::default();
+    let mut serial = || lammps_run(&dir, 1, &pair_times);
+    let mut ranks_two = || lammps_run(&dir, 2, &pair_times);
     let mut contenders: Vec<Timed<'_>> = vec![&mut ours_one, &mut ours_two];
     let mut names = vec![
         "somersault, 1 thread(s)".to_string(),
@@ -92,7 +178,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, Strin
         "\nThe neighbour list was rebuilt {builds} times in {steps} steps (last repetition)."
     );
     let find = |p: &str| rows.iter().find(|r| r.0.starts_with(p)).map(|r| r.2);
-    let mut two_core = None;
+    let mut ratios = Ratios::default();
     if let (Some(s1), Some(s2)) = (find("somersault, 1"), find("somersault, 2")) {
         let _ = writeln!(md, "\nsomersault 1 → 2 threads: {:.2}× faster.", s1 / s2);
         if let (Some(l1), Some(l2)) = (find("LAMMPS, 1"), find("LAMMPS, 2")) {
@@ -102,10 +188,93 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Option<f64>, Strin
                 l1 / s1,
                 l2 / s2
             );
-            two_core = Some(l2 / s2);
+            ratios.step = Some(l2 / s2);
         }
     }
-    Ok(two_core)
+    let pair_times = pair_times.into_inner();
+    ratios.pair = pair_alone(&sys, &spec, &start, steps, o.reps, &pair_times, md)?;
+    Ok(ratios)
+}
+
+/// The pair forces alone, on 1 and 2 threads: `steps / 5` evaluations (at least one) on the
+/// equilibrated state with its neighbour list current, as `MicelleSim` calls them each step
+/// (positions into slot order, the two slab phases, forces back to particle order), against
+/// LAMMPS's `Pair` time per step in the runs above. Returns LAMMPS's (2 ranks) over ours
+/// (2 threads), medians.
+fn pair_alone(
+    sys: &network::micelle::MicelleSystem,
+    spec: &spec::micelle::MicelleSpec,
+    start: &integrate::langevin::MicelleState,
+    steps: u64,
+    reps: usize,
+    lammps_pair: &[Vec<f64>; 2],
+    md: &mut String,
+) -> Result<Option<f64>, String> {
+    let evaluations = steps.div_ceil(5);
+    let n = start.x.len();
+    let mut sim = runner::micelle::assemble(sys, spec, start.clone(), None);
+    sim.forces.rebuild(&start.x, &sim.bx);
+    let entries = sim.forces.list.entries().len();
+    let skip = vec![false; n];
+    let mut f = vec![[0.0; 3]; n];
+    let mut timed = |threads: usize| -> Result<f64, String> {
+        // the other workers kept polling between the regions, as `MicelleSim::advance` does
+        pool(threads)?.install(|| {
+            integrate::awake::awake(|| {
+                let t0 = Instant::now();
+                for _ in 0..evaluations {
+                    sim.forces.compute_with_current_list(&start.x, &skip, &mut f);
+                }
+                Ok(t0.elapsed().as_secs_f64() / evaluations as f64)
+            })
+        })
+    };
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..reps {
+        for (threads, t) in [1, 2].into_iter().zip(&mut times) {
+            t.push(timed(threads)?);
+        }
+    }
+    let ours: Vec<(f64, f64)> = times.iter_mut().map(|t| stats(t)).collect();
+    let _ = writeln!(
+        md,
+        "\n### Pair forces alone\n\n{evaluations} evaluations of the pair forces on the equilibrated state with its neighbour list current ({entries} list entries, each pair once: {:.1} per monomer, skin included), as a step calls them (positions into slot order, the two slab phases, forces back to particle order, the pool's other workers polling between them as in a run); {reps} repetitions on each thread count, taken in turn. LAMMPS's figure is the `Pair` row of its timing breakdown in the runs above, per step.\n\n| engine | min [ms/step] | median [ms/step] | ns per list entry (median) |\n|---|---|---|---|",
+        entries as f64 / n as f64
+    );
+    for (threads, (min, med)) in [1, 2].into_iter().zip(&ours) {
+        let _ = writeln!(
+            md,
+            "| somersault, {threads} thread(s) | {:.3} | {:.3} | {:.2} |",
+            1e3 * min,
+            1e3 * med,
+            1e9 * med * threads as f64 / entries as f64
+        );
+    }
+    let mut lammps = Vec::new();
+    for (ranks, t) in [1, 2].into_iter().zip(lammps_pair) {
+        if t.is_empty() {
+            continue;
+        }
+        let (min, med) = stats(&mut t.clone());
+        let _ = writeln!(
+            md,
+            "| LAMMPS `Pair`, {ranks} MPI rank(s) | {:.3} | {:.3} | {:.2} |",
+            1e3 * min / steps as f64,
+            1e3 * med / steps as f64,
+            1e9 * med * ranks as f64 / steps as f64 / entries as f64
+        );
+        lammps.push(med / steps as f64);
+    }
+    let _ = writeln!(
+        md,
+        "\nns per list entry counts core time (times the threads or ranks); LAMMPS's lists are its own (full neighbour pairs within cut-off + skin, Newton on), so its column uses our entry count as a common yardstick."
+    );
+    println!(
+        "micelle pair forces alone: 1 thread {:.3} ms, 2 threads {:.3} ms per evaluation ({entries} entries)",
+        1e3 * ours[0].1,
+        1e3 * ours[1].1
+    );
+    Ok((lammps.len() == 2).then(|| lammps[1] / ours[1].1))
 }
 
 /// List builds in the last timed micelle repetition.

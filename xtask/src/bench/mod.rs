@@ -1,5 +1,5 @@
 //! `cargo xtask bench [--hydra-steps N] [--micelle-steps N] [--reps N] [--hydra-reps N]
-//! [--sweep-duration SU] [--no-lammps] [--only hydra|sweep|lanes|variants|micelle]`: speed, measured side by side in one run on
+//! [--sweep-duration SU] [--no-lammps] [--only hydra|sweep|lanes|variants|micelle|pair]`: speed, measured side by side in one run on
 //! this machine, min and median of several repetitions taken in turn, written to
 //! `docs/performance.md` (not with `--only`, which times one part while working on it and only
 //! prints).
@@ -71,6 +71,8 @@ enum Part {
     /// The micelle system, somersault on 1 and 2 threads against LAMMPS serial and on 2 ranks,
     /// and its production run (the runner, recording) against the bare shear loop.
     Micelle,
+    /// The micelle pair forces alone against LAMMPS's `Pair` time (part of `micelle`).
+    Pair,
 }
 
 impl Part {
@@ -81,6 +83,7 @@ impl Part {
             Part::Lanes => "lanes",
             Part::Variants => "variants",
             Part::Micelle => "micelle",
+            Part::Pair => "pair",
         }
     }
 }
@@ -171,6 +174,9 @@ pub fn run(args: Args) -> Result<(), String> {
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         model_build::CODE_VERSION
     );
+    if o.only.as_deref() == Some("pair") {
+        return micelle::pair_only(&o);
+    }
     let wanted = |part: &str| o.only.as_deref().is_none_or(|p| p == part);
     let hydra_ratio = if wanted("hydra") {
         hydra::hydra(&o, &mut md)?
@@ -196,7 +202,7 @@ pub fn run(args: Args) -> Result<(), String> {
             Some(micelle::production(&o, &mut md)?),
         )
     } else {
-        (None, None)
+        (micelle::Ratios::default(), None)
     };
     if o.only.is_some() {
         return Ok(());
@@ -221,12 +227,17 @@ pub fn run(args: Args) -> Result<(), String> {
         ("Sweep: ≥ 1.8× from 1 to 2 threads", sweep_ratio, 1.8),
         (
             "Micelles: ≥ LAMMPS's monomer-steps/s with 2 threads vs 2 ranks",
-            micelle_ratio,
+            micelle_ratio.step,
             1.0,
         ),
         (
             "Micelles: ≥ 2× LAMMPS's monomer-steps/s with 2 threads vs 2 ranks (issue 22)",
-            micelle_ratio,
+            micelle_ratio.step,
+            2.0,
+        ),
+        (
+            "Micelles, the pair forces alone: ≥ 2× LAMMPS's `Pair` time per step with 2 threads vs 2 ranks (issue 22)",
+            micelle_ratio.pair,
             2.0,
         ),
         (
@@ -251,6 +262,15 @@ pub fn run(args: Args) -> Result<(), String> {
 
 /// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks.
 fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64, String> {
+    lammps_log(dir, script, ranks).map(|(t, _)| t)
+}
+
+/// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks, and its log.
+fn lammps_log(
+    dir: &std::path::Path,
+    script: &str,
+    ranks: usize,
+) -> Result<(f64, String), String> {
     let mut cmd = if ranks == 1 {
         Command::new("lmp")
     } else {
@@ -266,14 +286,13 @@ fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64,
         .output()
         .map_err(|e| format!("cannot run LAMMPS: {e}"))?;
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
-    loop_time(&log)
-        .filter(|_| out.status.success())
-        .ok_or_else(|| {
-            format!(
-                "LAMMPS ({ranks} ranks, {script}) failed:\n{}",
-                log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
-            )
-        })
+    match loop_time(&log).filter(|_| out.status.success()) {
+        Some(t) => Ok((t, log)),
+        None => Err(format!(
+            "LAMMPS ({ranks} ranks, {script}) failed:\n{}",
+            log.lines().rev().take(15).collect::<Vec<_>>().join("\n")
+        )),
+    }
 }
 
 /// LAMMPS's loop time \[s\] from its log.
@@ -282,4 +301,25 @@ fn loop_time(log: &str) -> Option<f64> {
         .find(|l| l.starts_with("Loop time of"))
         .and_then(|l| l.split_whitespace().nth(3))
         .and_then(|v| v.parse().ok())
+}
+
+/// The average over ranks of a section's time \[s\] in LAMMPS's timing breakdown (the row
+/// `Pair    | min | avg | max | %varavg | %total`).
+fn section_time(log: &str, section: &str) -> Option<f64> {
+    log.lines()
+        .find(|l| l.split('|').next().map(str::trim) == Some(section))
+        .and_then(|l| l.split('|').nth(2))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn lammps_timing_rows_are_read() {
+        let log = "Loop time of 27.3 on 2 procs for 10000 steps with 12960 atoms\n\nSection |  min time  |  avg time  |  max time  |%varavg| %total\n---------------------------------------------------------------\nPair    | 18.1       | 18.4       | 18.7       |   0.7 | 67.40\nNeigh   | 2.5        | 2.6        | 2.7        |   0.1 |  9.52\n";
+        assert_eq!(super::loop_time(log), Some(27.3));
+        assert_eq!(super::section_time(log, "Pair"), Some(18.4));
+        assert_eq!(super::section_time(log, "Neigh"), Some(2.6));
+        assert_eq!(super::section_time(log, "Bond"), None);
+    }
 }
