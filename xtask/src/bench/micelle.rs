@@ -83,7 +83,11 @@ fn lammps_run(
 /// here too, serial and on 2 ranks); prints the section.
 pub(super) fn pair_only(o: &Options) -> Result<(), String> {
     let Prepared {
-        spec, sys, start, dir, ..
+        spec,
+        sys,
+        start,
+        dir,
+        ..
     } = prepare(o)?;
     let pair_times: RefCell<[Vec<f64>; 2]> = RefCell::default();
     if o.lammps {
@@ -223,7 +227,8 @@ fn pair_alone(
             integrate::awake::awake(|| {
                 let t0 = Instant::now();
                 for _ in 0..evaluations {
-                    sim.forces.compute_with_current_list(&start.x, &skip, &mut f);
+                    sim.forces
+                        .compute_with_current_list(&start.x, &skip, &mut f);
                 }
                 Ok(t0.elapsed().as_secs_f64() / evaluations as f64)
             })

@@ -266,11 +266,7 @@ fn lammps_loop(dir: &std::path::Path, script: &str, ranks: usize) -> Result<f64,
 }
 
 /// LAMMPS's loop time for `script` in `dir` on `ranks` MPI ranks, and its log.
-fn lammps_log(
-    dir: &std::path::Path,
-    script: &str,
-    ranks: usize,
-) -> Result<(f64, String), String> {
+fn lammps_log(dir: &std::path::Path, script: &str, ranks: usize) -> Result<(f64, String), String> {
     let mut cmd = if ranks == 1 {
         Command::new("lmp")
     } else {
