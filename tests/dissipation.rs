@@ -7,7 +7,7 @@
 use integrate::dissipation::{AxialDrag, Dashpot, Dissipation};
 use integrate::force::{Force, ForceSet};
 use integrate::springs::HarmonicSprings;
-use integrate::verlet::{DampedVerlet, Variant};
+use integrate::verlet::{DampedVerlet, ForceIndices};
 use integrate::{Simulation, State};
 
 /// x(t) of m ẍ + c ẋ + k x = 0 with x(0) = u0, ẋ(0) = 0 (under-, critically or overdamped).
@@ -40,7 +40,7 @@ fn spring_dashpot(dt: f64, m: f64, k: f64, eta: f64) -> Simulation {
         vec![m, m],
         vec![0.0, 0.0],
         vec![true, false],
-        Variant::Corrected,
+        ForceIndices::Corrected,
     );
     integrator.set_dissipation(Dissipation::new(
         vec![Dashpot { i: 0, j: 1, eta }],
@@ -187,7 +187,7 @@ fn dashpots_conserve_momentum_and_only_remove_kinetic_energy() {
         mass.clone(),
         vec![0.0; n],
         free.clone(),
-        Variant::Corrected,
+        ForceIndices::Corrected,
     );
     integrator.set_dissipation(Dissipation::new(pots, None, &mass, &free));
     let mut state = State::at_rest(x);
@@ -247,7 +247,7 @@ fn anisotropic_drag_decays_the_axial_and_normal_velocity_at_their_own_rates() {
             mass.clone(),
             vec![0.0; n],
             free.clone(),
-            Variant::Corrected,
+            ForceIndices::Corrected,
         );
         integrator.set_dissipation(Dissipation::new(
             Vec::new(),
@@ -351,7 +351,7 @@ fn beads_frozen_later_get_no_velocity_from_a_dashpot() {
         mass.to_vec(),
         vec![0.0; 2],
         vec![false; 2],
-        Variant::Corrected,
+        ForceIndices::Corrected,
     );
     integrator.set_dissipation(Dissipation::new(
         vec![Dashpot {

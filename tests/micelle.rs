@@ -7,7 +7,7 @@ use integrate::langevin::{LangevinParams, MicelleSim, MicelleState, zone};
 use integrate::layers::{LayerThermostat, Layers, ThermostatMode};
 use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::pair::potential::{CutoffShift, PairParams, PairPotential};
 use integrate::simbox::SimBox;
 use trajectory::micelle::{MicelleCheckpoint, MicelleMemory};
 use workspace_tests::micelle::{
@@ -128,7 +128,7 @@ fn layer_thermostat_sets_each_layer_temperature_and_keeps_the_flow() {
 #[test]
 fn pair_forces_are_minus_the_gradient_of_the_potentials() {
     for params in [like(), cross()] {
-        for shift in [Shift::None, Shift::Energy, Shift::Force] {
+        for shift in [CutoffShift::None, CutoffShift::Energy, CutoffShift::Force] {
             let p = PairPotential::new(PairParams { shift, ..params });
             let mut r = 0.9;
             while r < params.cutoff - 0.01 {
@@ -144,7 +144,7 @@ fn pair_forces_are_minus_the_gradient_of_the_potentials() {
                 );
                 r += 0.037;
             }
-            if shift == Shift::Force {
+            if shift == CutoffShift::Force {
                 let rc = params.cutoff;
                 assert!(p.energy(rc - 1e-9).abs() < 1e-6);
                 assert!(p.force_over_r((rc - 1e-9) * (rc - 1e-9)).abs() < 1e-6);

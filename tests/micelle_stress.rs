@@ -6,7 +6,7 @@ use integrate::Vec3;
 use integrate::langevin::{LangevinParams, MicelleSim, MicelleState, zone};
 use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::pair::potential::{CutoffShift, PairParams, PairPotential};
 use integrate::simbox::SimBox;
 use workspace_tests::micelle::{
     cross, default_spec, like, no_interactions, periodic_cube, run_small, small_spec,
@@ -22,7 +22,7 @@ fn yukawa(eps: f64, range: f64, cutoff: f64) -> PairParams {
         yukawa: eps,
         range,
         cutoff,
-        shift: Shift::None,
+        shift: CutoffShift::None,
     }
 }
 

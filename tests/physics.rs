@@ -6,12 +6,12 @@ use integrate::floor::WcaFloor;
 use integrate::force::{Force, ForceSet};
 use integrate::gravity::ConstantForce;
 use integrate::springs::HarmonicSprings;
-use integrate::verlet::{DampedVerlet, Variant};
+use integrate::verlet::{DampedVerlet, ForceIndices};
 use integrate::{Simulation, State};
 
 /// A bead on a spring to an anchored bead, along x: largest deviation from the analytic
 /// damped oscillation over 0 ≤ t ≤ 10.
-fn damped_spring_error(dt: f64, variant: Variant) -> f64 {
+fn damped_spring_error(dt: f64, variant: ForceIndices) -> f64 {
     let (m, k, gamma, l0, u0) = (1.0, 4.0, 0.4, 1.0, 0.3);
     let mut springs = HarmonicSprings::new();
     springs.add(0, 1, k, l0, 0);
@@ -38,7 +38,7 @@ fn damped_spring_error(dt: f64, variant: Variant) -> f64 {
 fn damped_spring_matches_analytic_solution_with_second_order_error() {
     let e: Vec<f64> = [0.02, 0.01, 0.005]
         .iter()
-        .map(|&dt| damped_spring_error(dt, Variant::Corrected))
+        .map(|&dt| damped_spring_error(dt, ForceIndices::Corrected))
         .collect();
     // A second-order method: halving dt divides the error by 4 (asymptotically; allow 3.6–4.4).
     workspace_tests::assert_second_order(&e);
@@ -51,9 +51,9 @@ fn printed_force_indices_are_first_order() {
     // first order (halving dt only halves the error) and less accurate than the corrected one.
     let printed: Vec<f64> = [0.01, 0.005]
         .iter()
-        .map(|&dt| damped_spring_error(dt, Variant::AsPrinted))
+        .map(|&dt| damped_spring_error(dt, ForceIndices::AsPrinted))
         .collect();
-    let corrected = damped_spring_error(0.01, Variant::Corrected);
+    let corrected = damped_spring_error(0.01, ForceIndices::Corrected);
     let ratio = printed[0] / printed[1];
     assert!(
         (1.6..2.4).contains(&ratio),
@@ -69,7 +69,13 @@ fn printed_force_indices_are_first_order() {
 #[test]
 fn free_bead_in_stokes_drag_decays_exponentially() {
     let (m, gamma, v0, dt) = (2.0, 0.5, 1.5, 0.01);
-    let integrator = DampedVerlet::new(dt, vec![m], vec![gamma], vec![false], Variant::Corrected);
+    let integrator = DampedVerlet::new(
+        dt,
+        vec![m],
+        vec![gamma],
+        vec![false],
+        ForceIndices::Corrected,
+    );
     let mut state = State::at_rest(vec![[0.0; 3]]);
     state.v[0] = [v0, 0.0, 0.0];
     let mut sim = Simulation::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
@@ -107,8 +113,13 @@ fn bead_under_gravity_comes_to_rest_at_the_floor_minimum() {
         Box::new(ConstantForce::new(vec![[0.0, 0.0, -weight]])),
         Box::new(floor),
     ];
-    let integrator =
-        DampedVerlet::new(0.001, vec![1.0], vec![2.0], vec![false], Variant::Corrected);
+    let integrator = DampedVerlet::new(
+        0.001,
+        vec![1.0],
+        vec![2.0],
+        vec![false],
+        ForceIndices::Corrected,
+    );
     let mut sim = Simulation::new(
         State::at_rest(vec![[0.0, 0.0, 0.5]]),
         integrator,

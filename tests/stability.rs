@@ -97,7 +97,7 @@ fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
     // needs no term in the step check (docs/model.md §5.1).
     use integrate::force::{Force, ForceSet};
     use integrate::springs::HarmonicSprings;
-    use integrate::verlet::{DampedVerlet, Variant};
+    use integrate::verlet::{DampedVerlet, ForceIndices};
     let (k, m, rest): (f64, f64, f64) = (1.0, 1.0, 1.0);
     let dt = 1.9 / (k / m).sqrt();
     for hc in [0.0, 0.1, 1.0, 10.0, 100.0] {
@@ -110,7 +110,7 @@ fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
             vec![m, m],
             vec![0.0, gamma],
             vec![true, false],
-            Variant::Corrected,
+            ForceIndices::Corrected,
         );
         let start = [[0.0; 3], [rest + 0.1, 0.0, 0.0]];
         let mut sim = integrate::Simulation::new(

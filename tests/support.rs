@@ -116,7 +116,7 @@ pub fn assert_second_order(errors: &[f64]) {
 /// Micelle fixtures shared by the micelle test files: specs, the chapter's pair parameters,
 /// test random numbers, an in-memory run.
 pub mod micelle {
-    use integrate::pair::potential::{PairParams, Shift};
+    use integrate::pair::potential::{CutoffShift, PairParams};
     use spec::micelle::MicelleSpec;
     use trajectory::micelle::MicelleMemory;
 
@@ -151,7 +151,7 @@ pub mod micelle {
             yukawa: 2.5e5,
             range: 0.23,
             cutoff: 3.0,
-            shift: Shift::Force,
+            shift: CutoffShift::Force,
         }
     }
 
@@ -163,7 +163,7 @@ pub mod micelle {
             yukawa: 23.1,
             range: 1.9,
             cutoff: 4.75,
-            shift: Shift::Force,
+            shift: CutoffShift::Force,
         }
     }
 

@@ -157,6 +157,57 @@ fn crate_boundaries_hold() {
 }
 
 #[test]
+fn the_engines_choices_have_one_definition() {
+    // crates/choices defines them; a copy elsewhere would need converting at every layer
+    forbid(
+        "choices",
+        &[
+            "spec",
+            "network",
+            "integrate",
+            "units",
+            "model-build",
+            "runner",
+        ],
+    );
+    let names = [
+        "ForceIndices",
+        "CutoffShift",
+        "ThermostatMode",
+        "FrictionReference",
+    ];
+    let mut stack = vec![workspace_tests::root().join("crates")];
+    let mut copies = Vec::new();
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir)
+            .expect("crates/ is readable")
+            .flatten()
+        {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            if p.extension().is_none_or(|x| x != "rs")
+                || p.starts_with(workspace_tests::root().join("crates/choices"))
+            {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap_or_default();
+            for name in names {
+                if text.contains(&format!("enum {name} ")) {
+                    copies.push(format!("{}: enum {name}", p.display()));
+                }
+            }
+        }
+    }
+    assert!(
+        copies.is_empty(),
+        "defined outside crates/choices: {copies:?}"
+    );
+}
+
+#[test]
 fn no_package_registry_host_names_in_the_tree() {
     // Built from parts so that this file does not itself contain them.
     let hosts = [

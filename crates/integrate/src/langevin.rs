@@ -63,14 +63,7 @@ pub struct MicelleState {
     pub time: f64,
 }
 
-/// The reference velocity of the friction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FrictionReference {
-    /// The solvent is at rest.
-    Rest,
-    /// The solvent moves with the mean velocity of each layer.
-    LayerFlow,
-}
+pub use choices::FrictionReference;
 
 /// Frozen walls at both z ends; the top one slides along x.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -88,14 +88,7 @@ impl LayerMoments {
     }
 }
 
-/// What the thermostat rescales.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ThermostatMode {
-    /// Whole velocities (eq. 5.8 as printed).
-    AsPrinted,
-    /// Velocities relative to the layer's mean velocity.
-    Relative,
-}
+pub use choices::ThermostatMode;
 
 /// The layer thermostat.
 #[derive(Debug, Clone, PartialEq)]
@@ -133,6 +126,8 @@ impl LayerThermostat {
             };
             let n = m.count[k] as f64;
             let (u, sum) = match self.mode {
+                // built only when on; off rescales nothing
+                ThermostatMode::Off => return,
                 ThermostatMode::AsPrinted => ([0.0; 3], m.v2[k]),
                 ThermostatMode::Relative => (m.mean_velocity(k), m.relative_v2(k)),
             };

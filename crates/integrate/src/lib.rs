@@ -7,7 +7,7 @@
 //! Per-step order (written down so that recorded data can be interpreted):
 //! 1. positions of free beads advance with x += Δt v + ½Δt² (F − γv)/m (eq. 2.16);
 //! 2. all forces are evaluated at the new positions;
-//! 3. velocities of free beads advance with eq. 2.17 (force indices per [`verlet::Variant`]);
+//! 3. velocities of free beads advance with eq. 2.17 (force indices per [`verlet::ForceIndices`]);
 //!    anchored beads keep x and v = 0;
 
 //! 4. the step counter and time advance; every [`FINITE_CHECK_EVERY`] steps the positions are

@@ -6,7 +6,7 @@
 //!   v_{n+1} = [v_n (1 − Δt γ/2m) + Δt/2m (F_n + F_{n+1})] / (1 + Δt γ/2m)
 //! where F_n is the conservative force at x_n. The thesis prints F_{n−1} + F_n (eq. 2.17 and
 //! B.14); starting from B.5 (v_{n+1} = v_n + ½Δt[a_n + a_{n+1}]) the forces that appear are
-//! those at x_n and x_{n+1}, so the printed indices are shifted by one. [`Variant::AsPrinted`]
+//! those at x_n and x_{n+1}, so the printed indices are shifted by one. [`ForceIndices::AsPrinted`]
 //! keeps the printed form for comparison: it lags the force by a step and is first order.
 //! With γ = 0 the corrected scheme is the ordinary (symplectic, second-order) velocity Verlet.
 
@@ -73,14 +73,7 @@ impl BoundsCheck {
     }
 }
 
-/// Which forces enter the velocity update.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variant {
-    /// F_n + F_{n+1}.
-    Corrected,
-    /// F_{n−1} + F_n, as printed in eq. 2.17.
-    AsPrinted,
-}
+pub use choices::ForceIndices;
 
 /// The damped velocity Verlet integrator and its force buffers.
 ///
@@ -96,7 +89,7 @@ pub struct DampedVerlet {
     mass: Vec<f64>,
     gamma: Vec<f64>,
     frozen: Vec<bool>,
-    variant: Variant,
+    variant: ForceIndices,
     coef: Vec<[f64; 4]>,
     coef_dt: f64,
     /// The coefficients shared by every free bead when all have the same mass and drag (the
@@ -129,7 +122,7 @@ impl DampedVerlet {
         mass: Vec<f64>,
         gamma: Vec<f64>,
         frozen: Vec<bool>,
-        variant: Variant,
+        variant: ForceIndices,
     ) -> Self {
         let n = mass.len();
         let mut out = Self {
@@ -282,7 +275,8 @@ impl DampedVerlet {
             self.update_coefficients();
         }
         let plain = self.dissipation.is_none();
-        let (Some(c), Variant::Corrected, true, true) = (self.uniform, self.variant, n > 1, plain)
+        let (Some(c), ForceIndices::Corrected, true, true) =
+            (self.uniform, self.variant, n > 1, plain)
         else {
             for _ in 0..n {
                 self.step(state, forces);
@@ -334,7 +328,7 @@ impl DampedVerlet {
             self.update_coefficients();
         }
         let long = target.saturating_sub(state.step) >= MIN_COLUMN_STEPS;
-        let (Some(c), Variant::Corrected, true, true, None) = (
+        let (Some(c), ForceIndices::Corrected, true, true, None) = (
             self.uniform,
             self.variant,
             self.use_columns,
@@ -466,8 +460,8 @@ impl DampedVerlet {
         }
         forces.compute(&state.x, &mut self.f_new);
         let (fa, fb) = match self.variant {
-            Variant::Corrected => (&self.f_now, &self.f_new),
-            Variant::AsPrinted => (&self.f_prev, &self.f_now),
+            ForceIndices::Corrected => (&self.f_now, &self.f_new),
+            ForceIndices::AsPrinted => (&self.f_prev, &self.f_now),
         };
         match self.uniform {
             Some(c) => {

@@ -2,7 +2,7 @@
 //! term with a cut-off treatment) as the engine's pair potentials, analytic or tabulated; the
 //! runner's forces and the LAMMPS exporter's tables are made from the same.
 
-use integrate::pair::potential::{PairParams, PairPotential, Shift};
+use integrate::pair::potential::{PairParams, PairPotential};
 use network::micelle::{CutoffShift, PairTerms};
 
 /// The pair potential of `t` with the cut-off treatment, tabulated when `table` is given as
@@ -18,11 +18,7 @@ pub fn pair_potential(
         yukawa: t.yukawa,
         range: t.range,
         cutoff: t.cutoff,
-        shift: match shift {
-            CutoffShift::None => Shift::None,
-            CutoffShift::Energy => Shift::Energy,
-            CutoffShift::Force => Shift::Force,
-        },
+        shift,
     };
     match table {
         Some((inner, split, n1, n2)) => {

@@ -18,8 +18,8 @@ pub mod pose;
 pub mod topology;
 pub mod trial;
 
-use network::{BuildReport, Damping, Floor, ForceIndices, Network, RunPlan};
-use spec::hydra::{ForceIndicesSpec, GravityReading, HydraSpec};
+use network::{BuildReport, Damping, Floor, Network, RunPlan};
+use spec::hydra::{GravityReading, HydraSpec};
 
 /// Why a network could not be built from a valid spec.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -268,10 +268,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
         state_every_early: every(spec.output.state_interval_early),
         observables_every_early: every(spec.output.observables_interval_early),
         scene_every_early: every(spec.output.scene_interval_early),
-        force_indices: match spec.integrator.force_indices {
-            ForceIndicesSpec::Corrected => ForceIndices::Corrected,
-            ForceIndicesSpec::AsPrinted => ForceIndices::AsPrinted,
-        },
+        force_indices: spec.integrator.force_indices,
         relax_steps: spec.pose.relax_steps,
         settle_speed: spec.integrator.settle_speed,
         settle_steps: (spec.integrator.settle_hold / time_step).ceil() as u64,

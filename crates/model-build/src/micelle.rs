@@ -54,12 +54,7 @@ pub fn terms(spec: &MicelleSpec) -> (PairTerms, PairTerms, CutoffShift) {
         range: p.cross.yukawa_range,
         cutoff: p.cross.cutoff,
     };
-    let shift = match p.cutoff_shift {
-        spec::micelle::CutoffShift::None => CutoffShift::None,
-        spec::micelle::CutoffShift::Energy => CutoffShift::Energy,
-        spec::micelle::CutoffShift::Force => CutoffShift::Force,
-    };
-    (like, cross, shift)
+    (like, cross, p.cutoff_shift)
 }
 
 /// Builds the system of `spec`.

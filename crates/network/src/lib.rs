@@ -82,14 +82,7 @@ pub struct Damping {
     pub axial_drag: Vec<[f64; 2]>,
 }
 
-/// Which velocity update the damped velocity Verlet uses (eq. 2.17 / B.14).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ForceIndices {
-    /// v_{n+1} uses F_n + F_{n+1}: the trapezoidal rule the derivation in appendix B leads to.
-    Corrected,
-    /// v_{n+1} uses F_{n−1} + F_n exactly as printed (a one-step lag; first order).
-    AsPrinted,
-}
+pub use choices::ForceIndices;
 
 impl RunPlan {
     /// (state, observables, scene) cadences in steps at `step`.

@@ -35,16 +35,7 @@ pub struct PairTerms {
     pub cutoff: f64,
 }
 
-/// Cut-off treatment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum CutoffShift {
-    /// Plain truncation.
-    None,
-    /// Energy-shifted.
-    Energy,
-    /// Force-shifted.
-    Force,
-}
+pub use choices::CutoffShift;
 
 /// The run plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -18,9 +18,9 @@ use integrate::floor::WcaFloor;
 use integrate::force::{Force, ForceSet};
 use integrate::gravity::ConstantForce;
 use integrate::springs::HarmonicSprings;
-use integrate::verlet::{DampedVerlet, Variant};
+use integrate::verlet::DampedVerlet;
 use integrate::{BlowUp, Simulation, State};
-use network::{ForceIndices, Network, Region};
+use network::{Network, Region};
 use observe::Observer;
 pub use trajectory::Checkpoint;
 use trajectory::{Sink, StateFrame};
@@ -86,10 +86,7 @@ pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
     for f in extra {
         forces.push(f);
     }
-    let variant = match net.plan.force_indices {
-        ForceIndices::Corrected => Variant::Corrected,
-        ForceIndices::AsPrinted => Variant::AsPrinted,
-    };
+    let variant = net.plan.force_indices;
     // anisotropic drag replaces the isotropic drag of eq. 2.17 (it is one of the split sub-flows)
     let drag = if net.damping.axial_drag.is_empty() {
         net.drag.clone()

@@ -66,7 +66,6 @@ struct Cadence {
 }
 
 fn cadence(spec: &MicelleSpec) -> Cadence {
-    use spec::micelle::{FrictionReference as F, ThermostatMode as T};
     Cadence {
         observables: spec.output.observables_every.max(1),
         state: spec.output.state_every,
@@ -74,15 +73,9 @@ fn cadence(spec: &MicelleSpec) -> Cadence {
         profile: spec.analysis.profile_every.max(1),
         stress: spec.analysis.stress_every,
         bond_cutoff: spec.analysis.bond_cutoff,
-        thermostat: match spec.shear.thermostat {
-            T::Off => None,
-            T::AsPrinted => Some((ThermostatMode::AsPrinted, spec.shear.thermostat_every)),
-            T::Relative => Some((ThermostatMode::Relative, spec.shear.thermostat_every)),
-        },
-        reference: match spec.shear.friction_reference {
-            F::Rest => FrictionReference::Rest,
-            F::LayerFlow => FrictionReference::LayerFlow,
-        },
+        thermostat: (spec.shear.thermostat != ThermostatMode::Off)
+            .then_some((spec.shear.thermostat, spec.shear.thermostat_every)),
+        reference: spec.shear.friction_reference,
     }
 }
 

@@ -7,7 +7,7 @@
 //! equivalent single spring that stores the same energy at the same extension.
 
 use integrate::force::{Force, ForceSet};
-use integrate::verlet::{DampedVerlet, Variant};
+use integrate::verlet::{DampedVerlet, ForceIndices};
 use integrate::{Simulation, State};
 use network::{Network, Spring};
 
@@ -61,7 +61,7 @@ pub fn effective_stiffness(
         vec![mass; n],
         vec![gamma; n],
         held.clone(),
-        Variant::Corrected,
+        ForceIndices::Corrected,
     );
     let forces: Vec<Box<dyn Force>> = vec![Box::new(list)];
     let mut sim = Simulation::new(State::at_rest(x), integrator, ForceSet::new(forces), 1e9);

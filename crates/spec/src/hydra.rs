@@ -192,7 +192,7 @@ pub struct IntegratorSpec {
     /// Length of the run [su] (steps = duration / time step, rounded up).
     pub duration: f64,
     /// Velocity update: "corrected" (F_n + F_{n+1}) or "as_printed" (F_{n−1} + F_n, eq. 2.17).
-    pub force_indices: ForceIndicesSpec,
+    pub force_indices: ForceIndices,
     /// Stop early once every bead's speed has stayed below this for `settle_hold` [su/su]
     /// (0: never). A state that still moves this slowly is static for any run length here.
     pub settle_speed: f64,
@@ -242,15 +242,7 @@ fn trial_retries() -> u32 {
     3
 }
 
-/// Velocity-update variant of eq. 2.17.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ForceIndicesSpec {
-    /// F_n + F_{n+1}: what appendix B's derivation gives.
-    Corrected,
-    /// F_{n−1} + F_n: as printed.
-    AsPrinted,
-}
+pub use choices::ForceIndices;
 
 /// Recording cadence, in simulation time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

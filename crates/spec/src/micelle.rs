@@ -87,17 +87,7 @@ pub struct TableSpec {
     pub intervals_outer: u64,
 }
 
-/// Cut-off treatment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum CutoffShift {
-    /// Plain truncation.
-    None,
-    /// Energy shifted to zero at the cut-off.
-    Energy,
-    /// Energy and force shifted to zero at the cut-off.
-    Force,
-}
+pub use choices::CutoffShift;
 
 /// Like-monomer repulsion, eq. 5.1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -162,27 +152,9 @@ pub struct EquilibrationSpec {
     pub warmup_friction: f64,
 }
 
-/// Where the Langevin friction and noise take their reference velocity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum FrictionReference {
-    /// The implicit solvent is at rest (friction −Γv): it drags the imposed flow.
-    Rest,
-    /// The implicit solvent moves with the layer's mean flow (friction −Γ(v − u_L)).
-    LayerFlow,
-}
+pub use choices::FrictionReference;
 
-/// What the layer thermostat rescales.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ThermostatMode {
-    /// No layer thermostat (Langevin only).
-    Off,
-    /// Eq. 5.6–5.8 as printed: whole velocities rescaled (damps the flow).
-    AsPrinted,
-    /// Velocities relative to the layer's mean flow rescaled (the flow is kept).
-    Relative,
-}
+pub use choices::ThermostatMode;
 
 /// Shear between walls.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

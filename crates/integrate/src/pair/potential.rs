@@ -5,7 +5,7 @@
 //! - A–B (eq. 5.2): ε_LJ = ε_AB, ε_Y = ε*_AB = ε^c_AB e^{r₀/R_AB}, R = R_AB.
 //!
 //! At the cut-off the potential is truncated, energy-shifted (V − V(r_c)) or force-shifted
-//! (V − V(r_c) − (r − r_c)V′(r_c)), per [`Shift`].
+//! (V − V(r_c) − (r − r_c)V′(r_c)), per [`CutoffShift`].
 //!
 //! Evaluation is analytic, or (for speed, like LAMMPS's `pair_style table`) by a table in
 //! s = r² with cubic Hermite interpolation between knots of F/r and V, built from the analytic
@@ -16,16 +16,7 @@
 //! ≤ h⁴ max|f⁗|/384 for knot spacing h, so the spacing is fine where the (σ/r)²⁴ core is steep
 //! and coarse beyond (two segments); `tests/micelle.rs` bounds it against the analytic form.
 
-/// Cut-off treatment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Shift {
-    /// Plain truncation: V and F jump at r_c.
-    None,
-    /// V(r_c) subtracted: V is continuous, F jumps.
-    Energy,
-    /// V and F both go to zero at r_c.
-    Force,
-}
+pub use choices::CutoffShift;
 
 /// The parameters of one pair type.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,7 +32,7 @@ pub struct PairParams {
     /// Cut-off r_c \[σ\].
     pub cutoff: f64,
     /// Cut-off treatment.
-    pub shift: Shift,
+    pub shift: CutoffShift,
 }
 
 /// A pair potential prepared for evaluation.
@@ -121,9 +112,9 @@ impl PairPotential {
         };
         let (v_c, dv_c) = p.raw(params.cutoff);
         match params.shift {
-            Shift::None => {}
-            Shift::Energy => p.e_shift = v_c,
-            Shift::Force => {
+            CutoffShift::None => {}
+            CutoffShift::Energy => p.e_shift = v_c,
+            CutoffShift::Force => {
                 p.e_shift = v_c;
                 p.slope_c = dv_c;
             }
