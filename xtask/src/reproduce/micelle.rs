@@ -6,6 +6,8 @@
 //! recording like any user's run. A result is cached by the hash of its resolved spec and the
 //! code version, so a rerun with nothing changed costs nothing.
 
+mod measurements;
+
 use super::context::{Ctx, FigureDoc, write_csv};
 use super::plot::{self, Axes, Series};
 use analyze::micelle::result::MicelleResult;
@@ -481,6 +483,28 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         };
         let v_top = o.result.as_ref().map_or(f64::NAN, |r| r.top_wall_velocity);
         let id = format!("fig5_5{}", case.name.to_lowercase());
+        let stored = super::long::stored(&crate::root(), &case.name);
+        let long_profile = stored.as_ref().and_then(|s| s.result.profile.as_ref());
+        let mut series = vec![Series::new(
+            format!("this run (steps {}-{})", p.steps.0, p.steps.1),
+            p.z.iter().copied().zip(p.vx.iter().copied()).collect(),
+        )];
+        if let Some(l) = long_profile {
+            series.push(Series::new(
+                format!("thesis length, stored (steps {}-{})", l.steps.0, l.steps.1),
+                l.z.iter().copied().zip(l.vx.iter().copied()).collect(),
+            ));
+        }
+        series.push(
+            Series::new(
+                "linear (no banding)",
+                p.z.iter()
+                    .copied()
+                    .zip(p.vx_linear.iter().copied())
+                    .collect(),
+            )
+            .dashed(),
+        );
         plot::line_chart(
             &ctx.figures_dir().join(&id),
             &Axes {
@@ -496,20 +520,7 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
                 log_x: false,
                 log_y: false,
             },
-            &[
-                Series::new(
-                    "measured",
-                    p.z.iter().copied().zip(p.vx.iter().copied()).collect(),
-                ),
-                Series::new(
-                    "linear (no banding)",
-                    p.z.iter()
-                        .copied()
-                        .zip(p.vx_linear.iter().copied())
-                        .collect(),
-                )
-                .dashed(),
-            ],
+            &series,
         )?;
         pictures.push(id.clone());
         let rows: Vec<Vec<String>> = (0..p.z.len())
@@ -570,6 +581,25 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             super::context::Fact::Num(p.deviation_from_linear),
         );
         long_result(&mut text, &case.name, rule);
+        let mut runs = Vec::new();
+        if let Some(r) = o.result.as_ref() {
+            runs.push(measurements::Labelled {
+                label: "this run",
+                result: r,
+            });
+        }
+        if let Some(s) = stored.as_ref() {
+            runs.push(measurements::Labelled {
+                label: "thesis length (stored)",
+                result: &s.result,
+            });
+        }
+        let _ = writeln!(
+            text,
+            "Section 5.6's measurements over the averaging window (figures `fig5_6{}_*`):\n",
+            case.name.to_lowercase()
+        );
+        measurements::draw(ctx, &case.name, &runs, &mut text, &mut pictures, &mut csvs)?;
     }
     Ok(FigureDoc {
         id: "fig5_5".into(),
