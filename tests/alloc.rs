@@ -47,8 +47,7 @@ fn micelle_steps_allocate_only_when_the_neighbour_list_is_rebuilt() {
         .build()
         .expect("pool");
     pool.install(|| {
-        let mut sim =
-            runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
+        let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
         sim.advance(sys.plan.warmup_steps).expect("warm-up");
         runner::micelle::end_warmup(&mut sim, &sys);
         sim.advance(2_000).expect("settle");

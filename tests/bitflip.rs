@@ -197,11 +197,7 @@ fn exercise_checkpoint(cp: &Checkpoint) {
 }
 
 fn exercise_micelle(cp: &MicelleCheckpoint) {
-    // `micelle resume` takes the spec from the checkpoint; one that no longer parses is refused
-    let Ok(spec) = spec::micelle::MicelleSpec::from_toml(&cp.system.spec_toml, "edited", &[])
-    else {
-        return;
-    };
+    // `resume` runs what the checkpoint's system carries (validated when it was read)
     let mut sink = trajectory::micelle::MicelleMemory::default();
     let options = runner::micelle::MicelleOptions {
         common: runner::RunOptions {
@@ -210,7 +206,7 @@ fn exercise_micelle(cp: &MicelleCheckpoint) {
         },
         checkpoint: None,
     };
-    let _ = runner::micelle::resume(cp, &spec, &mut sink, &options, &mut |_, _| {});
+    let _ = runner::micelle::resume(cp, &mut sink, &options, &mut |_, _| {});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -455,7 +451,7 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
 
 #[test]
 fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
-    let (spec, cp) = micelle_checkpoint();
+    let (_, cp) = micelle_checkpoint();
     let encode = |cp: &MicelleCheckpoint| {
         network::frame::encode(
             &record::checkpoint::MICELLE_MAGIC,
@@ -484,7 +480,6 @@ fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
             };
             let _ = runner::micelle::assemble(
                 &cp.system,
-                &spec,
                 state,
                 Some((&cp.list_reference, cp.list_builds)),
             );
@@ -585,7 +580,14 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
     let mut rec = record::reader::Recording::default();
     rec.attachments.insert(
         "system.bin".into(),
-        unsealed(&mcp.system.to_bytes(), network::micelle::UNSEALED_VERSION),
+        unsealed(
+            &network::frame::seal(
+                &network::micelle::MAGIC,
+                network::micelle::UNSEALED_VERSION,
+                &workspace_tests::legacy_micelle_system(&mcp.system),
+            ),
+            network::micelle::UNSEALED_VERSION,
+        ),
     );
     assert_eq!(
         analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),

@@ -101,8 +101,8 @@ fn independent_reader_validates_a_micelle_recording() {
     let sys = model_build::micelle::build(&spec).expect("build");
     let path = dir.join("micelle.mcap");
     let mut rec = record::micelle::MicelleRecorder::create(&path, &sys, "test").expect("create");
-    let out = runner::micelle::run(&sys, &spec, &mut rec, &Default::default(), &mut |_, _| {})
-        .expect("run");
+    let out =
+        runner::micelle::run(&sys, &mut rec, &Default::default(), &mut |_, _| {}).expect("run");
     rec.finish("completed", out.state.step, "").expect("finish");
     let lines = check(std::slice::from_ref(&path), &[]);
     assert!(

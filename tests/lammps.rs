@@ -39,8 +39,7 @@ fn micelle_energy_and_forces_agree_with_lammps() {
     ]);
     let sys = model_build::micelle::build(&spec).expect("build");
     let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &spec, &mut mem, &Default::default(), &mut |_, _| {})
-        .expect("equilibrate");
+    runner::micelle::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("equilibrate");
     let frame = mem.states.last().expect("state");
     // fold into the box exactly as the data file does, then evaluate analytically
     let bx = SimBox {
@@ -211,7 +210,7 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
         },
         ..Default::default()
     };
-    runner::micelle::run(&sys, &spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    runner::micelle::run(&sys, &mut mem, &options, &mut |_, _| {}).expect("run");
     let last = mem.states.last().expect("a state");
     let dir = std::env::temp_dir().join(format!("somersault-shear-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
@@ -237,7 +236,7 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
             steps,
             steps,
             7,
-            &lammps::micelle::ShearExport::from_spec(&spec),
+            &lammps::micelle::ShearExport::of(&sys),
         ),
     )
     .expect("in.shear");
@@ -344,7 +343,7 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     let sys = model_build::micelle::build(&spec).expect("build");
     let equilibration = sys.plan.equilibration_steps;
     // our run up to the start of the shear, kept as a checkpoint
-    let start = workspace_tests::micelle_checkpoint_at(&sys, &spec, equilibration);
+    let start = workspace_tests::micelle_checkpoint_at(&sys, equilibration);
     // the shear twice from there with independent noise (seeds 1 and 2): our run-to-run scatter
     let ours = |seed: u64| {
         let mut cp = start.clone();
@@ -352,7 +351,6 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
         let mut mem = trajectory::micelle::MicelleMemory::default();
         runner::micelle::resume(
             &cp,
-            &spec,
             &mut mem,
             &runner::micelle::MicelleOptions::default(),
             &mut |_, _| {},
@@ -378,7 +376,7 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     )
     .expect("data");
     lammps::write(&dir, "micelle.table", &lammps::micelle::table_file(&sys)).expect("table");
-    let export = lammps::micelle::ShearExport::from_spec(&spec);
+    let export = lammps::micelle::ShearExport::of(&sys);
     assert_eq!(
         export.thermostat,
         Some((true, 1)),

@@ -276,8 +276,8 @@ fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
         .build()
         .expect("pool");
     let (single, stretch) = pool.install(|| {
-        let mut single = runner::micelle::assemble(&sys, &spec, start.clone(), None);
-        let mut stretch = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        let mut single = runner::micelle::assemble(&sys, start.clone(), None);
+        let mut stretch = runner::micelle::assemble(&sys, start.clone(), None);
         for sim in [&mut single, &mut stretch] {
             sim.force_cap = Some(sys.plan.warmup_force_cap);
             sim.refresh();
@@ -304,7 +304,7 @@ fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
         time: 0.0,
     };
     // assemble at the first shear step, then freeze the walls as the runner does
-    let mut sim = runner::micelle::assemble(&sys, &spec, state, None);
+    let mut sim = runner::micelle::assemble(&sys, state, None);
     sim.start_walls(integrate::langevin::Walls {
         thickness: sys.plan.wall_thickness,
         top_velocity: sys.plan.top_wall_velocity,
@@ -363,7 +363,7 @@ fn a_resumed_micelle_run_is_bit_identical() {
         )),
     };
     let mut whole = MicelleMemory::default();
-    runner::micelle::run(&sys, &spec, &mut whole, &options, &mut |_, _| {}).expect("run");
+    runner::micelle::run(&sys, &mut whole, &options, &mut |_, _| {}).expect("run");
     let cps = saved.lock().expect("lock").clone();
     // inside the warm-up, at the start of the shear, inside the shear
     assert_eq!(
@@ -381,14 +381,8 @@ fn a_resumed_micelle_run_is_bit_identical() {
         let back = record::checkpoint::read_micelle(&path).expect("read");
         let _ = std::fs::remove_file(&path);
         let mut resumed = MicelleMemory::default();
-        runner::micelle::resume(
-            &back,
-            &spec,
-            &mut resumed,
-            &Default::default(),
-            &mut |_, _| {},
-        )
-        .expect("resume");
+        runner::micelle::resume(&back, &mut resumed, &Default::default(), &mut |_, _| {})
+            .expect("resume");
         let from = cp.frame.step;
         let tail: Vec<_> = whole
             .states

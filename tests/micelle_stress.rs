@@ -285,8 +285,7 @@ fn a_sheared_run_records_the_layer_stress_and_the_bond_measurements() {
 fn stress_sample_cost() {
     let spec = default_spec(&[]);
     let sys = model_build::micelle::build(&spec).expect("build");
-    let mut sim =
-        runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
+    let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
     sim.advance(500).expect("warm-up");
     sim.start_walls(integrate::langevin::Walls {
         thickness: sys.plan.wall_thickness,

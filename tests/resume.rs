@@ -123,9 +123,10 @@ fn resume_is_exact_with_dashpots_and_anisotropic_drag() {
 }
 
 #[test]
-fn a_micelle_checkpoint_of_format_2_still_resumes() {
-    // a checkpoint as builds before the stress sums wrote it (format 2: the profile block
-    // without them), from a short run of a small system
+fn micelle_checkpoints_of_formats_2_and_3_still_resume() {
+    // checkpoints as older builds wrote them, from a short run of a small system: format 2
+    // (the profile block without stress sums) and format 3 (with them), both with the system
+    // layout from before it carried its sampling and modes (taken from its embedded spec)
     let spec = workspace_tests::small_micelle_spec(&[
         "equilibration.steps=300",
         "equilibration.warmup_steps=200",
@@ -136,20 +137,40 @@ fn a_micelle_checkpoint_of_format_2_still_resumes() {
         "output.scene_every=0",
     ]);
     let sys = model_build::micelle::build(&spec).expect("build");
-    let cp = workspace_tests::micelle_checkpoint_at(&sys, &spec, 350);
+    let cp = workspace_tests::micelle_checkpoint_at(&sys, 350);
     assert!(
         cp.block.samples > 0,
         "the block in progress has profile samples"
     );
     let b = &cp.block;
-    let old = (
-        &cp.system,
+    let legacy = |rest: Vec<u8>, version: u32| {
+        let mut payload = workspace_tests::legacy_micelle_system(&cp.system);
+        payload.extend(rest);
+        network::frame::seal(&record::checkpoint::MICELLE_MAGIC, version, &payload)
+    };
+    let rest2 = postcard::to_allocvec(&(
         &cp.frame,
         (b.samples, &b.count, &b.vx, &b.temperature),
         &cp.list_reference,
         cp.list_builds,
+    ))
+    .expect("postcard");
+    let rest3 = postcard::to_allocvec(&(&cp.frame, &cp.block, &cp.list_reference, cp.list_builds))
+        .expect("postcard");
+    let v3 = record::checkpoint::micelle_from_bytes(&legacy(rest3, 3), "old3.ckpt")
+        .expect("format 3 reads");
+    assert_eq!(v3, cp, "format 3 upgrades to the same checkpoint");
+    // a system file of format 2, as `somersault build` of an older build wrote it
+    let old_file = network::frame::seal(
+        &network::micelle::MAGIC,
+        network::micelle::PRE_SAMPLING_VERSION,
+        &workspace_tests::legacy_micelle_system(&sys),
     );
-    let bytes = network::frame::encode(&record::checkpoint::MICELLE_MAGIC, 2, &old);
+    assert_eq!(
+        network::micelle::from_bytes(&old_file, "old.system").expect("format 2 reads"),
+        sys
+    );
+    let bytes = legacy(rest2, 2);
     let read = record::checkpoint::micelle_from_bytes(&bytes, "old.ckpt").expect("format 2 reads");
     assert_eq!(read.frame, cp.frame);
     assert_eq!(read.system, cp.system);
@@ -166,7 +187,7 @@ fn a_micelle_checkpoint_of_format_2_still_resumes() {
     // and it resumes to the same trajectory as the current format's checkpoint
     let finish = |cp: &trajectory::micelle::MicelleCheckpoint| {
         let mut mem = trajectory::micelle::MicelleMemory::default();
-        runner::micelle::resume(cp, &spec, &mut mem, &Default::default(), &mut |_, _| {})
+        runner::micelle::resume(cp, &mut mem, &Default::default(), &mut |_, _| {})
             .expect("resume")
             .state
     };

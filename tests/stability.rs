@@ -262,7 +262,7 @@ fn micelle_run(sets: &[&str]) -> Result<(), String> {
         checkpoint: None,
     };
     let mut sink = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &spec, &mut sink, &options, &mut |_, _| {})
+    runner::micelle::run(&sys, &mut sink, &options, &mut |_, _| {})
         .map(|_| ())
         .map_err(|e| format!("{sets:?}: {e}"))
 }
@@ -296,7 +296,7 @@ fn the_largest_micelle_step_validation_accepts_is_stable_and_a_larger_one_blows_
         checkpoint: None,
     };
     let mut sink = trajectory::micelle::MicelleMemory::default();
-    let err = runner::micelle::run(&sys, &spec, &mut sink, &options, &mut |_, _| {})
-        .expect_err("0.01 blows up");
+    let err =
+        runner::micelle::run(&sys, &mut sink, &options, &mut |_, _| {}).expect_err("0.01 blows up");
     assert!(err.to_string().contains("blow-up"), "{err}");
 }

@@ -70,7 +70,6 @@ pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
 /// A micelle run of `sys` from its start to step `until`, and the checkpoint it leaves there.
 pub fn micelle_checkpoint_at(
     sys: &network::micelle::MicelleSystem,
-    spec: &spec::micelle::MicelleSpec,
     until: u64,
 ) -> trajectory::micelle::MicelleCheckpoint {
     let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
@@ -88,7 +87,7 @@ pub fn micelle_checkpoint_at(
         checkpoint: Some((until, save)),
     };
     let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(sys, spec, &mut mem, &options, &mut |_, _| {}).expect("run");
+    runner::micelle::run(sys, &mut mem, &options, &mut |_, _| {}).expect("run");
     let cp = kept.lock().expect("lock").clone();
     cp.expect("a checkpoint at the last step")
 }
@@ -208,8 +207,43 @@ pub mod micelle {
     pub fn run_small(spec: &MicelleSpec) -> MicelleMemory {
         let sys = model_build::micelle::build(spec).expect("build");
         let mut mem = MicelleMemory::default();
-        runner::micelle::run(&sys, spec, &mut mem, &Default::default(), &mut |_, _| {})
-            .expect("run");
+        runner::micelle::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("run");
         mem
     }
+}
+
+/// The postcard layout of `sys` in micelle system formats 1 and 2 (before the system carried
+/// its sampling and its thermostat and friction modes), to write the files of older builds.
+pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
+    let p = &sys.plan;
+    let plan = (
+        (
+            p.dt,
+            p.friction,
+            p.skin,
+            p.equilibration_steps,
+            p.warmup_steps,
+        ),
+        (
+            p.warmup_force_cap,
+            p.warmup_friction,
+            p.shear_steps,
+            p.wall_thickness,
+        ),
+        (p.top_wall_velocity, p.layer_thickness, p.layers),
+    );
+    let body = (
+        (
+            sys.box_lengths,
+            &sys.types,
+            &sys.x,
+            &sys.v,
+            sys.mass,
+            sys.kt,
+        ),
+        (&sys.like, &sys.cross, sys.shift, sys.table, sys.seed),
+        plan,
+        &sys.spec_toml,
+    );
+    postcard::to_allocvec(&body).expect("postcard")
 }

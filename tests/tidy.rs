@@ -143,9 +143,12 @@ fn crate_boundaries_hold() {
     );
     // the runner runs; measuring a recording is analyze's, writing files record's: the runner
     // samples the model's own measurements (micelle-model) and stays off the MCAP stack.
-    forbid("runner", &["analyze", "record", "mcap", "plot", "lammps"]);
+    forbid(
+        "runner",
+        &["analyze", "record", "mcap", "plot", "lammps", "spec"],
+    );
     // the LAMMPS exporter writes text and runs nothing.
-    forbid("lammps", &["runner", "record", "analyze"]);
+    forbid("lammps", &["runner", "record", "analyze", "spec"]);
     // the micelle model's physics and measurements compute on a built system: no specs, no
     // files, no running.
     forbid(

@@ -112,14 +112,7 @@ pub fn lammps(
         }
     };
     let every = (steps / 10).max(1);
-    // the layer thermostat, friction reference and profile cadence are the spec's (a built
-    // system carries the spec it was built from)
-    let spec = spec::micelle::MicelleSpec::from_toml(
-        &sys.spec_toml,
-        &spec_path.display().to_string(),
-        &[],
-    )
-    .map_err(|e| e.to_string())?;
+    // the layer thermostat, friction reference and profile cadence are the system's
     write_files(
         dir,
         &[
@@ -136,7 +129,7 @@ pub fn lammps(
                     steps,
                     every,
                     sys.seed,
-                    &lammps::micelle::ShearExport::from_spec(&spec),
+                    &lammps::micelle::ShearExport::of(&sys),
                 ),
             ),
             ("in.forces", lammps::micelle::forces_script(&sys)),

@@ -219,8 +219,8 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     let bar = tee.thermo.bar();
     let mut progress = |k: u64, _: u64| bar.set_position(k);
     let outcome = match &cp {
-        Some(c) => runner::micelle::resume(c, &spec, &mut tee, &options, &mut progress),
-        None => runner::micelle::run(&sys, &spec, &mut tee, &options, &mut progress),
+        Some(c) => runner::micelle::resume(c, &mut tee, &options, &mut progress),
+        None => runner::micelle::run(&sys, &mut tee, &options, &mut progress),
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {

@@ -163,19 +163,20 @@ pub struct ShearExport {
 }
 
 impl ShearExport {
-    /// The settings of `spec`.
-    pub fn from_spec(spec: &spec::micelle::MicelleSpec) -> Self {
-        use spec::micelle::{FrictionReference, ThermostatMode};
-        let every = spec.analysis.profile_every.max(1);
+    /// The settings `sys` carries.
+    pub fn of(sys: &MicelleSystem) -> Self {
+        use network::micelle::{FrictionReference, ThermostatMode};
+        let (p, s) = (&sys.plan, &sys.sampling);
+        let every = s.profile_every.max(1);
         Self {
-            thermostat: match spec.shear.thermostat {
+            thermostat: match p.thermostat {
                 ThermostatMode::Off => None,
-                ThermostatMode::AsPrinted => Some((false, spec.shear.thermostat_every.max(1))),
-                ThermostatMode::Relative => Some((true, spec.shear.thermostat_every.max(1))),
+                ThermostatMode::AsPrinted => Some((false, p.thermostat_every.max(1))),
+                ThermostatMode::Relative => Some((true, p.thermostat_every.max(1))),
             },
-            friction_on_flow: spec.shear.friction_reference == FrictionReference::LayerFlow,
+            friction_on_flow: p.friction_reference == FrictionReference::LayerFlow,
             profile_every: every,
-            block: (spec.output.observables_every / every).max(1) * every,
+            block: (s.observables_every / every).max(1) * every,
         }
     }
 }

@@ -6,7 +6,9 @@
 //! system on every machine. Types alternate with the placement order (A, B, A, …), so both are
 //! spread homogeneously, as section 5.4.1 asks.
 
-use network::micelle::{CutoffShift, MicellePlan, MicelleSystem, PairTerms, TYPE_A, TYPE_B};
+use network::micelle::{
+    CutoffShift, MicellePlan, MicelleSampling, MicelleSystem, PairTerms, TYPE_A, TYPE_B,
+};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
 use spec::micelle::MicelleSpec;
@@ -82,6 +84,19 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         top_wall_velocity: sh.shear_rate * bulk,
         layer_thickness: sh.layer_thickness,
         layers: ((bulk / sh.layer_thickness) + 1e-9).floor() as usize,
+        thermostat: sh.thermostat,
+        thermostat_every: sh.thermostat_every,
+        friction_reference: sh.friction_reference,
+    };
+    let (o, a) = (&spec.output, &spec.analysis);
+    let sampling = MicelleSampling {
+        observables_every: o.observables_every,
+        state_every: o.state_every,
+        scene_every: o.scene_every,
+        profile_every: a.profile_every,
+        stress_every: a.stress_every,
+        bond_cutoff: a.bond_cutoff,
+        discard_steps: a.discard_steps,
     };
     Ok(MicelleSystem {
         box_lengths: spec.system.box_lengths,
@@ -103,6 +118,7 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         }),
         seed: spec.seed,
         plan,
+        sampling,
         spec_toml: spec.to_toml(),
     })
 }

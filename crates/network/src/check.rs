@@ -318,6 +318,22 @@ impl crate::micelle::MicelleSystem {
         )?;
         in_range("plan.warmup_friction", p.warmup_friction, 0.0, 1e4)?;
         finite("plan.top_wall_velocity", p.top_wall_velocity)?;
+        let s = &self.sampling;
+        for (name, every) in [
+            ("plan.thermostat_every", p.thermostat_every),
+            ("sampling.observables_every", s.observables_every),
+            ("sampling.profile_every", s.profile_every),
+        ] {
+            if every == 0 {
+                return Err(format!("{name}: 0 is not an integer of at least 1"));
+            }
+        }
+        in_range(
+            "sampling.bond_cutoff",
+            s.bond_cutoff,
+            f64::MIN_POSITIVE,
+            1e3,
+        )?;
         let list = self.like.cutoff.max(self.cross.cutoff) + p.skin;
         let mut cells = 1.0;
         for (k, l) in self.box_lengths.iter().enumerate() {

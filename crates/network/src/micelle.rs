@@ -4,16 +4,48 @@
 //! [`read()`]: checked like a network file, then validated by [`MicelleSystem::check`]), and
 //! attached to every micelle recording as `system.bin`.
 
+pub mod legacy;
+
+use crate::frame::FrameError;
 use serde::{Deserialize, Serialize};
 
 /// File magic of a micelle system file.
 pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
-/// Format version (2: the header carries the payload's length and CRC-32).
-pub const FORMAT_VERSION: u32 = 2;
+/// Format version (2: the header carries the payload's length and CRC-32; 4: the plan carries
+/// the thermostat and friction modes and the system its sampling, so no stage after the build
+/// reads the spec). 3 is skipped: the checksum does not cover the version field, and no single
+/// flipped bit may turn the current version into an older one this build reads (2 and 1 are
+/// each one bit from 3, two from 4), or a damaged file would be read as an older one.
+pub const FORMAT_VERSION: u32 = 4;
 
 /// The format before the header carried a length and checksum (micelle recordings of older
-/// builds attach it; see [`crate::file::from_attachment`]).
+/// builds attach it; see [`from_attachment`]).
 pub const UNSEALED_VERSION: u32 = 1;
+
+/// The sealed format before the system carried its sampling and modes ([`legacy`]).
+pub const PRE_SAMPLING_VERSION: u32 = 2;
+
+/// Decodes the system in `bytes`: the current format, or format 2 (upgraded, [`legacy`]), or
+/// with `unsealed` also format 1 (recordings of older builds, whose attachment CRC covers
+/// the bytes).
+pub fn decode_any(bytes: &[u8], unsealed: bool) -> Result<MicelleSystem, FrameError> {
+    let upgrade = |old: legacy::SystemV2| old.upgrade().map_err(FrameError::Body);
+    // the version in the header picks the layout (an older sealed file passes the checksum
+    // under its own version only)
+    let found = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
+        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    match found {
+        Some(PRE_SAMPLING_VERSION) => {
+            upgrade(crate::frame::decode(bytes, &MAGIC, PRE_SAMPLING_VERSION)?)
+        }
+        Some(UNSEALED_VERSION) if unsealed => upgrade(crate::frame::decode_unsealed(
+            bytes,
+            &MAGIC,
+            UNSEALED_VERSION,
+        )?),
+        _ => crate::frame::decode(bytes, &MAGIC, FORMAT_VERSION),
+    }
+}
 
 /// Monomer type A.
 pub const TYPE_A: u8 = 0;
@@ -35,7 +67,7 @@ pub struct PairTerms {
     pub cutoff: f64,
 }
 
-pub use choices::CutoffShift;
+pub use choices::{CutoffShift, FrictionReference, ThermostatMode};
 
 /// The run plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,6 +96,32 @@ pub struct MicellePlan {
     pub layer_thickness: f64,
     /// Number of bulk layers.
     pub layers: usize,
+    /// What the layer thermostat rescales under shear (eq. 5.6–5.8), or off.
+    pub thermostat: ThermostatMode,
+    /// The layer thermostat acts every this many steps (≥ 1).
+    pub thermostat_every: u64,
+    /// Where the Langevin friction and noise take their reference velocity under shear.
+    pub friction_reference: FrictionReference,
+}
+
+/// What a run samples and records, and what its analysis counts (the spec's `output` and
+/// `analysis` tables, carried by the system so that no stage after the build reads a spec).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MicelleSampling {
+    /// Observables (with chain statistics) every this many steps (≥ 1).
+    pub observables_every: u64,
+    /// Full-precision states every this many steps (0: first and last only).
+    pub state_every: u64,
+    /// 3-D scenes every this many steps (0: none).
+    pub scene_every: u64,
+    /// A layer-profile sample every this many shear steps (≥ 1).
+    pub profile_every: u64,
+    /// A layer-stress sample every this many shear steps (0: none).
+    pub stress_every: u64,
+    /// Two monomers closer than this are bonded, for chain statistics \[σ\].
+    pub bond_cutoff: f64,
+    /// Shear steps discarded before the averaging window.
+    pub discard_steps: u64,
 }
 
 /// A micelle system ready to run.
@@ -94,6 +152,8 @@ pub struct MicelleSystem {
     pub seed: u64,
     /// The run plan.
     pub plan: MicellePlan,
+    /// What a run samples and its analysis counts.
+    pub sampling: MicelleSampling,
     /// The resolved spec (TOML) it was built from.
     pub spec_toml: String,
 }
@@ -126,13 +186,11 @@ pub fn looks_like_system(bytes: &[u8]) -> bool {
 /// the same bytes a recording attaches as `system.bin`) and validates it
 /// ([`MicelleSystem::check`]); `path` names the source in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<MicelleSystem, SystemFileError> {
-    use crate::frame::FrameError;
     let err = |detail: String| SystemFileError {
         path: path.into(),
         detail,
     };
-    let sys: MicelleSystem =
-        crate::frame::decode(bytes, &MAGIC, FORMAT_VERSION).map_err(|e| {
+    let sys: MicelleSystem = decode_any(bytes, false).map_err(|e| {
             err(match e {
                 FrameError::Magic(found) => format!(
                     "not a somersault micelle system file (expected magic {:?}, found {found:?})",

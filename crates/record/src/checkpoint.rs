@@ -16,8 +16,10 @@ pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
 /// carries the payload's length and CRC-32).
 pub const VERSION: u32 = 3;
 /// Format version of micelle checkpoints (2: the header carries the payload's length and
-/// CRC-32; 3: the profile block carries the stress sums). Format 2 is still read.
-pub const MICELLE_VERSION: u32 = 3;
+/// CRC-32; 3: the profile block carries the stress sums; 4: the system carries its sampling
+/// and its thermostat and friction modes, micelle system format 3). Formats 2 and 3 are still
+/// read.
+pub const MICELLE_VERSION: u32 = 4;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
@@ -52,14 +54,19 @@ pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
 
 /// [`read_micelle`] on bytes; `shown` names the source in errors.
 pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint, RecordError> {
-    // a version 2 checkpoint (no stress sums in its profile block; the same header) still
-    // resumes: a long run started by an older build goes on with this one
+    // checkpoints of formats 2 and 3 (older system layout; format 2 also without stress sums
+    // in its profile block) still resume: a long run started by an older build goes on with
+    // this one
     let version = (bytes.len() >= 12 && bytes[..8] == MICELLE_MAGIC[..])
         .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
-    let cp: MicelleCheckpoint = if version == Some(2) {
-        decode_framed::<legacy::MicelleCheckpointV2>(bytes, shown, &MICELLE_MAGIC, 2)?.into()
-    } else {
-        decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?
+    let cp: MicelleCheckpoint = match version {
+        Some(2) => decode_framed::<legacy::MicelleCheckpointV2>(bytes, shown, &MICELLE_MAGIC, 2)?
+            .upgrade()
+            .map_err(|detail| invalid(shown, detail))?,
+        Some(3) => decode_framed::<legacy::MicelleCheckpointV3>(bytes, shown, &MICELLE_MAGIC, 3)?
+            .upgrade()
+            .map_err(|detail| invalid(shown, detail))?,
+        _ => decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?,
     };
     check_micelle(&cp).map_err(|detail| invalid(shown, detail))?;
     Ok(cp)
@@ -67,6 +74,7 @@ pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint
 
 /// Older micelle checkpoint layouts, read and converted to the current one.
 mod legacy {
+    use network::micelle::legacy::SystemV2;
     use serde::Deserialize;
     use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, ProfileBlock};
 
@@ -82,29 +90,55 @@ mod legacy {
     /// A micelle checkpoint of format 2.
     #[derive(Deserialize)]
     pub struct MicelleCheckpointV2 {
-        system: network::micelle::MicelleSystem,
+        system: SystemV2,
         frame: MicelleFrame,
         block: ProfileBlockV2,
         list_reference: Vec<[f64; 3]>,
         list_builds: u64,
     }
 
-    impl From<MicelleCheckpointV2> for MicelleCheckpoint {
-        /// The block in progress carries no stress samples (the next one starts its sums).
-        fn from(c: MicelleCheckpointV2) -> Self {
-            MicelleCheckpoint {
-                system: c.system,
-                frame: c.frame,
-                block: ProfileBlock {
-                    samples: c.block.samples,
-                    count: c.block.count,
-                    vx: c.block.vx,
-                    temperature: c.block.temperature,
-                    ..Default::default()
-                },
-                list_reference: c.list_reference,
-                list_builds: c.list_builds,
+    /// A micelle checkpoint of format 3: the older system layout.
+    #[derive(Deserialize)]
+    pub struct MicelleCheckpointV3 {
+        system: SystemV2,
+        frame: MicelleFrame,
+        block: ProfileBlock,
+        list_reference: Vec<[f64; 3]>,
+        list_builds: u64,
+    }
+
+    impl MicelleCheckpointV2 {
+        /// The current layout; the block in progress carries no stress samples (the next one
+        /// starts its sums).
+        pub fn upgrade(self) -> Result<MicelleCheckpoint, String> {
+            let block = ProfileBlock {
+                samples: self.block.samples,
+                count: self.block.count,
+                vx: self.block.vx,
+                temperature: self.block.temperature,
+                ..Default::default()
+            };
+            MicelleCheckpointV3 {
+                system: self.system,
+                frame: self.frame,
+                block,
+                list_reference: self.list_reference,
+                list_builds: self.list_builds,
             }
+            .upgrade()
+        }
+    }
+
+    impl MicelleCheckpointV3 {
+        /// The current layout, the system upgraded from its embedded spec.
+        pub fn upgrade(self) -> Result<MicelleCheckpoint, String> {
+            Ok(MicelleCheckpoint {
+                system: self.system.upgrade()?,
+                frame: self.frame,
+                block: self.block,
+                list_reference: self.list_reference,
+                list_builds: self.list_builds,
+            })
         }
     }
 }

@@ -21,7 +21,6 @@ use integrate::simbox::SimBox;
 use integrate::stress::LayerStress;
 use micelle_model::potential::pair_potential;
 use network::micelle::MicelleSystem;
-use spec::micelle::MicelleSpec;
 use trajectory::micelle::{
     MicelleCheckpoint, MicelleFrame, MicelleObservables, MicelleSink, ProfileBlock,
 };
@@ -52,7 +51,7 @@ pub struct MicelleOutcome {
     pub list_builds: u64,
 }
 
-/// The cadences a run needs from its spec.
+/// The cadences and modes a run takes from its system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cadence {
     observables: u64,
@@ -65,17 +64,18 @@ struct Cadence {
     reference: FrictionReference,
 }
 
-fn cadence(spec: &MicelleSpec) -> Cadence {
+fn cadence(sys: &MicelleSystem) -> Cadence {
+    let (s, p) = (&sys.sampling, &sys.plan);
     Cadence {
-        observables: spec.output.observables_every.max(1),
-        state: spec.output.state_every,
-        scene: spec.output.scene_every,
-        profile: spec.analysis.profile_every.max(1),
-        stress: spec.analysis.stress_every,
-        bond_cutoff: spec.analysis.bond_cutoff,
-        thermostat: (spec.shear.thermostat != ThermostatMode::Off)
-            .then_some((spec.shear.thermostat, spec.shear.thermostat_every)),
-        reference: spec.shear.friction_reference,
+        observables: s.observables_every.max(1),
+        state: s.state_every,
+        scene: s.scene_every,
+        profile: s.profile_every.max(1),
+        stress: s.stress_every,
+        bond_cutoff: s.bond_cutoff,
+        thermostat: (p.thermostat != ThermostatMode::Off)
+            .then_some((p.thermostat, p.thermostat_every)),
+        reference: p.friction_reference,
     }
 }
 
@@ -104,7 +104,6 @@ pub fn layers(sys: &MicelleSystem) -> Layers {
 /// `list` is the neighbour-list reference and build count of a checkpoint.
 pub fn assemble(
     sys: &MicelleSystem,
-    spec: &MicelleSpec,
     state: MicelleState,
     list: Option<(&[[f64; 3]], u64)>,
 ) -> MicelleSim {
@@ -142,7 +141,7 @@ pub fn assemble(
         sim.refresh();
     }
     if shearing {
-        configure_shear(&mut sim, sys, spec, false);
+        configure_shear(&mut sim, sys, false);
     }
     sim
 }
@@ -157,14 +156,14 @@ pub fn end_warmup(sim: &mut MicelleSim, sys: &MicelleSystem) {
 
 /// Starts the shear on a simulation at the end of its equilibration, as a run does at that
 /// step: walls (freezing the monomers inside them), layers, thermostat, friction reference.
-pub fn start_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec) {
-    configure_shear(sim, sys, spec, true);
+pub fn start_shear(sim: &mut MicelleSim, sys: &MicelleSystem) {
+    configure_shear(sim, sys, true);
 }
 
 /// Switches a simulation to the shear configuration; `freeze` freezes the monomers now inside
 /// the walls (at the start of the shear; a resumed run has its zones already).
-fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, spec: &MicelleSpec, freeze: bool) {
-    let c = cadence(spec);
+fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, freeze: bool) {
+    let c = cadence(sys);
     let walls = Walls {
         thickness: sys.plan.wall_thickness,
         top_velocity: sys.plan.top_wall_velocity,
@@ -199,27 +198,17 @@ pub fn initial_state(sys: &MicelleSystem) -> MicelleState {
 /// Runs `sys` from its initial state.
 pub fn run<S: MicelleSink>(
     sys: &MicelleSystem,
-    spec: &MicelleSpec,
     sink: &mut S,
     options: &MicelleOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
-    let sim = assemble(sys, spec, initial_state(sys), None);
-    drive(
-        sys,
-        spec,
-        sim,
-        ProfileBlock::default(),
-        sink,
-        options,
-        progress,
-    )
+    let sim = assemble(sys, initial_state(sys), None);
+    drive(sys, sim, ProfileBlock::default(), sink, options, progress)
 }
 
 /// Continues from a checkpoint, bit for bit as the uninterrupted run.
 pub fn resume<S: MicelleSink>(
     cp: &MicelleCheckpoint,
-    spec: &MicelleSpec,
     sink: &mut S,
     options: &MicelleOptions,
     progress: &mut dyn FnMut(u64, u64),
@@ -234,19 +223,10 @@ pub fn resume<S: MicelleSink>(
     };
     let sim = assemble(
         &cp.system,
-        spec,
         state,
         Some((&cp.list_reference, cp.list_builds)),
     );
-    drive(
-        &cp.system,
-        spec,
-        sim,
-        cp.block.clone(),
-        sink,
-        options,
-        progress,
-    )
+    drive(&cp.system, sim, cp.block.clone(), sink, options, progress)
 }
 
 fn frame(sim: &MicelleSim) -> MicelleFrame {
@@ -264,14 +244,13 @@ const STOP_POLL_EVERY: u64 = 100;
 
 fn drive<S: MicelleSink>(
     sys: &MicelleSystem,
-    spec: &MicelleSpec,
     mut sim: MicelleSim,
     mut block: ProfileBlock,
     sink: &mut S,
     options: &MicelleOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
-    let c = cadence(spec);
+    let c = cadence(sys);
     let plan = &sys.plan;
     let total = options
         .common
@@ -321,7 +300,7 @@ fn drive<S: MicelleSink>(
             end_warmup(&mut sim, sys);
         }
         if sim.state.step == plan.equilibration_steps {
-            configure_shear(&mut sim, sys, spec, true);
+            configure_shear(&mut sim, sys, true);
         }
         // a stretch of bare steps up to the next step at which anything is done
         let stretch = next_event(sim.state.step) - sim.state.step;

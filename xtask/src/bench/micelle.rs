@@ -19,7 +19,6 @@ pub(super) struct Ratios {
 /// The default system equilibrated (our capped warm-up plus 1000 steps, untimed) and, unless
 /// `--no-lammps`, a LAMMPS input of `steps` steps from the same state in a temporary folder.
 struct Prepared {
-    spec: spec::micelle::MicelleSpec,
     sys: network::micelle::MicelleSystem,
     start: integrate::langevin::MicelleState,
     dir: std::path::PathBuf,
@@ -30,8 +29,7 @@ fn prepare(o: &Options) -> Result<Prepared, String> {
     let path = crate::root().join("data/micelle/default.toml");
     let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
-    let mut sim =
-        runner::micelle::assemble(&sys, &spec, runner::micelle::initial_state(&sys), None);
+    let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
     sim.advance(sys.plan.warmup_steps)
         .map_err(|e| e.to_string())?;
     runner::micelle::end_warmup(&mut sim, &sys);
@@ -57,7 +55,6 @@ fn prepare(o: &Options) -> Result<Prepared, String> {
         lammps_note = " (LAMMPS not run: --no-lammps)".into();
     }
     Ok(Prepared {
-        spec,
         sys,
         start,
         dir,
@@ -83,11 +80,7 @@ fn lammps_run(
 /// here too, serial and on 2 ranks); prints the section.
 pub(super) fn pair_only(o: &Options) -> Result<(), String> {
     let Prepared {
-        spec,
-        sys,
-        start,
-        dir,
-        ..
+        sys, start, dir, ..
     } = prepare(o)?;
     let pair_times: RefCell<[Vec<f64>; 2]> = RefCell::default();
     if o.lammps {
@@ -101,7 +94,6 @@ pub(super) fn pair_only(o: &Options) -> Result<(), String> {
     let mut md = String::new();
     let ratio = pair_alone(
         &sys,
-        &spec,
         &start,
         o.micelle_steps,
         o.reps,
@@ -117,7 +109,6 @@ pub(super) fn pair_only(o: &Options) -> Result<(), String> {
 
 pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
     let Prepared {
-        spec,
         sys,
         start,
         dir,
@@ -126,7 +117,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
     let n = sys.x.len();
     let steps = o.micelle_steps;
     let ours = || {
-        let mut s = runner::micelle::assemble(&sys, &spec, start.clone(), None);
+        let mut s = runner::micelle::assemble(&sys, start.clone(), None);
         let t0 = Instant::now();
         let builds = s.forces.list.builds();
         s.advance(steps).map_err(|e| e.to_string())?;
@@ -196,7 +187,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
         }
     }
     let pair_times = pair_times.into_inner();
-    ratios.pair = pair_alone(&sys, &spec, &start, steps, o.reps, &pair_times, md)?;
+    ratios.pair = pair_alone(&sys, &start, steps, o.reps, &pair_times, md)?;
     Ok(ratios)
 }
 
@@ -207,7 +198,6 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
 /// (2 threads), medians.
 fn pair_alone(
     sys: &network::micelle::MicelleSystem,
-    spec: &spec::micelle::MicelleSpec,
     start: &integrate::langevin::MicelleState,
     steps: u64,
     reps: usize,
@@ -216,7 +206,7 @@ fn pair_alone(
 ) -> Result<Option<f64>, String> {
     let evaluations = steps.div_ceil(5);
     let n = start.x.len();
-    let mut sim = runner::micelle::assemble(sys, spec, start.clone(), None);
+    let mut sim = runner::micelle::assemble(sys, start.clone(), None);
     sim.forces.rebuild(&start.x, &sim.bx);
     let entries = sim.forces.list.entries().len();
     let skip = vec![false; n];
@@ -307,7 +297,7 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
     let n = sys.x.len();
     let two = pool(2)?;
     let (start, reference, builds) = two.install(|| -> Result<_, String> {
-        let mut sim = assemble(&sys, &spec, initial_state(&sys), None);
+        let mut sim = assemble(&sys, initial_state(&sys), None);
         sim.advance(sys.plan.warmup_steps)
             .map_err(|e| e.to_string())?;
         end_warmup(&mut sim, &sys);
@@ -323,8 +313,8 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut bare = || {
         two.install(|| {
-            let mut s = assemble(&sys, &spec, start.clone(), Some((&reference, builds)));
-            start_shear(&mut s, &sys, &spec);
+            let mut s = assemble(&sys, start.clone(), Some((&reference, builds)));
+            start_shear(&mut s, &sys);
             let t0 = Instant::now();
             s.advance(steps).map_err(|e| e.to_string())?;
             Ok(t0.elapsed().as_secs_f64())
@@ -361,7 +351,7 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
             let mut rec =
                 record::micelle::MicelleRecorder::create(&out, &sys, model_build::CODE_VERSION)
                     .map_err(|e| e.to_string())?;
-            let done = runner::micelle::resume(&cp, &spec, &mut rec, &options, &mut |_, _| {})
+            let done = runner::micelle::resume(&cp, &mut rec, &options, &mut |_, _| {})
                 .map_err(|e| e.to_string())?;
             rec.finish("finished", done.state.step, "")
                 .map_err(|e| e.to_string())?;

@@ -209,7 +209,7 @@ fn run_case(
         );
         return Ok(None);
     };
-    let (result, legs) = second_leg(&spec, name, &dirs, &window)?;
+    let (result, legs) = second_leg(name, &dirs, &window)?;
     store(&spec, name, sets, &result, &legs, &results.join(name))?;
     eprintln!("  long {name}: stored in {}", results.join(name).display());
     Ok(Some(name.clone()))
@@ -302,8 +302,8 @@ fn first_leg(
             }
         };
         let outcome = match &resumed {
-            Some(cp) => runner::micelle::resume(cp, spec, &mut recorder, &options, &mut report),
-            None => runner::micelle::run(&sys, spec, &mut recorder, &options, &mut report),
+            Some(cp) => runner::micelle::resume(cp, &mut recorder, &options, &mut report),
+            None => runner::micelle::run(&sys, &mut recorder, &options, &mut report),
         };
         let (status, step, message) = match &outcome {
             Ok(o) => ("truncated", o.state.step, String::new()),
@@ -332,12 +332,7 @@ fn first_leg(
 }
 
 /// The second leg: the averaging window from its checkpoint, in one go, analysed.
-fn second_leg(
-    spec: &MicelleSpec,
-    name: &str,
-    dirs: &Dirs,
-    window: &Path,
-) -> Result<(MicelleResult, Vec<Leg>), String> {
+fn second_leg(name: &str, dirs: &Dirs, window: &Path) -> Result<(MicelleResult, Vec<Leg>), String> {
     let dir = dirs.progress.as_path();
     let path = dirs.recordings.join("window.mcap");
     let mut legs = read_legs(dir);
@@ -357,13 +352,8 @@ fn second_leg(
             cp.frame.step
         );
         let started = std::time::Instant::now();
-        let outcome = runner::micelle::resume(
-            &cp,
-            spec,
-            &mut recorder,
-            &Default::default(),
-            &mut |_, _| {},
-        );
+        let outcome =
+            runner::micelle::resume(&cp, &mut recorder, &Default::default(), &mut |_, _| {});
         let (status, step, message) = match &outcome {
             Ok(o) => ("completed", o.state.step, String::new()),
             Err(e) => ("failed", cp.frame.step, e.to_string()),

@@ -223,17 +223,11 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
         "  micelle run {name}: {} monomers, {total} steps",
         sys.x.len()
     );
-    let outcome = runner::micelle::run(
-        &sys,
-        &spec,
-        &mut recorder,
-        &Default::default(),
-        &mut |k, n| {
-            if k % (n / 10).max(1) == 0 {
-                eprintln!("    {name}: step {k}/{n}");
-            }
-        },
-    );
+    let outcome = runner::micelle::run(&sys, &mut recorder, &Default::default(), &mut |k, n| {
+        if k % (n / 10).max(1) == 0 {
+            eprintln!("    {name}: step {k}/{n}");
+        }
+    });
     let seconds = started.elapsed().as_secs_f64();
     let cpu_seconds = cpu_started
         .zip(super::cpu::process_seconds())

@@ -232,22 +232,8 @@ pub fn system_of(rec: &Recording, file: &str) -> Result<MicelleSystem, MicelleAn
         .attachments
         .get("system.bin")
         .ok_or_else(|| err("no system.bin attachment: not a micelle recording".into()))?;
-    let decoded = match network::frame::decode(
-        bytes,
-        &network::micelle::MAGIC,
-        network::micelle::FORMAT_VERSION,
-    ) {
-        // recordings of older builds: the attachment's CRC covers the unsealed system
-        Err(network::frame::FrameError::Version(network::micelle::UNSEALED_VERSION)) => {
-            network::frame::decode_unsealed(
-                bytes,
-                &network::micelle::MAGIC,
-                network::micelle::UNSEALED_VERSION,
-            )
-        }
-        other => other,
-    };
-    let sys: MicelleSystem = decoded.map_err(|e| {
+    // recordings of older builds: the attachment's CRC covers an unsealed system
+    let sys: MicelleSystem = network::micelle::decode_any(bytes, true).map_err(|e| {
         err(match e {
             network::frame::FrameError::Damaged(d) => format!("system.bin is damaged ({d})"),
             network::frame::FrameError::Version(v) => format!(
@@ -295,14 +281,8 @@ pub fn analyse_recording(
     file: &str,
 ) -> Result<MicelleResult, MicelleAnalysisError> {
     let sys = system_of(rec, file)?;
-    let spec = spec::micelle::MicelleSpec::from_toml(&sys.spec_toml, file, &[]).map_err(|e| {
-        MicelleAnalysisError {
-            file: file.into(),
-            detail: format!("recorded spec: {e}"),
-        }
-    })?;
     let plan = &sys.plan;
-    let discard_until = plan.equilibration_steps + spec.analysis.discard_steps;
+    let discard_until = plan.equilibration_steps + sys.sampling.discard_steps;
     let z_bottom = plan.wall_thickness;
     let z_top = sys.box_lengths[2] - plan.wall_thickness;
     let v_top = plan.top_wall_velocity;
@@ -346,7 +326,7 @@ pub fn analyse_recording(
     });
     let bonds = bond_summary(&rec.micelle_observables, discard_until);
     let persistence = persistence_summary(&rec.micelle_observables, discard_until);
-    let cutoff = spec.analysis.bond_cutoff;
+    let cutoff = sys.sampling.bond_cutoff;
     let outcome = rec
         .status()
         .and_then(|s| s.get("outcome").cloned())
@@ -357,7 +337,7 @@ pub fn analyse_recording(
         outcome,
         monomers: sys.x.len(),
         top_wall_velocity: v_top,
-        discard_steps: spec.analysis.discard_steps,
+        discard_steps: sys.sampling.discard_steps,
         profile,
         chains_first: rec
             .micelle_states

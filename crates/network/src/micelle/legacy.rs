@@ -1,0 +1,129 @@
+//! Micelle systems of formats 1 and 2, from before a system carried its sampling and its
+//! thermostat and friction modes, read and upgraded to the current layout. Those builds kept
+//! the missing values only in the resolved spec the system embeds (`spec_toml`, every field
+//! written out), so the upgrade reads them from there: a checkpoint, system file or recording
+//! of an older build goes on with this one, bit for bit.
+
+use super::{
+    CutoffShift, FrictionReference, MicellePlan, MicelleSampling, MicelleSystem, PairTerms,
+    ThermostatMode,
+};
+use serde::Deserialize;
+
+/// The run plan of formats 1 and 2.
+#[derive(Debug, Clone, Deserialize)]
+pub struct PlanV2 {
+    dt: f64,
+    friction: f64,
+    skin: f64,
+    equilibration_steps: u64,
+    warmup_steps: u64,
+    warmup_force_cap: f64,
+    warmup_friction: f64,
+    shear_steps: u64,
+    wall_thickness: f64,
+    top_wall_velocity: f64,
+    layer_thickness: f64,
+    layers: usize,
+}
+
+/// A micelle system of formats 1 and 2.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SystemV2 {
+    box_lengths: [f64; 3],
+    types: Vec<u8>,
+    x: Vec<[f64; 3]>,
+    v: Vec<[f64; 3]>,
+    mass: f64,
+    kt: f64,
+    like: PairTerms,
+    cross: PairTerms,
+    shift: CutoffShift,
+    table: Option<(f64, f64, u64, u64)>,
+    seed: u64,
+    plan: PlanV2,
+    spec_toml: String,
+}
+
+/// The values the upgrade takes from the embedded spec (its other fields are not read).
+#[derive(Deserialize)]
+struct Carried {
+    output: Output,
+    analysis: Analysis,
+    shear: Shear,
+}
+
+#[derive(Deserialize)]
+struct Output {
+    observables_every: u64,
+    state_every: u64,
+    scene_every: u64,
+}
+
+#[derive(Deserialize)]
+struct Analysis {
+    profile_every: u64,
+    // specs of builds before the stress sampling have none: no stress samples
+    #[serde(default)]
+    stress_every: u64,
+    bond_cutoff: f64,
+    discard_steps: u64,
+}
+
+#[derive(Deserialize)]
+struct Shear {
+    thermostat: ThermostatMode,
+    thermostat_every: u64,
+    friction_reference: FrictionReference,
+}
+
+impl SystemV2 {
+    /// The system in the current layout, with the values its spec carries; the error names
+    /// the spec field that is missing or malformed.
+    pub fn upgrade(self) -> Result<MicelleSystem, String> {
+        let c: Carried = toml::from_str(&self.spec_toml).map_err(|e| {
+            format!("upgrading a system of an older format: its embedded spec: {e}")
+        })?;
+        let p = self.plan;
+        Ok(MicelleSystem {
+            box_lengths: self.box_lengths,
+            types: self.types,
+            x: self.x,
+            v: self.v,
+            mass: self.mass,
+            kt: self.kt,
+            like: self.like,
+            cross: self.cross,
+            shift: self.shift,
+            table: self.table,
+            seed: self.seed,
+            plan: MicellePlan {
+                dt: p.dt,
+                friction: p.friction,
+                skin: p.skin,
+                equilibration_steps: p.equilibration_steps,
+                warmup_steps: p.warmup_steps,
+                warmup_force_cap: p.warmup_force_cap,
+                warmup_friction: p.warmup_friction,
+                shear_steps: p.shear_steps,
+                wall_thickness: p.wall_thickness,
+                top_wall_velocity: p.top_wall_velocity,
+                layer_thickness: p.layer_thickness,
+                layers: p.layers,
+                thermostat: c.shear.thermostat,
+                thermostat_every: c.shear.thermostat_every,
+                friction_reference: c.shear.friction_reference,
+            },
+            sampling: MicelleSampling {
+                observables_every: c.output.observables_every,
+                state_every: c.output.state_every,
+                scene_every: c.output.scene_every,
+                profile_every: c.analysis.profile_every,
+                stress_every: c.analysis.stress_every,
+                bond_cutoff: c.analysis.bond_cutoff,
+                discard_steps: c.analysis.discard_steps,
+            },
+            spec_toml: self.spec_toml,
+        })
+    }
+}
