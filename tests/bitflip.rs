@@ -560,7 +560,8 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
         b
     };
     let net = small_network();
-    let old = unsealed(&network::file::to_bytes(&net), 2);
+    let legacy = workspace_tests::legacy_network(&net);
+    let old = unsealed(&network::frame::seal(&network::file::MAGIC, 2, &legacy), 2);
     let err = network::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
     assert!(
         err.to_string().contains("version 2") && err.to_string().contains("rebuild"),
@@ -571,7 +572,28 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
         network::file::from_attachment(&old, "old.mcap").expect("attached"),
         net
     );
+    // a network file of format 3 (sealed, before the label) is upgraded from its spec
+    let v3 = network::frame::seal(
+        &network::file::MAGIC,
+        network::file::UNLABELLED_VERSION,
+        &legacy,
+    );
+    assert_eq!(
+        network::file::from_bytes(&v3, "old3.net").expect("format 3 reads"),
+        net
+    );
     let cp = hydra_checkpoint(&net);
+    // and so is a Hydra checkpoint of format 3
+    let mut payload = legacy.clone();
+    payload.extend(
+        postcard::to_allocvec(&(cp.step, cp.time, &cp.x, &cp.v, &cp.f_prev, cp.slow_since))
+            .expect("postcard"),
+    );
+    let v3 = network::frame::seal(&record::checkpoint::MAGIC, 3, &payload);
+    assert_eq!(
+        record::checkpoint::from_bytes(&v3, "old3.ckpt").expect("format 3 resumes"),
+        cp
+    );
     let path = tmp("old.ckpt");
     std::fs::write(&path, unsealed(&record::checkpoint::to_bytes(&cp), 2)).expect("write");
     let err = record::checkpoint::read(&path).expect_err("a version 2 checkpoint");

@@ -247,3 +247,33 @@ pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
     );
     postcard::to_allocvec(&body).expect("postcard")
 }
+
+/// The postcard layout of `net` in network formats 2 and 3 (before the network carried its
+/// label), to write the files of older builds.
+pub fn legacy_network(net: &network::Network) -> Vec<u8> {
+    let body = (
+        (
+            net.rings,
+            net.beads_per_ring,
+            net.shoulder_rings,
+            &net.positions,
+        ),
+        (
+            &net.masses,
+            &net.drag,
+            &net.damping,
+            &net.anchored,
+            &net.external_force,
+        ),
+        (
+            &net.springs,
+            &net.floor,
+            &net.plan,
+            &net.units,
+            &net.report,
+            &net.criteria,
+        ),
+        (&net.spec_toml, &net.code_version),
+    );
+    postcard::to_allocvec(&body).expect("postcard")
+}

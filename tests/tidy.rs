@@ -110,7 +110,7 @@ fn forbid(krate: &str, forbidden: &[&str]) {
 #[test]
 fn crate_boundaries_hold() {
     // analyze reads recorded data and never calls the integrator.
-    forbid("analyze", &["integrate", "runner", "model-build"]);
+    forbid("analyze", &["integrate", "runner", "model-build", "spec"]);
     // integrate knows nothing of specs, networks or file formats.
     forbid(
         "integrate",

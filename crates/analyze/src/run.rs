@@ -37,7 +37,6 @@ pub fn analyze(rec: &Recording, source: &str) -> Result<AnalysisResult, AnalyzeE
     if obs.is_empty() {
         return Err(AnalyzeError::Empty(source.into()));
     }
-    let spec = spec::hydra::HydraSpec::from_toml(&net.spec_toml, source, &[]).ok();
     let c = &net.criteria;
     let ms = net.units.time_s * 1e3;
     let straight = stand::straight_height(&net);
@@ -106,13 +105,11 @@ pub fn analyze(rec: &Recording, source: &str) -> Result<AnalysisResult, AnalyzeE
             states: rec.states.len(),
         },
         run: RunInfo {
-            name: spec.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+            name: net.label.name.clone(),
             alpha: net.report.alpha,
-            strain: spec.as_ref().map_or(f64::NAN, |s| s.elasticity.strain),
-            density_excess: spec
-                .as_ref()
-                .map_or(f64::NAN, |s| s.environment.density_excess),
-            gravity: spec.as_ref().is_some_and(|s| s.environment.gravity),
+            strain: net.label.strain,
+            density_excess: net.label.density_excess,
+            gravity: net.label.gravity,
             bead_mass: net.masses.first().copied().unwrap_or(f64::NAN),
             time_step: net.plan.time_step,
             ms_per_time_unit: ms,

@@ -318,6 +318,12 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             junction_window_ms: spec.analysis.junction_window_ms,
             min_rise_fraction: spec.analysis.min_rise_fraction,
         },
+        label: network::RunLabel {
+            name: spec.name.clone(),
+            strain: spec.elasticity.strain,
+            density_excess: spec.environment.density_excess,
+            gravity: spec.environment.gravity,
+        },
         spec_toml: spec.to_toml(),
         code_version: CODE_VERSION.to_string(),
     };

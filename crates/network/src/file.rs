@@ -7,8 +7,13 @@ use std::path::Path;
 /// Magic bytes at the start of every network file.
 pub const MAGIC: [u8; 8] = *b"SMSLTNET";
 /// The format version this code writes and reads (2: the network carries its
-/// [`crate::Damping`]; 3: the header carries the payload's length and CRC-32).
-pub const FORMAT_VERSION: u32 = 3;
+/// [`crate::Damping`]; 3: the header carries the payload's length and CRC-32; 4: the network
+/// carries its [`crate::RunLabel`]). Format 3 is still read ([`crate::legacy`]), and no single
+/// flipped bit turns 4 into 3 or 2 (the checksum does not cover the version field).
+pub const FORMAT_VERSION: u32 = 4;
+
+/// The sealed format before the network carried its label.
+pub const UNLABELLED_VERSION: u32 = 3;
 
 /// Why a network file could not be read or written.
 #[derive(Debug, thiserror::Error)]
@@ -80,7 +85,18 @@ pub fn to_bytes(network: &Network) -> Vec<u8> {
 /// Decodes a network from bytes and validates it ([`Network::check`]); `path` names the source
 /// in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
-    let network: Network = frame::decode(bytes, &MAGIC, FORMAT_VERSION).map_err(|e| match e {
+    // the version in the header picks the layout (an older sealed file passes the checksum
+    // under its own version only)
+    let found = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
+        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let decoded = match found {
+        Some(UNLABELLED_VERSION) => {
+            frame::decode::<crate::legacy::NetworkV3>(bytes, &MAGIC, UNLABELLED_VERSION)
+                .and_then(|old| old.upgrade().map_err(FrameError::Body))
+        }
+        _ => frame::decode(bytes, &MAGIC, FORMAT_VERSION),
+    };
+    let network: Network = decoded.map_err(|e| match e {
         FrameError::Magic(found) => NetworkFileError::NotANetwork {
             path: path.into(),
             expected: String::from_utf8_lossy(&MAGIC).into_owned(),
@@ -123,11 +139,14 @@ pub const UNSEALED_VERSION: u32 = 2;
 pub fn from_attachment(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
     match from_bytes(bytes, path) {
         Err(NetworkFileError::Version { found, .. }) if found == UNSEALED_VERSION => {
-            let network: Network = frame::decode_unsealed(bytes, &MAGIC, UNSEALED_VERSION)
-                .map_err(|e| NetworkFileError::Corrupt {
-                    path: path.into(),
-                    detail: format!("{e:?}"),
-                })?;
+            let network =
+                frame::decode_unsealed::<crate::legacy::NetworkV3>(bytes, &MAGIC, UNSEALED_VERSION)
+                    .map_err(|e| format!("{e:?}"))
+                    .and_then(crate::legacy::NetworkV3::upgrade)
+                    .map_err(|detail| NetworkFileError::Corrupt {
+                        path: path.into(),
+                        detail,
+                    })?;
             checked(network, path)
         }
         other => other,

@@ -12,6 +12,7 @@
 pub mod check;
 pub mod file;
 pub mod frame;
+pub mod legacy;
 pub mod micelle;
 
 use serde::{Deserialize, Serialize};
@@ -181,6 +182,21 @@ pub struct Criteria {
     pub min_rise_fraction: f64,
 }
 
+/// What a run of the network is, for reports and analysis (the spec's name and the choices
+/// that identify a run of the phase diagram), carried so that no stage after the build reads
+/// the spec.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunLabel {
+    /// The spec's name.
+    pub name: String,
+    /// Initial strain ε of the whole body.
+    pub strain: f64,
+    /// Density excess Δρ of the body over the medium.
+    pub density_excess: f64,
+    /// Whether effective gravity acts.
+    pub gravity: bool,
+}
+
 /// The built network and everything needed to run it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Network {
@@ -214,6 +230,8 @@ pub struct Network {
     pub report: BuildReport,
     /// Criteria the analysis applies to runs of this network.
     pub criteria: Criteria,
+    /// What a run of it is.
+    pub label: RunLabel,
     /// The resolved spec (TOML) the network was built from.
     pub spec_toml: String,
     /// The code version that built it.

@@ -13,8 +13,9 @@ use trajectory::micelle::MicelleCheckpoint;
 /// Magic bytes of a checkpoint file.
 pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
 /// Format version of Hydra checkpoints (2: the network carries its damping; 3: the header
-/// carries the payload's length and CRC-32).
-pub const VERSION: u32 = 3;
+/// carries the payload's length and CRC-32; 4: the network carries its label, network format
+/// 4). Format 3 is still read; no single flipped bit turns 4 into 3.
+pub const VERSION: u32 = 4;
 /// Format version of micelle checkpoints (2: the header carries the payload's length and
 /// CRC-32; 3: the profile block carries the stress sums; 4: the system carries its sampling
 /// and its thermostat and friction modes, micelle system format 3). Formats 2 and 3 are still
@@ -105,6 +106,33 @@ mod legacy {
         block: ProfileBlock,
         list_reference: Vec<[f64; 3]>,
         list_builds: u64,
+    }
+
+    /// A Hydra checkpoint of format 3: the network without its label.
+    #[derive(Deserialize)]
+    pub struct CheckpointV3 {
+        network: network::legacy::NetworkV3,
+        step: u64,
+        time: f64,
+        x: Vec<[f64; 3]>,
+        v: Vec<[f64; 3]>,
+        f_prev: Vec<[f64; 3]>,
+        slow_since: Option<u64>,
+    }
+
+    impl CheckpointV3 {
+        /// The current layout, the network labelled from its embedded spec.
+        pub fn upgrade(self) -> Result<trajectory::Checkpoint, String> {
+            Ok(trajectory::Checkpoint {
+                network: self.network.upgrade()?,
+                step: self.step,
+                time: self.time,
+                x: self.x,
+                v: self.v,
+                f_prev: self.f_prev,
+                slow_since: self.slow_since,
+            })
+        }
     }
 
     impl MicelleCheckpointV2 {
@@ -272,7 +300,15 @@ pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
 
 /// [`read`] on bytes; `shown` names the source in errors.
 pub fn from_bytes(bytes: &[u8], shown: &str) -> Result<Checkpoint, RecordError> {
-    let cp: Checkpoint = decode_framed(bytes, shown, &MAGIC, VERSION)?;
+    let version = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
+        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let cp: Checkpoint = if version == Some(3) {
+        decode_framed::<legacy::CheckpointV3>(bytes, shown, &MAGIC, 3)?
+            .upgrade()
+            .map_err(|detail| invalid(shown, detail))?
+    } else {
+        decode_framed(bytes, shown, &MAGIC, VERSION)?
+    };
     check(&cp).map_err(|detail| invalid(shown, detail))?;
     Ok(cp)
 }
