@@ -534,12 +534,8 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             "z,vx,vx_linear,temperature,density",
             &rows,
         )?);
-        let t_spread = p
-            .temperature
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
-            - p.temperature.iter().copied().fold(f64::INFINITY, f64::min);
+        let (t_lo, t_hi) = measurements::extent(&p.temperature);
+        let t_spread = t_hi - t_lo;
         let rule = &m.verdict;
         let verdict = rule.judge(&p);
         let _ = writeln!(

@@ -43,20 +43,9 @@ pub(super) fn draw(
             if !points.is_empty() {
                 flow.push(Series::new(run.label, points));
             }
-            let spread = s
-                .shear_stress
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max)
-                - s.shear_stress.iter().copied().fold(f64::INFINITY, f64::min);
-            let (lo, hi) = s
-                .shear_rate
-                .iter()
-                .copied()
-                .filter(|x| x.is_finite())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                    (a.min(x), b.max(x))
-                });
+            let (s_lo, s_hi) = extent(&s.shear_stress);
+            let spread = s_hi - s_lo;
+            let (lo, hi) = extent(&s.shear_rate);
             let _ = writeln!(
                 text,
                 "{} ({} stress samples, steps {}–{}): σ_xz = {:.4} k_BT/σ³ averaged over the layers, spread across layers {:.4}; local shear rates {:.4}–{:.4} τ⁻¹.",
@@ -157,6 +146,17 @@ pub(super) fn draw(
         pictures.push(name);
     }
     Ok(())
+}
+
+/// (smallest, largest) of the finite `values` ((∞, −∞) when there is none).
+pub(super) fn extent(values: &[f64]) -> (f64, f64) {
+    values
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        })
 }
 
 /// `<id>_<label>.csv`: the run's per-layer measurements.
