@@ -19,7 +19,7 @@ pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
 pub const FORMAT_VERSION: u32 = 4;
 
 /// The format before the header carried a length and checksum (micelle recordings of older
-/// builds attach it; see [`from_attachment`]).
+/// builds attach it; see [`decode_any`]).
 pub const UNSEALED_VERSION: u32 = 1;
 
 /// The sealed format before the system carried its sampling and modes ([`legacy`]).
