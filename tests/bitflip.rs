@@ -615,4 +615,49 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
         analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),
         mcp.system
     );
+    // and a sealed format-2 system, as recordings of the builds just before the sampling
+    let sealed_v2 = |sys: &network::micelle::MicelleSystem| {
+        network::frame::seal(
+            &network::micelle::MAGIC,
+            network::micelle::PRE_SAMPLING_VERSION,
+            &workspace_tests::legacy_micelle_system(sys),
+        )
+    };
+    rec.attachments
+        .insert("system.bin".into(), sealed_v2(&mcp.system));
+    assert_eq!(
+        analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),
+        mcp.system
+    );
+}
+
+#[test]
+fn an_older_file_whose_embedded_spec_lacks_what_the_upgrade_needs_is_refused_naming_it() {
+    // the upgrade of an older layout reads the values the new one carries from the embedded
+    // spec; an edited spec without them is refused, naming the missing table or field
+    let (_, mcp) = micelle_checkpoint();
+    let mut sys = mcp.system.clone();
+    sys.spec_toml = sys.spec_toml.replace("[shear]", "[shear_renamed]");
+    let old = network::frame::seal(
+        &network::micelle::MAGIC,
+        network::micelle::PRE_SAMPLING_VERSION,
+        &workspace_tests::legacy_micelle_system(&sys),
+    );
+    let err = network::micelle::from_bytes(&old, "old.system").expect_err("no [shear] table");
+    assert!(
+        err.to_string().contains("old.system") && err.to_string().contains("shear"),
+        "{err}"
+    );
+    let mut net = small_network();
+    net.spec_toml = net.spec_toml.replace("strain = ", "strain_renamed = ");
+    let old = network::frame::seal(
+        &network::file::MAGIC,
+        network::file::UNLABELLED_VERSION,
+        &workspace_tests::legacy_network(&net),
+    );
+    let err = network::file::from_bytes(&old, "old.net").expect_err("no elasticity.strain");
+    assert!(
+        err.to_string().contains("old.net") && err.to_string().contains("strain"),
+        "{err}"
+    );
 }

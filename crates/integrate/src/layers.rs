@@ -115,6 +115,10 @@ impl LayerThermostat {
 
     /// Rescales the velocities of free particles in each layer to temperature `kt`.
     pub fn apply(&mut self, x: &[Vec3], v: &mut [Vec3], free: &[bool], mass: f64, kt: f64) {
+        // off rescales nothing (runs build no thermostat then; this one was built anyway)
+        if self.mode == ThermostatMode::Off {
+            return;
+        }
         self.moments.gather(&self.layers, x, v, free);
         let m = &self.moments;
         for i in 0..x.len() {
@@ -126,8 +130,7 @@ impl LayerThermostat {
             };
             let n = m.count[k] as f64;
             let (u, sum) = match self.mode {
-                // built only when on; off rescales nothing
-                ThermostatMode::Off => return,
+                ThermostatMode::Off => return, // returned above
                 ThermostatMode::AsPrinted => ([0.0; 3], m.v2[k]),
                 ThermostatMode::Relative => (m.mean_velocity(k), m.relative_v2(k)),
             };

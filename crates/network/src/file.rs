@@ -87,8 +87,7 @@ pub fn to_bytes(network: &Network) -> Vec<u8> {
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError> {
     // the version in the header picks the layout (an older sealed file passes the checksum
     // under its own version only)
-    let found = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
-        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let found = frame::header_version(bytes, &MAGIC);
     let decoded = match found {
         Some(UNLABELLED_VERSION) => {
             frame::decode::<crate::legacy::NetworkV3>(bytes, &MAGIC, UNLABELLED_VERSION)

@@ -173,6 +173,13 @@ fn bit_distance(a: &[u8], b: &[u8]) -> u32 {
     a.iter().zip(b).map(|(x, y)| (x ^ y).count_ones()).sum()
 }
 
+/// The format version in the header of `bytes` when they start with exactly `magic` (the
+/// version then picks the layout of a file kind with several readable formats).
+pub fn header_version(bytes: &[u8], magic: &[u8; 8]) -> Option<u32> {
+    (bytes.len() >= 12 && bytes[..8] == magic[..])
+        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]))
+}
+
 /// True when the bytes start with `magic`, or with a magic at most two bits off it in bytes
 /// that are not text (so that a damaged file of this kind is reported as damaged, not read as
 /// a spec).

@@ -32,8 +32,7 @@ pub fn decode_any(bytes: &[u8], unsealed: bool) -> Result<MicelleSystem, FrameEr
     let upgrade = |old: legacy::SystemV2| old.upgrade().map_err(FrameError::Body);
     // the version in the header picks the layout (an older sealed file passes the checksum
     // under its own version only)
-    let found = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
-        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let found = crate::frame::header_version(bytes, &MAGIC);
     match found {
         Some(PRE_SAMPLING_VERSION) => {
             upgrade(crate::frame::decode(bytes, &MAGIC, PRE_SAMPLING_VERSION)?)

@@ -58,8 +58,7 @@ pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint
     // checkpoints of formats 2 and 3 (older system layout; format 2 also without stress sums
     // in its profile block) still resume: a long run started by an older build goes on with
     // this one
-    let version = (bytes.len() >= 12 && bytes[..8] == MICELLE_MAGIC[..])
-        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let version = frame::header_version(bytes, &MICELLE_MAGIC);
     let cp: MicelleCheckpoint = match version {
         Some(2) => decode_framed::<legacy::MicelleCheckpointV2>(bytes, shown, &MICELLE_MAGIC, 2)?
             .upgrade()
@@ -300,8 +299,7 @@ pub fn read(path: &Path) -> Result<Checkpoint, RecordError> {
 
 /// [`read`] on bytes; `shown` names the source in errors.
 pub fn from_bytes(bytes: &[u8], shown: &str) -> Result<Checkpoint, RecordError> {
-    let version = (bytes.len() >= 12 && bytes[..8] == MAGIC[..])
-        .then(|| u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]));
+    let version = frame::header_version(bytes, &MAGIC);
     let cp: Checkpoint = if version == Some(3) {
         decode_framed::<legacy::CheckpointV3>(bytes, shown, &MAGIC, 3)?
             .upgrade()
