@@ -185,13 +185,20 @@ fn check_list_forces(bx: SimBox, slabs: usize) {
     let n = x.len();
     let types: Vec<u8> = (0..n).map(|i| (i % 2) as u8).collect();
     let (l, c) = (PairPotential::new(like()), PairPotential::new(cross()));
-    let on = |threads: usize| {
-        let mut forces = PairForces::new(
-            types.clone(),
-            2,
-            vec![l.clone(), c.clone(), c.clone(), l.clone()],
-            0.4,
-        );
+    // analytic potentials (the vector-lane loop), the same with a third, absent type (which
+    // the lane loop does not take: the scalar loop, same formula), and tabulated ones
+    let analytic = vec![l.clone(), c.clone(), c.clone(), l.clone()];
+    let (lt, ct) = (tabulated(like()), tabulated(cross()));
+    let tables = vec![lt.clone(), ct.clone(), ct.clone(), lt.clone()];
+    let three_types: Vec<PairPotential> = (0..9)
+        .map(|k| match (k / 3, k % 3) {
+            (0, 0) | (1, 1) | (2, 2) => l.clone(),
+            _ => c.clone(),
+        })
+        .collect();
+    let on = |table: &[PairPotential], threads: usize| {
+        let nt = if table.len() == 9 { 3 } else { 2 };
+        let mut forces = PairForces::new(types.clone(), nt, table.to_vec(), 0.4);
         let mut f = vec![[0.0; 3]; n];
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -201,17 +208,28 @@ fn check_list_forces(bx: SimBox, slabs: usize) {
         assert_eq!(forces.list.slabs(), slabs, "{bx:?}");
         f
     };
-    let f = on(1);
+    let f = on(&analytic, 1);
     for threads in [2, 3] {
         assert!(
-            f == on(threads),
+            f == on(&analytic, threads),
             "{threads} threads differ from one ({bx:?})"
         );
     }
+    assert!(
+        f == on(&three_types, 1),
+        "the lane loop and the scalar loop differ ({bx:?})"
+    );
+    let ft = on(&tables, 1);
+    assert!(
+        ft == on(&tables, 2),
+        "tabulated: 2 threads differ from one ({bx:?})"
+    );
     let mut total = [0.0; 3];
     let mut scale = 0.0f64;
     for i in 0..n {
         let mut brute = [0.0; 3];
+        // the tables' error per pair: 1e-6 of max(|F|, k_BT/σ) (`tables_match_...`)
+        let mut table_error = 0.0;
         for j in 0..n {
             if i == j {
                 continue;
@@ -228,6 +246,9 @@ fn check_list_forces(bx: SimBox, slabs: usize) {
             for a in 0..3 {
                 brute[a] += s * d[a];
             }
+            if r2 < p.cutoff2 {
+                table_error += 1e-6 * (s * r2.sqrt()).abs().max(1.0);
+            }
         }
         let m = brute.iter().map(|c| c.abs()).fold(0.0, f64::max).max(1.0);
         scale = scale.max(m);
@@ -237,6 +258,11 @@ fn check_list_forces(bx: SimBox, slabs: usize) {
                 (f[i][a] - brute[a]).abs() <= 1e-10 * m,
                 "{bx:?} monomer {i}: list {:?} vs brute {brute:?}",
                 f[i]
+            );
+            assert!(
+                (ft[i][a] - brute[a]).abs() <= table_error,
+                "{bx:?} monomer {i}: tabulated {:?} vs brute {brute:?}",
+                ft[i]
             );
             total[a] += f[i][a];
         }
@@ -425,6 +451,36 @@ fn the_default_spec_builds_equal_numbers_of_a_and_b_without_overlaps() {
         "{} A-B pairs closer than min_separation",
         stats.len()
     );
+}
+
+/// The default spec's tables of `params` (data/micelle/default.toml).
+fn tabulated(params: PairParams) -> PairPotential {
+    PairPotential::tabulated(params, 0.6, 1.5, 4096, 1024)
+}
+
+#[test]
+fn the_lane_exponential_is_within_two_units_in_the_last_place() {
+    use integrate::pair::potential::exp_nonpositive;
+    let mut worst = 0.0f64;
+    let mut x = 0.0f64;
+    // every scale of the argument: the Yukawa terms take r/R from 0 to about 20
+    while x > -708.0 {
+        for y in [x, x - 1e-3 * x.abs()] {
+            if y < -708.0 {
+                continue;
+            }
+            let (e, exact) = (exp_nonpositive(y), y.exp());
+            // the library's exp is within a unit of the exact value; ε |exact| is one unit in
+            // the last place of the result within a factor 2
+            let ulps = ((e - exact) / (exact * f64::EPSILON)).abs();
+            worst = worst.max(ulps);
+        }
+        x = if x == 0.0 { -1e-12 } else { x * 1.0007 - 1e-3 };
+    }
+    assert_eq!(exp_nonpositive(0.0), 1.0);
+    assert!(exp_nonpositive(-800.0) >= 0.0 && exp_nonpositive(-800.0) < 1e-300);
+    assert!(worst <= 2.0, "worst error {worst} ulp");
+    eprintln!("exp_nonpositive: worst error {worst:.2} ulp");
 }
 
 #[test]

@@ -9,6 +9,7 @@
 //! without atomics or per-thread force buffers.
 
 pub mod forces;
+mod lanes;
 pub mod list;
 pub mod potential;
 pub mod virial;

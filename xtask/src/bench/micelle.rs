@@ -194,8 +194,10 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
 /// The pair forces alone, on 1 and 2 threads: `steps / 5` evaluations (at least one) on the
 /// equilibrated state with its neighbour list current, as `MicelleSim` calls them each step
 /// (positions into slot order, the two slab phases, forces back to particle order), against
-/// LAMMPS's `Pair` time per step in the runs above. Returns LAMMPS's (2 ranks) over ours
-/// (2 threads), medians.
+/// LAMMPS's `Pair` time per step in the runs above; with the system's tables (the default
+/// spec's, and LAMMPS's form) and with the analytic potentials (the spec without
+/// `[potentials.table]`: the vector-lane loop). Returns LAMMPS's (2 ranks) over ours
+/// (2 threads, the system's potentials), medians.
 fn pair_alone(
     sys: &network::micelle::MicelleSystem,
     start: &integrate::langevin::MicelleState,
@@ -204,46 +206,85 @@ fn pair_alone(
     lammps_pair: &[Vec<f64>; 2],
     md: &mut String,
 ) -> Result<Option<f64>, String> {
+    use integrate::pair::forces::PairForces;
+    use integrate::pair::potential::PairPotential;
     let evaluations = steps.div_ceil(5);
     let n = start.x.len();
     let mut sim = runner::micelle::assemble(sys, start.clone(), None);
     sim.forces.rebuild(&start.x, &sim.bx);
     let entries = sim.forces.list.entries().len();
+    let tabulated = sim.forces.table.iter().any(PairPotential::is_tabulated);
+    // the same list, the potentials analytic
+    let mut analytic = sim.forces.clone();
+    for p in &mut analytic.table {
+        *p = PairPotential::new(p.params);
+    }
     let skip = vec![false; n];
-    let mut f = vec![[0.0; 3]; n];
-    let mut timed = |threads: usize| -> Result<f64, String> {
+    let timed = |forces: &mut PairForces, threads: usize| -> Result<f64, String> {
+        let mut f = vec![[0.0; 3]; n];
         // the other workers kept polling between the regions, as `MicelleSim::advance` does
         pool(threads)?.install(|| {
             integrate::awake::awake(|| {
                 let t0 = Instant::now();
                 for _ in 0..evaluations {
-                    sim.forces
-                        .compute_with_current_list(&start.x, &skip, &mut f);
+                    forces.compute_with_current_list(&start.x, &skip, &mut f);
                 }
                 Ok(t0.elapsed().as_secs_f64() / evaluations as f64)
             })
         })
     };
-    let mut times = [Vec::new(), Vec::new()];
+    // [system's potentials, analytic] × [1, 2 threads], taken in turn
+    let mut times = [[Vec::new(), Vec::new()], [Vec::new(), Vec::new()]];
     for _ in 0..reps {
-        for (threads, t) in [1, 2].into_iter().zip(&mut times) {
-            t.push(timed(threads)?);
+        for (threads, t) in [1, 2].into_iter().zip(&mut times[0]) {
+            t.push(timed(&mut sim.forces, threads)?);
+        }
+        if tabulated {
+            for (threads, t) in [1, 2].into_iter().zip(&mut times[1]) {
+                t.push(timed(&mut analytic, threads)?);
+            }
         }
     }
-    let ours: Vec<(f64, f64)> = times.iter_mut().map(|t| stats(t)).collect();
+    // how far the tables are from the analytic forces, on this state
+    let (mut f_sys, mut f_exact) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+    sim.forces
+        .compute_with_current_list(&start.x, &skip, &mut f_sys);
+    analytic.compute_with_current_list(&start.x, &skip, &mut f_exact);
+    let largest = |f: &[[f64; 3]]| f.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+    let deviation = f_sys
+        .iter()
+        .zip(&f_exact)
+        .map(|(a, b)| (0..3).fold(0.0f64, |m, k| m.max((a[k] - b[k]).abs())))
+        .fold(0.0f64, f64::max);
+    let form = if tabulated { "tables" } else { "analytic" };
     let _ = writeln!(
         md,
-        "\n### Pair forces alone\n\n{evaluations} evaluations of the pair forces on the equilibrated state with its neighbour list current ({entries} list entries, each pair once: {:.1} per monomer, skin included), as a step calls them (positions into slot order, the two slab phases, forces back to particle order, the pool's other workers polling between them as in a run); {reps} repetitions on each thread count, taken in turn. LAMMPS's figure is the `Pair` row of its timing breakdown in the runs above, per step.\n\n| engine | min [ms/step] | median [ms/step] | ns per list entry (median) |\n|---|---|---|---|",
+        "\n### Pair forces alone\n\n{evaluations} evaluations of the pair forces on the equilibrated state with its neighbour list current ({entries} list entries, each pair once: {:.1} per monomer, skin included), as a step calls them (positions into slot order, the two slab phases, forces back to particle order, the pool's other workers polling between them as in a run); {reps} repetitions on each thread count, taken in turn. LAMMPS's figure is the `Pair` row of its timing breakdown in the runs above, per step. The system's potentials are evaluated from its {form}; the analytic rows evaluate the same potentials exactly (eq. 5.1–5.2, the spec without `[potentials.table]`), in vector lanes.\n\n| engine | min [ms/step] | median [ms/step] | ns per list entry (median) |\n|---|---|---|---|",
         entries as f64 / n as f64
     );
-    for (threads, (min, med)) in [1, 2].into_iter().zip(&ours) {
-        let _ = writeln!(
-            md,
-            "| somersault, {threads} thread(s) | {:.3} | {:.3} | {:.2} |",
-            1e3 * min,
-            1e3 * med,
-            1e9 * med * threads as f64 / entries as f64
-        );
+    let mut ours = Vec::new();
+    let [system_rows, analytic_rows] = &mut times;
+    for (label, rows) in [(form, system_rows), ("analytic", analytic_rows)] {
+        for (threads, t) in [1, 2].into_iter().zip(rows.iter_mut()) {
+            if t.is_empty() {
+                continue;
+            }
+            let (min, med) = stats(t);
+            let _ = writeln!(
+                md,
+                "| somersault ({label}), {threads} thread(s) | {:.3} | {:.3} | {:.2} |",
+                1e3 * min,
+                1e3 * med,
+                1e9 * med * threads as f64 / entries as f64
+            );
+            println!(
+                "micelle pair forces alone ({label}), {threads} thread(s): {:.3} ms per evaluation ({entries} entries)",
+                1e3 * med
+            );
+            if label == form {
+                ours.push(med);
+            }
+        }
     }
     let mut lammps = Vec::new();
     for (ranks, t) in [1, 2].into_iter().zip(lammps_pair) {
@@ -253,7 +294,7 @@ fn pair_alone(
         let (min, med) = stats(&mut t.clone());
         let _ = writeln!(
             md,
-            "| LAMMPS `Pair`, {ranks} MPI rank(s) | {:.3} | {:.3} | {:.2} |",
+            "| LAMMPS `Pair` (tables), {ranks} MPI rank(s) | {:.3} | {:.3} | {:.2} |",
             1e3 * min / steps as f64,
             1e3 * med / steps as f64,
             1e9 * med * ranks as f64 / steps as f64 / entries as f64
@@ -264,12 +305,14 @@ fn pair_alone(
         md,
         "\nns per list entry counts core time (times the threads or ranks); LAMMPS's lists are its own (full neighbour pairs within cut-off + skin, Newton on), so its column uses our entry count as a common yardstick."
     );
-    println!(
-        "micelle pair forces alone: 1 thread {:.3} ms, 2 threads {:.3} ms per evaluation ({entries} entries)",
-        1e3 * ours[0].1,
-        1e3 * ours[1].1
-    );
-    Ok((lammps.len() == 2).then(|| lammps[1] / ours[1].1))
+    if tabulated {
+        let _ = writeln!(
+            md,
+            "The tables' forces differ from the analytic ones on this state by at most {deviation:.2e} k_BT/σ per component (the largest component is {:.2e}).",
+            largest(&f_exact)
+        );
+    }
+    Ok((lammps.len() == 2).then(|| lammps[1] / ours[1]))
 }
 
 /// List builds in the last timed micelle repetition.

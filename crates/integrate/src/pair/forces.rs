@@ -252,6 +252,10 @@ fn slab_rows(
     let own_first = starts[k] as usize;
     let next_first = list.next_slab(k).map_or(0, |j| starts[j] as usize);
     let (entries, segments, types) = (list.entries(), list.segments(), list.slot_types());
+    if let Some(pairs) = super::lanes::pair_types(table, nt) {
+        super::lanes::slab_rows(list, &pairs, table, x, k, own, next);
+        return;
+    }
     for p in own_first..starts[k + 1] as usize {
         let xp = x[p];
         let tp = types[p] as usize;

@@ -7,7 +7,9 @@
 //! At the cut-off the potential is truncated, energy-shifted (V − V(r_c)) or force-shifted
 //! (V − V(r_c) − (r − r_c)V′(r_c)), per [`CutoffShift`].
 //!
-//! Evaluation is analytic, or (for speed, like LAMMPS's `pair_style table`) by a table in
+//! Evaluation is analytic ([`AnalyticForce`]: 1/r by Newton's method and e^{−r/R} by a
+//! polynomial, so that the force loop runs in vector lanes, `super::lanes`), or (like LAMMPS's
+//! `pair_style table`) by a table in
 //! s = r² with cubic Hermite interpolation between knots of F/r and V, built from the analytic
 //! values and s-derivatives, so no square root, division or exponential is needed per pair
 //! (the cubic is evaluated by Horner's rule in three fused multiply-adds, `f64::mul_add`, which
@@ -17,6 +19,8 @@
 //! and coarse beyond (two segments); `tests/micelle.rs` bounds it against the analytic form.
 
 pub use choices::CutoffShift;
+
+use crate::springs::inverse_sqrt;
 
 /// The parameters of one pair type.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -232,11 +236,133 @@ impl PairPotential {
         if r2 >= self.cutoff2 {
             return 0.0;
         }
-        // one square root and one division per pair
-        let inv_r2 = 1.0 / r2;
-        let r = r2.sqrt();
-        let inv_r = r * inv_r2;
-        let (_, dv) = self.raw_with_inverse(r, inv_r);
+        self.analytic_force_over_r(r2)
+    }
+
+    /// Whether the force comes from a table (else from the analytic form of
+    /// [`AnalyticForce`]).
+    #[inline(always)]
+    pub fn is_tabulated(&self) -> bool {
+        self.table.is_some()
+    }
+
+    /// The coefficients of the analytic force.
+    #[inline(always)]
+    pub fn analytic(&self) -> AnalyticForce {
+        AnalyticForce {
+            sigma2: self.sigma2,
+            lj: self.params.lj,
+            yukawa: self.params.yukawa,
+            inv_range: self.inv_range,
+            slope_c: self.slope_c,
+        }
+    }
+
+    /// −(dV/dr)/r below the cut-off, analytic: [`AnalyticForce::force_over_r`].
+    #[inline(always)]
+    fn analytic_force_over_r(&self, r2: f64) -> f64 {
+        self.analytic().force_over_r(r2)
+    }
+}
+
+/// The analytic force of one pair type, as plain numbers that a loop over mixed pair types
+/// can select lane by lane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AnalyticForce {
+    sigma2: f64,
+    lj: f64,
+    yukawa: f64,
+    inv_range: f64,
+    slope_c: f64,
+}
+
+impl AnalyticForce {
+    /// −(dV/dr)/r with the cut-off treatment for r² < r_c², from r² alone: 1/r by Newton's
+    /// method ([`inverse_sqrt`]), e^{−r/R} by [`exp_nonpositive`], no division and no branch,
+    /// so that a loop over many r² runs in vector lanes. The one formula of the scalar path
+    /// ([`PairPotential::force_over_r`] below the table or without one) and the lane path,
+    /// which therefore agree bit for bit.
+    #[inline(always)]
+    pub fn force_over_r(&self, r2: f64) -> f64 {
+        let inv_r = inverse_sqrt(r2);
+        let inv_r2 = inv_r * inv_r;
+        let r = r2 * inv_r;
+        let s2 = self.sigma2 * inv_r2;
+        let s6 = s2 * s2 * s2;
+        let s12 = s6 * s6;
+        let s24 = s12 * s12;
+        let y = self.yukawa * exp_nonpositive(-r * self.inv_range) * inv_r;
+        let dv = self.lj * (12.0 * s12 - 24.0 * s24) * inv_r - y * (self.inv_range + inv_r);
         -(dv - self.slope_c) * inv_r
     }
+
+    /// `w[k]` = −(dV/dr)/r at r² = |`d[·][k]`|² with the coefficients of `pairs[tag[k]]`
+    /// (tag 0, 1 or 2), each r² below its pair's cut-off (the caller keeps only those): one
+    /// loop without branches (the coefficients chosen by selects), which the compiler runs in
+    /// vector lanes. r² is summed as the caller summed it (no fused multiply-add), so it has
+    /// the same bits.
+    #[inline(always)]
+    pub fn force_over_r_lanes(pairs: &[Self; 3], tag: &[u8], d: [&[f64]; 3], w: &mut [f64]) {
+        let n = w.len();
+        let (tag, dx, dy, dz) = (&tag[..n], &d[0][..n], &d[1][..n], &d[2][..n]);
+        for k in 0..n {
+            let r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+            let pick = |f: fn(&Self) -> f64| match tag[k] {
+                0 => f(&pairs[0]),
+                1 => f(&pairs[1]),
+                _ => f(&pairs[2]),
+            };
+            let c = Self {
+                sigma2: pick(|c| c.sigma2),
+                lj: pick(|c| c.lj),
+                yukawa: pick(|c| c.yukawa),
+                inv_range: pick(|c| c.inv_range),
+                slope_c: pick(|c| c.slope_c),
+            };
+            w[k] = c.force_over_r(r2);
+        }
+    }
+}
+
+/// e^x for x ≤ 0, within 2 units in the last place, without a branch or a library call (so
+/// that it runs in vector lanes): x = k ln 2 + f with k = round(x / ln 2) and |f| ≤ ln 2 / 2
+/// (Cody and Waite's two-part ln 2, exact products for |k| < 2¹⁰), e^f by its Taylor
+/// polynomial of degree 13 (truncation error below 2·10⁻¹⁸ relative), times 2ᵏ built from its
+/// bit pattern. x below −708 is raised to −708 (e^x there is below the smallest normal double,
+/// and the pair forces that use it are zero to every digit).
+#[inline(always)]
+pub fn exp_nonpositive(x: f64) -> f64 {
+    // 1.5·2⁵²: adding it rounds to an integer, held in the low bits of the sum
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
+    let x = x.clamp(-708.0, 0.0);
+    let t = x.mul_add(std::f64::consts::LOG2_E, ROUND);
+    let k = t - ROUND;
+    let f = k.mul_add(-LN2_LO, k.mul_add(-LN2_HI, x));
+    // 1/n! for n = 13 down to 0
+    const C: [f64; 14] = [
+        1.0 / 6_227_020_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    let mut p = C[0];
+    for &c in &C[1..] {
+        p = p.mul_add(f, c);
+    }
+    // 2^k: k + 1023 in the exponent field (t's low bits minus ROUND's are k)
+    let scale =
+        f64::from_bits((t.to_bits().wrapping_sub(ROUND.to_bits()).wrapping_add(1023)) << 52);
+    p * scale
 }
