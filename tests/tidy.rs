@@ -64,13 +64,31 @@ fn every_rust_file_starts_with_a_module_doc() {
 }
 
 #[test]
-fn integrate_does_no_io() {
-    for path in sources("crates/integrate/src") {
-        let text = std::fs::read_to_string(&path).unwrap_or_default();
-        for forbidden in ["std::fs", "std::io", "println!", "eprintln!", "File::"] {
+fn integrate_and_the_model_interface_do_no_io() {
+    for krate in ["integrate", "model"] {
+        for path in sources(&format!("crates/{krate}/src")) {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            for forbidden in ["std::fs", "std::io", "println!", "eprintln!", "File::"] {
+                assert!(
+                    !text.contains(forbidden),
+                    "{} uses `{forbidden}`: {krate} does no I/O",
+                    path.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_model_interface_names_no_model() {
+    for path in sources("crates/model/src") {
+        let text = std::fs::read_to_string(&path)
+            .unwrap_or_default()
+            .to_lowercase();
+        for name in ["hydra", "micelle", "chain", "somersault"] {
             assert!(
-                !text.contains(forbidden),
-                "{} uses `{forbidden}`: integrate does no I/O",
+                !text.contains(name),
+                "{} names `{name}`: the model interface knows no model",
                 path.display()
             );
         }
@@ -157,6 +175,29 @@ fn crate_boundaries_hold() {
     );
     // record knows file layout, not physics.
     forbid("record", &["integrate", "runner", "model-build"]);
+    // the model interface knows no model, no stage and no file format
+    forbid(
+        "model",
+        &[
+            "units",
+            "choices",
+            "spec",
+            "network",
+            "model-build",
+            "integrate",
+            "runner",
+            "trajectory",
+            "record",
+            "analyze",
+            "micelle-model",
+            "lammps",
+            "plot",
+            "mcap",
+            "postcard",
+            "serde_json",
+            "toml",
+        ],
+    );
 }
 
 #[test]

@@ -65,6 +65,20 @@ pub struct Input {
     pub model: Model,
 }
 
+/// The `run.kind` of a recording that declares a model other than Hydra and the micelles.
+fn other_model(path: &Path) -> Option<String> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .ok()?
+        .take(record::reader::KIND_PREFIX_LEN as u64)
+        .read_to_end(&mut bytes)
+        .ok()?;
+    record::reader::declared_kind(&bytes)
+        .ok()
+        .flatten()
+        .filter(|k| k != "hydra" && k != "micelle")
+}
+
 /// The MCAP magic (a recording).
 const MCAP_MAGIC: [u8; 8] = *b"\x89MCAP0\r\n";
 
@@ -187,6 +201,14 @@ impl Input {
     pub fn recording(path: &Path, verb: &str) -> Result<Input, String> {
         let input = Input::detect(path)?;
         match input.stage {
+            Stage::Unknown if verb != "inspect" => match other_model(path) {
+                Some(kind) => Err(format!(
+                    "{}: a recording of model `{kind}` (metadata `run.kind`), a model on the generic stages (crates/model) that somersault does not measure: `somersault {verb}` takes Hydra and micelle recordings; `somersault inspect {}` lists any recording, and the model's own program analyses it (e.g. `hanging-chain analyze` for `chain`)",
+                    path.display(),
+                    path.display()
+                )),
+                None => Ok(input),
+            },
             Stage::Recording | Stage::Unknown => Ok(input),
             _ => Err(input.refuse(
                 path,

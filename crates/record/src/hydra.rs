@@ -35,6 +35,7 @@ pub fn scene_style(net: &Network) -> SceneStyle {
         })
         .collect();
     SceneStyle {
+        entity: "hydra".into(),
         pairs: net.springs.iter().map(|s| [s.i, s.j]).collect(),
         colours,
         bead_diameter: 0.5

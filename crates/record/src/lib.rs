@@ -25,6 +25,7 @@ pub mod file;
 pub mod guard;
 pub mod hydra;
 pub mod micelle;
+pub mod model;
 pub mod reader;
 pub mod scene;
 pub mod state;

@@ -6,8 +6,9 @@
 //! compression instead of several hundred in JSON. The independent reader decodes it with the
 //! schema stored in the file.
 //!
-//! Each frame is one entity `hydra` (a sphere per bead coloured by region, and one line list of
-//! every spring, indexed into the bead positions) plus an entity `floor` (a thin square).
+//! Each frame is one entity named by the model's style (Hydra's `hydra`: a sphere per bead
+//! coloured by region, and one line list of every spring, indexed into the bead positions)
+//! plus, when the style has a floor, an entity `floor` (a thin square).
 
 use foxglove::Encode;
 use foxglove::schemas::{
@@ -20,20 +21,7 @@ pub const TOPIC_SCENE: &str = "/hydra/scene";
 /// Frame of reference of every entity.
 pub const FRAME: &str = "world";
 
-/// What the scene draws besides positions: which beads are joined, how beads look, the floor.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SceneStyle {
-    /// Bead pairs drawn as lines (the springs).
-    pub pairs: Vec<[u32; 2]>,
-    /// RGBA colour of each bead.
-    pub colours: Vec<[f64; 4]>,
-    /// Sphere diameter \[su\].
-    pub bead_diameter: f64,
-    /// Floor height, if the scene has a floor.
-    pub floor_height: Option<f64>,
-    /// Half-width of the drawn floor square \[su\].
-    pub floor_half_width: f64,
-}
+pub use model::SceneStyle;
 
 /// Colour of the spring lines.
 const LINE_COLOUR: [f64; 4] = [0.75, 0.75, 0.8, 0.6];
@@ -121,7 +109,12 @@ pub fn encode_frame(
     let mut entities = vec![SceneEntity {
         timestamp: ts,
         frame_id: FRAME.into(),
-        id: "hydra".into(),
+        // the model's entity (Hydra's is `hydra`)
+        id: if style.entity.is_empty() {
+            "beads".into()
+        } else {
+            style.entity.clone()
+        },
         spheres,
         lines,
         ..Default::default()
