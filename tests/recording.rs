@@ -156,8 +156,8 @@ fn check_layout(
 fn shipped_foxglove_layouts_name_recorded_topics_and_fields() {
     let hydra = check_layout(
         "data/foxglove/hydra-layout.json",
-        &[record::scene::TOPIC_SCENE],
-        record::TOPIC_OBSERVABLES,
+        &[record::hydra::TOPIC_SCENE],
+        record::hydra::TOPIC_OBSERVABLES,
         serde_json::to_value(schemars::schema_for!(Observables)).expect("schema"),
     );
     assert!(hydra >= 5, "energies and tip plots");

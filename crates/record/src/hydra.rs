@@ -1,10 +1,21 @@
-//! What a Hydra run records besides its frames: metadata, attachments and the scene style.
+//! What a Hydra run records besides its frames: its topics and schema names, metadata,
+//! attachments and the scene style.
 
 use crate::scene::SceneStyle;
 use crate::writer::RunHeader;
 use network::{Network, Region};
 use std::collections::BTreeMap;
 
+/// Topic of Hydra's full-precision states.
+pub const TOPIC_STATE: &str = "/hydra/state";
+/// Topic of Hydra's observables.
+pub const TOPIC_OBSERVABLES: &str = "/hydra/observables";
+/// Topic of Hydra's 3-D scene.
+pub const TOPIC_SCENE: &str = "/hydra/scene";
+/// Schema name of Hydra's state frames.
+pub const STATE_SCHEMA: &str = crate::state::HYDRA_SCHEMA;
+/// Schema name of Hydra's observables.
+pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// Name of the attachment that holds the built network (network file format), so analysis
 /// needs nothing but the recording.
 pub const NETWORK_ATTACHMENT: &str = "network.bin";

@@ -6,11 +6,11 @@
 //! moment leaves every finished chunk readable; [`reader::read`] recovers them and says so.
 //!
 //! Channels (topics) and encodings:
-//! - [`TOPIC_STATE`]: full-precision [`trajectory::StateFrame`]s as `somersault.HydraState`
+//! - [`hydra::TOPIC_STATE`]: full-precision [`trajectory::StateFrame`]s as `somersault.HydraState`
 //!   (protobuf, its descriptor stored in the file; see [`state`]);
-//! - [`TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
+//! - [`hydra::TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
 //!   per sample, for Foxglove's Plot panel;
-//! - [`scene::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
+//! - [`hydra::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
 //!   beads as spheres coloured by region, springs as lines, the floor.
 //!
 //! Log times are physical time in nanoseconds (simulation time × the time unit), so Foxglove's
@@ -31,14 +31,8 @@ pub mod scene;
 pub mod state;
 pub mod writer;
 
-/// Topic of full-precision states.
-pub const TOPIC_STATE: &str = "/hydra/state";
-/// Topic of observables.
-pub const TOPIC_OBSERVABLES: &str = "/hydra/observables";
 /// Message encoding of state frames.
 pub const STATE_ENCODING: &str = state::ENCODING;
-/// Schema name of state frames.
-pub const STATE_SCHEMA: &str = state::HYDRA_SCHEMA;
 /// Message encoding of the state frames of format 1 recordings (before protobuf states),
 /// still read.
 pub const LEGACY_STATE_ENCODING: &str = "postcard";
@@ -48,8 +42,6 @@ pub const LEGACY_STATE_ENCODING: &str = "postcard";
 pub const RECORDING_FORMAT_VERSION: u32 = 2;
 /// The `run` metadata key that holds [`RECORDING_FORMAT_VERSION`].
 pub const RECORDING_FORMAT_KEY: &str = "recording_format_version";
-/// Schema name of observables.
-pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// Metadata record written last by a finished run.
 pub const STATUS_METADATA: &str = "status";
 

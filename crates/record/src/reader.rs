@@ -5,9 +5,10 @@
 //! or length that does not match) is read up to its first damage, reported with
 //! [`Recording::damaged`], and never counts as finished.
 
+use crate::hydra::{TOPIC_OBSERVABLES, TOPIC_STATE};
 use crate::{
     LEGACY_STATE_ENCODING, RECORDING_FORMAT_KEY, RECORDING_FORMAT_VERSION, RecordError,
-    STATUS_METADATA, TOPIC_OBSERVABLES, TOPIC_STATE, state,
+    STATUS_METADATA, state,
 };
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -16,8 +16,6 @@ use foxglove::schemas::{
     SpherePrimitive, Timestamp, Vector3, line_primitive,
 };
 
-/// Topic of the 3-D scene.
-pub const TOPIC_SCENE: &str = "/hydra/scene";
 /// Frame of reference of every entity.
 pub const FRAME: &str = "world";
 

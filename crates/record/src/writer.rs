@@ -1,10 +1,9 @@
 //! The recorder: a [`trajectory::Sink`] that writes an MCAP file.
 
 use crate::file::McapFile;
+use crate::hydra::{OBSERVABLES_SCHEMA, STATE_SCHEMA, TOPIC_OBSERVABLES, TOPIC_STATE};
 use crate::state::StateMessage;
-use crate::{
-    OBSERVABLES_SCHEMA, RecordError, STATE_ENCODING, STATE_SCHEMA, TOPIC_OBSERVABLES, TOPIC_STATE,
-};
+use crate::{RecordError, STATE_ENCODING};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use trajectory::{Observables, Sink, StateFrame};
@@ -84,7 +83,7 @@ impl Recorder {
                 let (name, encoding, data) = crate::scene::schema();
                 Some(file.channel(
                     (&name, &encoding, &data),
-                    crate::scene::TOPIC_SCENE,
+                    crate::hydra::TOPIC_SCENE,
                     "protobuf",
                 )?)
             }
@@ -168,7 +167,7 @@ impl Sink for Recorder {
         self.scratch = buf;
         encoded.map_err(|detail| RecordError::Decode {
             path: self.file.partial().display().to_string(),
-            topic: crate::scene::TOPIC_SCENE.into(),
+            topic: crate::hydra::TOPIC_SCENE.into(),
             index: self.scene_seq as usize,
             detail,
         })?;

@@ -32,14 +32,14 @@ fn write(path: &Path, run: BTreeMap<String, String>, postcard: bool, frames: &[S
         let text = b"postcard (serde) encoding of struct StateFrame";
         file.channel(
             ("somersault.StateFrame", "", text),
-            record::TOPIC_STATE,
+            record::hydra::TOPIC_STATE,
             "postcard",
         )
     } else {
         let descriptor = record::state::file_descriptor_set();
         file.channel(
-            (record::STATE_SCHEMA, "protobuf", &descriptor),
-            record::TOPIC_STATE,
+            (record::hydra::STATE_SCHEMA, "protobuf", &descriptor),
+            record::hydra::TOPIC_STATE,
             record::STATE_ENCODING,
         )
     }
