@@ -103,7 +103,7 @@ impl Ctx {
 
     /// True when `--only` excludes every figure id starting with one of `ids`.
     pub fn skip(&self, ids: &[&str]) -> bool {
-        let excluded = |o: &str| !ids.iter().any(|id| super::figures::selected(o, id));
+        let excluded = |o: &str| !ids.iter().any(|id| selected(o, id));
         self.only.as_deref().is_some_and(excluded)
             || self
                 .figures
@@ -210,4 +210,10 @@ pub fn write_csv(
     let path = ctx.figures_dir().join(name);
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(name.to_string())
+}
+
+/// True when `--only only` (or a variant's figure list entry) selects figure `id`: one starts
+/// with the other, so `fig3` selects fig3_8 and `fig3_8_bead_weight` selects fig3_8.
+pub fn selected(only: &str, id: &str) -> bool {
+    id.starts_with(only) || only.starts_with(id)
 }

@@ -7,7 +7,7 @@ pub mod model;
 pub mod phase;
 pub mod robustness;
 
-use super::context::{Ctx, FigureDoc};
+use super::context::{Ctx, FigureDoc, selected};
 use super::plot::Series;
 
 /// The figure ids `--only` selects from, in report order (fig3_8's other gravity readings are
@@ -35,12 +35,6 @@ pub const IDS: &[&str] = &[
     "fig5_readings",
     "fig5_5",
 ];
-
-/// True when `--only only` (or a variant's figure list entry) selects figure `id`: one starts
-/// with the other, so `fig3` selects fig3_8 and `fig3_8_bead_weight` selects fig3_8.
-pub fn selected(only: &str, id: &str) -> bool {
-    id.starts_with(only) || only.starts_with(id)
-}
 
 /// True when `--only only` selects at least one figure of [`IDS`].
 pub fn selects_any(only: &str) -> bool {
