@@ -114,6 +114,27 @@ fn dependencies(krate: &str) -> toml::Table {
         .unwrap_or_default()
 }
 
+/// The workspace's own crates: the `[workspace.dependencies]` of the root manifest that are
+/// paths.
+fn workspace_crates() -> Vec<String> {
+    let path = workspace_tests::root().join("Cargo.toml");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let manifest: toml::Table = text
+        .parse()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let deps = manifest["workspace"]["dependencies"]
+        .as_table()
+        .cloned()
+        .unwrap_or_default();
+    let crates: Vec<String> = deps
+        .iter()
+        .filter(|(_, v)| v.get("path").is_some())
+        .map(|(k, _)| k.clone())
+        .collect();
+    assert!(crates.len() > 10, "workspace crates: {crates:?}");
+    crates
+}
+
 /// Asserts that `krate` depends on none of `forbidden`, naming every one it does.
 fn forbid(krate: &str, forbidden: &[&str]) {
     let deps = dependencies(krate);
@@ -175,28 +196,13 @@ fn crate_boundaries_hold() {
     );
     // record knows file layout, not physics.
     forbid("record", &["integrate", "runner", "model-build"]);
-    // the model interface knows no model, no stage and no file format
+    // the model interface knows no model, no stage and no file format: no crate of the
+    // workspace (whichever are added later) and no file-format library
+    let mut outside: Vec<String> = workspace_crates();
+    outside.extend(["mcap", "postcard", "serde_json", "toml"].map(String::from));
     forbid(
         "model",
-        &[
-            "units",
-            "choices",
-            "spec",
-            "network",
-            "model-build",
-            "integrate",
-            "runner",
-            "trajectory",
-            "record",
-            "analyze",
-            "micelle-model",
-            "lammps",
-            "plot",
-            "mcap",
-            "postcard",
-            "serde_json",
-            "toml",
-        ],
+        &outside.iter().map(String::as_str).collect::<Vec<_>>(),
     );
 }
 
