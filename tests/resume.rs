@@ -123,10 +123,11 @@ fn resume_is_exact_with_dashpots_and_anisotropic_drag() {
 }
 
 #[test]
-fn micelle_checkpoints_of_formats_2_and_3_still_resume() {
+fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
     // checkpoints as older builds wrote them, from a short run of a small system: format 2
     // (the profile block without stress sums) and format 3 (with them), both with the system
-    // layout from before it carried its sampling and modes (taken from its embedded spec)
+    // layout from before it carried its sampling and modes (taken from its embedded spec), and
+    // format 4 (the system without its checkpoint cadence)
     let spec = workspace_tests::small_micelle_spec(&[
         "equilibration.steps=300",
         "equilibration.warmup_steps=200",
@@ -135,6 +136,7 @@ fn micelle_checkpoints_of_formats_2_and_3_still_resume() {
         "output.observables_every=100",
         "output.state_every=0",
         "output.scene_every=0",
+        "output.checkpoint_every=150",
     ]);
     let sys = model_build::micelle::build(&spec).expect("build");
     let cp = workspace_tests::micelle_checkpoint_at(&sys, 350);
@@ -160,6 +162,29 @@ fn micelle_checkpoints_of_formats_2_and_3_still_resume() {
     let v3 = record::checkpoint::micelle_from_bytes(&legacy(rest3, 3), "old3.ckpt")
         .expect("format 3 reads");
     assert_eq!(v3, cp, "format 3 upgrades to the same checkpoint");
+    let rest4 = postcard::to_allocvec(&(&cp.frame, &cp.block, &cp.list_reference, cp.list_builds))
+        .expect("postcard");
+    let mut payload4 = workspace_tests::micelle_system_v4(&cp.system);
+    payload4.extend(rest4);
+    let v4 = record::checkpoint::micelle_from_bytes(
+        &network::frame::seal(&record::checkpoint::MICELLE_MAGIC, 4, &payload4),
+        "old4.ckpt",
+    )
+    .expect("format 4 reads");
+    assert_eq!(v4, cp, "format 4 upgrades to the same checkpoint");
+    assert!(
+        cp.system.sampling.checkpoint_every > 0,
+        "the cadence came from the embedded spec, not a default"
+    );
+    let old4 = network::frame::seal(
+        &network::micelle::MAGIC,
+        network::micelle::PRE_CHECKPOINT_VERSION,
+        &workspace_tests::micelle_system_v4(&sys),
+    );
+    assert_eq!(
+        network::micelle::from_bytes(&old4, "old4.system").expect("format 4 reads"),
+        sys
+    );
     // a system file of format 2, as `somersault build` of an older build wrote it
     let old_file = network::frame::seal(
         &network::micelle::MAGIC,

@@ -248,6 +248,34 @@ pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
     postcard::to_allocvec(&body).expect("postcard")
 }
 
+/// The postcard layout of `sys` in micelle system format 4 (before the sampling carried the
+/// checkpoint cadence), to write the files of older builds.
+pub fn micelle_system_v4(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
+    let s = &sys.sampling;
+    let sampling = (
+        s.observables_every,
+        s.state_every,
+        s.scene_every,
+        s.profile_every,
+        s.stress_every,
+        s.bond_cutoff,
+        s.discard_steps,
+    );
+    let body = (
+        (
+            sys.box_lengths,
+            &sys.types,
+            &sys.x,
+            &sys.v,
+            sys.mass,
+            sys.kt,
+        ),
+        (&sys.like, &sys.cross, sys.shift, sys.table, sys.seed),
+        (&sys.plan, sampling, &sys.spec_toml),
+    );
+    postcard::to_allocvec(&body).expect("postcard")
+}
+
 /// The postcard layout of `net` in network formats 2 and 3 (before the network carried its
 /// label), to write the files of older builds.
 pub fn legacy_network(net: &network::Network) -> Vec<u8> {

@@ -100,20 +100,15 @@ pub fn validate(spec: &Path, sets: &[String]) -> Result<(), String> {
     let input = Input::detect(spec)?;
     let (resolved, estimate) = match (input.stage, input.model) {
         (Stage::Spec, Model::Micelle) => {
-            let (resolved, _) = crate::cmd_micelle::build_spec(spec, sets)?;
-            let estimate = crate::limits::start_micelle(&resolved, None, 0)?;
+            let (resolved, sys) = crate::cmd_micelle::build_spec(spec, sets)?;
+            let estimate = crate::limits::start_micelle(&sys, None, 0)?;
             (resolved.to_toml(), estimate)
         }
         (Stage::Built, Model::Micelle) => {
             source::refuse_sets(spec, sets, "micelle system")?;
             let sys = network::micelle::read(spec).map_err(|e| e.to_string())?;
-            let carried = spec::micelle::MicelleSpec::from_toml(
-                &sys.spec_toml,
-                &spec.display().to_string(),
-                &[],
-            )
-            .map_err(|e| e.to_string())?;
-            let estimate = crate::limits::start_micelle(&carried, None, 0)?;
+            let estimate = crate::limits::start_micelle(&sys, None, 0)?;
+            // the resolved spec it was built from, as built (provenance; nothing reads it)
             (sys.spec_toml, estimate)
         }
         (Stage::Built, Model::Hydra) => {

@@ -80,12 +80,6 @@ impl MicelleSink for Tee {
     }
 }
 
-/// The spec a built system or a checkpoint carries (resolved, as it was built).
-fn carried_spec(sys: &MicelleSystem, path: &Path) -> Result<MicelleSpec, String> {
-    MicelleSpec::from_toml(&sys.spec_toml, &path.display().to_string(), &[])
-        .map_err(|e| e.to_string())
-}
-
 /// Runs a micelle spec or system, or resumes a micelle checkpoint, and records it.
 pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     let input = match start {
@@ -111,19 +105,19 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
             .build_global()
             .map_err(|e| format!("--threads {n}: {e}"))?;
     }
-    let (spec, sys, cp) = match start {
-        Start::Spec(path, sets) => {
-            let (spec, sys) = build_spec(path, sets)?;
-            (spec, sys, None)
-        }
+    // after the build only the system is read: it carries its cadences
+    let (sys, cp) = match start {
+        Start::Spec(path, sets) => (build_spec(path, sets)?.1, None),
         Start::System(path, sets) => {
             crate::source::refuse_sets(path, sets, "micelle system")?;
-            let sys = network::micelle::read(path).map_err(|e| e.to_string())?;
-            (carried_spec(&sys, path)?, sys, None)
+            (
+                network::micelle::read(path).map_err(|e| e.to_string())?,
+                None,
+            )
         }
         Start::Checkpoint(path) => {
             let cp = record::checkpoint::read_micelle(path).map_err(|e| e.to_string())?;
-            (carried_spec(&cp.system, path)?, cp.system.clone(), Some(cp))
+            (cp.system.clone(), Some(cp))
         }
     };
     let checkpoint = match start {
@@ -138,13 +132,13 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
             "note: {stopped_by} caps this run at step {until} of the {planned} planned; it is recorded as truncated"
         ));
     }
-    let estimate = crate::limits::start_micelle(&spec, Some(until), first)?;
+    let estimate = crate::limits::start_micelle(&sys, Some(until), first)?;
     console::note(&estimate);
     let resumed = match (&cp, checkpoint) {
         (Some(c), Some(path)) => Some(crate::ending::resumed_from(path, c.frame.step)?),
         _ => None,
     };
-    let scene_every = spec.output.scene_every;
+    let scene_every = sys.sampling.scene_every;
     let no_scene = scene_every == 0 || until.saturating_sub(first) < scene_every;
     if no_scene {
         console::note(&format!(
@@ -161,7 +155,7 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     };
     let every_checkpoint = args
         .checkpoint_every
-        .or((spec.output.checkpoint_every > 0).then_some(spec.output.checkpoint_every));
+        .or((sys.sampling.checkpoint_every > 0).then_some(sys.sampling.checkpoint_every));
     let checkpoint_path = every_checkpoint.map(|_| out.with_extension("ckpt"));
     let planned_outputs = vec![Output::staged(out, "--out")];
     let log = outputs::prepare_run(

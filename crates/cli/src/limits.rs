@@ -95,23 +95,34 @@ pub fn start_hydra(
     ))
 }
 
-/// Checks `--steps` against the step limit and says what a micelle run is expected to need
-/// (wall time, memory), to be printed before its first step; `from` is the step it starts at.
+/// Checks `--steps` against the step limit and says what a run of the built micelle system
+/// `sys` is expected to need (wall time, memory), to be printed before its first step; `from`
+/// is the step it starts at. Everything comes from the system (no spec is read).
 pub fn start_micelle(
-    spec: &spec::micelle::MicelleSpec,
+    sys: &network::micelle::MicelleSystem,
     steps: Option<u64>,
     from: u64,
 ) -> Result<String, String> {
     check_steps(steps)?;
-    let until = steps.unwrap_or(spec.equilibration.steps + spec.shear.steps);
+    let until = steps.unwrap_or(sys.plan.equilibration_steps + sys.plan.shear_steps);
     let steps = until.saturating_sub(from);
     let threads = rayon::current_num_threads();
-    let n = spec::estimate::micelle_monomers(spec);
+    let n = sys.x.len() as f64;
     let rate = spec::estimate::micelle_rate(threads);
     let seconds = spec::estimate::wall_time(steps as f64, n, rate);
+    let size = spec::estimate::MicelleSize {
+        monomers: n,
+        box_lengths: sys.box_lengths,
+        list_radius: sys.like.cutoff.max(sys.cross.cutoff) + sys.plan.skin,
+        cross_sets_radius: sys.cross.cutoff >= sys.like.cutoff,
+        table_intervals: sys.table.map(|t| (t.2 + t.3) as f64),
+        layers: sys.plan.layers as f64,
+        // placed at the build
+        placement_cells: None,
+    };
     Ok(format!(
         "estimate: {steps} steps of {n:.0} monomers, memory ~{}, wall time ~{} on {threads} thread(s) (at {rate:.2e} monomer-steps/s, docs/performance.md)",
-        budget::bytes(spec::estimate::micelle_memory(spec).total()),
+        budget::bytes(spec::estimate::micelle_memory_of(&size).total()),
         budget::duration(seconds)
     ))
 }

@@ -97,6 +97,7 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         stress_every: a.stress_every,
         bond_cutoff: a.bond_cutoff,
         discard_steps: a.discard_steps,
+        checkpoint_every: o.checkpoint_every,
     };
     Ok(MicelleSystem {
         box_lengths: spec.system.box_lengths,

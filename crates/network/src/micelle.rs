@@ -13,10 +13,14 @@ use serde::{Deserialize, Serialize};
 pub const MAGIC: [u8; 8] = *b"SMSLTMIC";
 /// Format version (2: the header carries the payload's length and CRC-32; 4: the plan carries
 /// the thermostat and friction modes and the system its sampling, so no stage after the build
-/// reads the spec). 3 is skipped: the checksum does not cover the version field, and no single
-/// flipped bit may turn the current version into an older one this build reads (2 and 1 are
-/// each one bit from 3, two from 4), or a damaged file would be read as an older one.
-pub const FORMAT_VERSION: u32 = 4;
+/// reads the spec; 7: the sampling carries the checkpoint cadence). 3, 5 and 6 are skipped:
+/// the checksum does not cover the version field, and no single flipped bit may turn the
+/// current version into an older one this build reads (7 is two bits from each of 1, 2 and
+/// 4), or a damaged file would be read as an older one.
+pub const FORMAT_VERSION: u32 = 7;
+
+/// The format before the sampling carried the checkpoint cadence ([`legacy::SystemV4`]).
+pub const PRE_CHECKPOINT_VERSION: u32 = 4;
 
 /// The format before the header carried a length and checksum (micelle recordings of older
 /// builds attach it; see [`decode_any`]).
@@ -25,7 +29,7 @@ pub const UNSEALED_VERSION: u32 = 1;
 /// The sealed format before the system carried its sampling and modes ([`legacy`]).
 pub const PRE_SAMPLING_VERSION: u32 = 2;
 
-/// Decodes the system in `bytes`: the current format, or format 2 (upgraded, [`legacy`]), or
+/// Decodes the system in `bytes`: the current format, or formats 4 and 2 (upgraded, [`legacy`]), or
 /// with `unsealed` also format 1 (recordings of older builds, whose attachment CRC covers
 /// the bytes).
 pub fn decode_any(bytes: &[u8], unsealed: bool) -> Result<MicelleSystem, FrameError> {
@@ -34,6 +38,11 @@ pub fn decode_any(bytes: &[u8], unsealed: bool) -> Result<MicelleSystem, FrameEr
     // under its own version only)
     let found = crate::frame::header_version(bytes, &MAGIC);
     match found {
+        Some(PRE_CHECKPOINT_VERSION) => {
+            crate::frame::decode::<legacy::SystemV4>(bytes, &MAGIC, PRE_CHECKPOINT_VERSION)?
+                .upgrade()
+                .map_err(FrameError::Body)
+        }
         Some(PRE_SAMPLING_VERSION) => {
             upgrade(crate::frame::decode(bytes, &MAGIC, PRE_SAMPLING_VERSION)?)
         }
@@ -121,6 +130,9 @@ pub struct MicelleSampling {
     pub bond_cutoff: f64,
     /// Shear steps discarded before the averaging window.
     pub discard_steps: u64,
+    /// A checkpoint every this many steps (0: none unless the run asks; the spec's
+    /// `output.checkpoint_every`).
+    pub checkpoint_every: u64,
 }
 
 /// A micelle system ready to run.

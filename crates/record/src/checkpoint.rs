@@ -18,9 +18,10 @@ pub const MAGIC: [u8; 8] = *b"SMSLTCKP";
 pub const VERSION: u32 = 4;
 /// Format version of micelle checkpoints (2: the header carries the payload's length and
 /// CRC-32; 3: the profile block carries the stress sums; 4: the system carries its sampling
-/// and its thermostat and friction modes, micelle system format 3). Formats 2 and 3 are still
-/// read.
-pub const MICELLE_VERSION: u32 = 4;
+/// and its thermostat and friction modes, micelle system format 4; 8: the sampling carries the
+/// checkpoint cadence, micelle system format 7). Formats 2, 3 and 4 are still read; no single
+/// flipped bit turns 8 into one of them (5, 6 and 7 are skipped for that).
+pub const MICELLE_VERSION: u32 = 8;
 
 /// Writes `cp` to `path` atomically.
 pub fn write(cp: &Checkpoint, path: &Path) -> Result<(), RecordError> {
@@ -55,8 +56,8 @@ pub fn read_micelle(path: &Path) -> Result<MicelleCheckpoint, RecordError> {
 
 /// [`read_micelle`] on bytes; `shown` names the source in errors.
 pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint, RecordError> {
-    // checkpoints of formats 2 and 3 (older system layout; format 2 also without stress sums
-    // in its profile block) still resume: a long run started by an older build goes on with
+    // checkpoints of formats 2, 3 and 4 (older system layouts; format 2 also without stress
+    // sums in its profile block) still resume: a long run started by an older build goes on with
     // this one
     let version = frame::header_version(bytes, &MICELLE_MAGIC);
     let cp: MicelleCheckpoint = match version {
@@ -64,6 +65,9 @@ pub fn micelle_from_bytes(bytes: &[u8], shown: &str) -> Result<MicelleCheckpoint
             .upgrade()
             .map_err(|detail| invalid(shown, detail))?,
         Some(3) => decode_framed::<legacy::MicelleCheckpointV3>(bytes, shown, &MICELLE_MAGIC, 3)?
+            .upgrade()
+            .map_err(|detail| invalid(shown, detail))?,
+        Some(4) => decode_framed::<legacy::MicelleCheckpointV4>(bytes, shown, &MICELLE_MAGIC, 4)?
             .upgrade()
             .map_err(|detail| invalid(shown, detail))?,
         _ => decode_framed(bytes, shown, &MICELLE_MAGIC, MICELLE_VERSION)?,
@@ -105,6 +109,29 @@ mod legacy {
         block: ProfileBlock,
         list_reference: Vec<[f64; 3]>,
         list_builds: u64,
+    }
+
+    /// A micelle checkpoint of format 4: the system of format 4.
+    #[derive(Deserialize)]
+    pub struct MicelleCheckpointV4 {
+        system: network::micelle::legacy::SystemV4,
+        frame: MicelleFrame,
+        block: ProfileBlock,
+        list_reference: Vec<[f64; 3]>,
+        list_builds: u64,
+    }
+
+    impl MicelleCheckpointV4 {
+        /// The current layout, the system upgraded from its embedded spec.
+        pub fn upgrade(self) -> Result<MicelleCheckpoint, String> {
+            Ok(MicelleCheckpoint {
+                system: self.system.upgrade()?,
+                frame: self.frame,
+                block: self.block,
+                list_reference: self.list_reference,
+                list_builds: self.list_builds,
+            })
+        }
     }
 
     /// A Hydra checkpoint of format 3: the network without its label.

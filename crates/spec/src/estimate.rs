@@ -100,27 +100,71 @@ pub fn placement_cells(spec: &MicelleSpec) -> [usize; 3] {
     l.map(|lk| ((lk / edge).floor() as usize).max(1))
 }
 
+/// What a micelle run's memory depends on: of a spec ([`micelle_size`]) or of a built system
+/// (which knows its monomers, and whose placement is done).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MicelleSize {
+    /// Monomers.
+    pub monomers: f64,
+    /// Box edge lengths \[σ\].
+    pub box_lengths: [f64; 3],
+    /// Neighbour-list radius: the largest cut-off plus the skin \[σ\].
+    pub list_radius: f64,
+    /// Whether the cross cut-off sets the list radius (which field to name).
+    pub cross_sets_radius: bool,
+    /// Table intervals per type pair, when tabulated.
+    pub table_intervals: Option<f64>,
+    /// Layers of the profiles and the thermostat.
+    pub layers: f64,
+    /// Cells of the placement grid, when the run still places its monomers (a spec).
+    pub placement_cells: Option<f64>,
+}
+
+/// The size of the run a micelle spec asks for.
+pub fn micelle_size(spec: &MicelleSpec) -> MicelleSize {
+    let bulk = spec.system.box_lengths[2] - 2.0 * spec.shear.wall_thickness;
+    MicelleSize {
+        monomers: micelle_monomers(spec),
+        box_lengths: spec.system.box_lengths,
+        list_radius: spec.max_cutoff() + spec.dynamics.skin,
+        cross_sets_radius: spec.potentials.cross.cutoff >= spec.potentials.like.cutoff,
+        table_intervals: spec
+            .potentials
+            .table
+            .as_ref()
+            .map(|t| (t.intervals_inner + t.intervals_outer) as f64),
+        layers: (bulk / spec.shear.layer_thickness).max(1.0),
+        placement_cells: Some(placement_cells(spec).iter().map(|&c| c as f64).product()),
+    }
+}
+
 /// The memory of a micelle run, placement included.
 pub fn micelle_memory(spec: &MicelleSpec) -> Estimate {
+    micelle_memory_of(&micelle_size(spec))
+}
+
+/// The memory of a micelle run of this size (each entry names the spec field that sets it).
+pub fn micelle_memory_of(size: &MicelleSize) -> Estimate {
     let mut e = Estimate::default();
-    let n = micelle_monomers(spec);
+    let n = size.monomers;
     e.add(
         format!("{n:.3e} monomers"),
         n * BYTES_PER_MONOMER,
         "system.density",
     );
-    let radius = spec.max_cutoff() + spec.dynamics.skin;
-    let half = spec.system.density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / 2.0;
+    let [lx, ly, lz] = size.box_lengths;
+    let density = n / (lx * ly * lz);
+    let radius = size.list_radius;
+    let half = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / 2.0;
     // entries, the strided scratch rows (1.25 x the longest row + 8), the segment starts
     let per_monomer = 4.0 * (half + 1.25 * ROW_CLUSTERING * half + 8.0 + 2.0 * 2.0 * 2.0);
-    let cutoff_field = if spec.potentials.cross.cutoff >= spec.potentials.like.cutoff {
+    let cutoff_field = if size.cross_sets_radius {
         "potentials.cross.cutoff"
     } else {
         "potentials.like.cutoff"
     };
     e.add("neighbour lists", n * per_monomer, cutoff_field);
-    let cells: f64 = spec
-        .system
+    let cells: f64 = size
         .box_lengths
         .iter()
         .map(|l| (l / radius).floor().max(1.0))
@@ -130,28 +174,26 @@ pub fn micelle_memory(spec: &MicelleSpec) -> Estimate {
         cells * BYTES_PER_CELL,
         "system.box_lengths",
     );
-    let grid: f64 = placement_cells(spec).iter().map(|&c| c as f64).product();
-    // a Vec header per cell and a u32 per placed monomer
-    e.add(
-        "placement grid",
-        grid * 24.0 + n * 4.0,
-        "system.min_separation",
-    );
-    if let Some(t) = &spec.potentials.table {
+    if let Some(grid) = size.placement_cells {
+        // a Vec header per cell and a u32 per placed monomer
+        e.add(
+            "placement grid",
+            grid * 24.0 + n * 4.0,
+            "system.min_separation",
+        );
+    }
+    if let Some(intervals) = size.table_intervals {
         // force and energy Hermite cubics (4 f64) per interval, for each of the 4 type pairs
-        let intervals = (t.intervals_inner + t.intervals_outer) as f64;
         e.add(
             "pair tables",
             intervals * 2.0 * 32.0 * 4.0,
             "potentials.table.intervals_inner",
         );
     }
-    let bulk = spec.system.box_lengths[2] - 2.0 * spec.shear.wall_thickness;
-    let layers = (bulk / spec.shear.layer_thickness).max(1.0);
     // per layer: counts, momenta, v², the profile sums and their recorded copies
     e.add(
-        format!("{layers:.0} layers"),
-        layers * 256.0,
+        format!("{:.0} layers", size.layers),
+        size.layers * 256.0,
         "shear.layer_thickness",
     );
     e.add("recorder buffers", RECORDER_BYTES, "-");

@@ -1,8 +1,9 @@
 //! Micelle systems of formats 1 and 2, from before a system carried its sampling and its
-//! thermostat and friction modes, read and upgraded to the current layout. Those builds kept
-//! the missing values only in the resolved spec the system embeds (`spec_toml`, every field
-//! written out), so the upgrade reads them from there: a checkpoint, system file or recording
-//! of an older build goes on with this one, bit for bit.
+//! thermostat and friction modes, and of format 4, from before its sampling carried the
+//! checkpoint cadence, read and upgraded to the current layout. Those builds kept the missing
+//! values only in the resolved spec the system embeds (`spec_toml`, every field written out),
+//! so the upgrade reads them from there: a checkpoint, system file or recording of an older
+//! build goes on with this one, bit for bit.
 
 use super::{
     CutoffShift, FrictionReference, MicellePlan, MicelleSampling, MicelleSystem, PairTerms,
@@ -58,6 +59,9 @@ struct Output {
     observables_every: u64,
     state_every: u64,
     scene_every: u64,
+    // specs of builds before checkpoints have none: no checkpoints unless asked
+    #[serde(default)]
+    checkpoint_every: u64,
 }
 
 #[derive(Deserialize)]
@@ -122,6 +126,78 @@ impl SystemV2 {
                 stress_every: c.analysis.stress_every,
                 bond_cutoff: c.analysis.bond_cutoff,
                 discard_steps: c.analysis.discard_steps,
+                checkpoint_every: c.output.checkpoint_every,
+            },
+            spec_toml: self.spec_toml,
+        })
+    }
+}
+
+/// The sampling of format 4: no checkpoint cadence.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SamplingV4 {
+    observables_every: u64,
+    state_every: u64,
+    scene_every: u64,
+    profile_every: u64,
+    stress_every: u64,
+    bond_cutoff: f64,
+    discard_steps: u64,
+}
+
+/// A micelle system of format 4.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SystemV4 {
+    box_lengths: [f64; 3],
+    types: Vec<u8>,
+    x: Vec<[f64; 3]>,
+    v: Vec<[f64; 3]>,
+    mass: f64,
+    kt: f64,
+    like: PairTerms,
+    cross: PairTerms,
+    shift: CutoffShift,
+    table: Option<(f64, f64, u64, u64)>,
+    seed: u64,
+    plan: MicellePlan,
+    sampling: SamplingV4,
+    spec_toml: String,
+}
+
+/// The embedded spec's checkpoint cadence, the one value format 4 lacks.
+#[derive(Deserialize)]
+struct CarriedOutput {
+    output: Output,
+}
+
+impl SystemV4 {
+    /// The system in the current layout, the checkpoint cadence from its embedded spec.
+    pub fn upgrade(self) -> Result<MicelleSystem, String> {
+        let c: CarriedOutput = toml::from_str(&self.spec_toml)
+            .map_err(|e| format!("upgrading a system of format 4: its embedded spec: {e}"))?;
+        let s = self.sampling;
+        Ok(MicelleSystem {
+            box_lengths: self.box_lengths,
+            types: self.types,
+            x: self.x,
+            v: self.v,
+            mass: self.mass,
+            kt: self.kt,
+            like: self.like,
+            cross: self.cross,
+            shift: self.shift,
+            table: self.table,
+            seed: self.seed,
+            plan: self.plan,
+            sampling: MicelleSampling {
+                observables_every: s.observables_every,
+                state_every: s.state_every,
+                scene_every: s.scene_every,
+                profile_every: s.profile_every,
+                stress_every: s.stress_every,
+                bond_cutoff: s.bond_cutoff,
+                discard_steps: s.discard_steps,
+                checkpoint_every: c.output.checkpoint_every,
             },
             spec_toml: self.spec_toml,
         })
