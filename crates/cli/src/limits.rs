@@ -78,15 +78,25 @@ pub fn start_hydra(
     let steps = steps.unwrap_or(net.plan.steps).saturating_sub(from) + relax;
     let beads = net.bead_count() as f64;
     let seconds = spec::estimate::wall_time(steps as f64, beads, budget::HYDRA_BEAD_STEPS_PER_S);
-    // the resolved spec every network carries gives the memory estimate
-    let memory = spec::hydra::HydraSpec::from_toml(&net.spec_toml, "network", &[])
-        .map(|s| {
-            format!(
-                ", memory ~{}",
-                budget::bytes(spec::estimate::hydra_memory(&s).total())
+    // the sizes counted on the network (no spec is read after the build)
+    let p = &net.plan;
+    let samples = p
+        .early_until_step
+        .min(p.steps)
+        .div_ceil(p.observables_every_early.max(1))
+        + p.steps.div_ceil(p.observables_every.max(1))
+        + 2;
+    let memory = format!(
+        ", memory ~{}",
+        budget::bytes(
+            spec::estimate::hydra_memory_of(
+                net.bead_count() as f64,
+                net.springs.len() as f64,
+                samples as f64
             )
-        })
-        .unwrap_or_default();
+            .total()
+        )
+    );
     Ok(format!(
         "estimate: {steps} steps of {} beads{memory}, wall time ~{} (at {:.1e} bead-steps/s, measured on the default run)",
         net.bead_count(),

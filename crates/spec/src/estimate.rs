@@ -1,5 +1,6 @@
-//! What a spec will ask of the machine, computed from the spec alone: the memory of each
-//! allocation whose size follows from spec numbers, and the steps it plans.
+//! What a spec will ask of the machine, computed from the spec alone (or, for a run, from the
+//! built network or system: the same sizes, counted): the memory of each allocation whose size
+//! follows from spec numbers, and the steps it plans.
 //!
 //! The per-item sizes are upper estimates of what the code holds (measured by reading the
 //! structs: a Hydra bead is held in ~20 arrays of 8-24 bytes across the network, the
@@ -57,20 +58,23 @@ pub fn hydra_samples(spec: &HydraSpec) -> f64 {
 
 /// The memory of a Hydra run.
 pub fn hydra_memory(spec: &HydraSpec) -> Estimate {
+    hydra_memory_of(hydra_beads(spec), hydra_springs(spec), hydra_samples(spec))
+}
+
+/// The memory of a Hydra run of `beads` beads and `springs` springs recording `samples`
+/// observables samples (of a spec, or counted on a built network).
+pub fn hydra_memory_of(beads: f64, springs: f64, samples: f64) -> Estimate {
     let mut e = Estimate::default();
-    let beads = hydra_beads(spec);
     e.add(
         format!("{beads:.0} beads"),
         beads * BYTES_PER_BEAD,
         "tube.rings",
     );
-    let springs = hydra_springs(spec);
     e.add(
         format!("{springs:.0} springs"),
         springs * BYTES_PER_SPRING,
         "tube.rings",
     );
-    let samples = hydra_samples(spec);
     e.add(
         format!("{samples:.3e} observables samples"),
         samples * BYTES_PER_SAMPLE,
