@@ -4,9 +4,7 @@
 //! integration pass, the list check, the two slab phases of the pair forces, the kicks). Between
 //! two regions a rayon worker that finds no work goes to sleep within microseconds, and the
 //! next region must wake it: on a virtual machine a wake-up can take about as long as a slab
-//! (measured on the 2-core machine of the benchmarks: with 2 threads each slab phase took
-//! about 15 % longer than half of its slabs' summed time, while the slabs themselves were
-//! balanced to a few per cent). MPI ranks busy-wait instead, which is part of why LAMMPS scales
+//! (`docs/performance-bounds.md` has the measurement). MPI ranks busy-wait instead, which is part of why LAMMPS scales
 //! better at 2 ranks. [`awake`] runs a closure while every other worker of the current pool
 //! polls for work instead of sleeping, so each region starts on every thread at once.
 //!
@@ -17,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Polls in a row that find no work before a poller hands its thread back (see [`awake`]),
 /// per thread of the pool: at two threads about a hundred microseconds, longer than the gaps
-/// between a step's regions, so that in a run the hand-backs are rare (128 measured the same).
+/// between a step's regions, so that in a run the hand-backs are rare.
 const IDLE_POLLS: u32 = 1024;
 
 /// Runs `f` in the current rayon pool (installing into the global one when called from

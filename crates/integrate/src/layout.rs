@@ -15,8 +15,8 @@
 //! (`align_offset`, no unsafe code) and a clone, whose buffer lands elsewhere, moves its layout
 //! onto its own boundary before use.
 
-/// Stagger between consecutive arrays, in doubles (320 bytes; 192 and 448 measured the same
-/// within noise).
+/// Stagger between consecutive arrays, in doubles (320 bytes; `docs/performance-bounds.md`
+/// has the staggers measured).
 pub(crate) const STAGGER: usize = 40;
 /// The aliasing period, 4 KiB, in doubles.
 pub(crate) const PERIOD: usize = 512;
