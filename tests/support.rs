@@ -212,6 +212,22 @@ pub mod micelle {
     }
 }
 
+/// The fields every micelle system layout starts with (postcard writes nested tuples as their
+/// fields in order).
+fn system_head(sys: &network::micelle::MicelleSystem) -> impl serde::Serialize + '_ {
+    (
+        (
+            sys.box_lengths,
+            &sys.types,
+            &sys.x,
+            &sys.v,
+            sys.mass,
+            sys.kt,
+        ),
+        (&sys.like, &sys.cross, sys.shift, sys.table, sys.seed),
+    )
+}
+
 /// The postcard layout of `sys` in micelle system formats 1 and 2 (before the system carried
 /// its sampling and its thermostat and friction modes), to write the files of older builds.
 pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
@@ -232,19 +248,7 @@ pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
         ),
         (p.top_wall_velocity, p.layer_thickness, p.layers),
     );
-    let body = (
-        (
-            sys.box_lengths,
-            &sys.types,
-            &sys.x,
-            &sys.v,
-            sys.mass,
-            sys.kt,
-        ),
-        (&sys.like, &sys.cross, sys.shift, sys.table, sys.seed),
-        plan,
-        &sys.spec_toml,
-    );
+    let body = (system_head(sys), plan, &sys.spec_toml);
     postcard::to_allocvec(&body).expect("postcard")
 }
 
@@ -261,18 +265,7 @@ pub fn micelle_system_v4(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
         s.bond_cutoff,
         s.discard_steps,
     );
-    let body = (
-        (
-            sys.box_lengths,
-            &sys.types,
-            &sys.x,
-            &sys.v,
-            sys.mass,
-            sys.kt,
-        ),
-        (&sys.like, &sys.cross, sys.shift, sys.table, sys.seed),
-        (&sys.plan, sampling, &sys.spec_toml),
-    );
+    let body = (system_head(sys), (&sys.plan, sampling, &sys.spec_toml));
     postcard::to_allocvec(&body).expect("postcard")
 }
 

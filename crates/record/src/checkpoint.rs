@@ -101,38 +101,38 @@ mod legacy {
         list_builds: u64,
     }
 
-    /// A micelle checkpoint of format 3: the older system layout.
-    #[derive(Deserialize)]
-    pub struct MicelleCheckpointV3 {
-        system: SystemV2,
-        frame: MicelleFrame,
-        block: ProfileBlock,
-        list_reference: Vec<[f64; 3]>,
-        list_builds: u64,
+    /// A system of an older layout that upgrades to the current one.
+    pub trait OlderSystem {
+        /// The current layout.
+        fn upgrade(self) -> Result<network::micelle::MicelleSystem, String>;
     }
 
-    /// A micelle checkpoint of format 4: the system of format 4.
-    #[derive(Deserialize)]
-    pub struct MicelleCheckpointV4 {
-        system: network::micelle::legacy::SystemV4,
-        frame: MicelleFrame,
-        block: ProfileBlock,
-        list_reference: Vec<[f64; 3]>,
-        list_builds: u64,
-    }
-
-    impl MicelleCheckpointV4 {
-        /// The current layout, the system upgraded from its embedded spec.
-        pub fn upgrade(self) -> Result<MicelleCheckpoint, String> {
-            Ok(MicelleCheckpoint {
-                system: self.system.upgrade()?,
-                frame: self.frame,
-                block: self.block,
-                list_reference: self.list_reference,
-                list_builds: self.list_builds,
-            })
+    impl OlderSystem for SystemV2 {
+        fn upgrade(self) -> Result<network::micelle::MicelleSystem, String> {
+            SystemV2::upgrade(self)
         }
     }
+
+    impl OlderSystem for network::micelle::legacy::SystemV4 {
+        fn upgrade(self) -> Result<network::micelle::MicelleSystem, String> {
+            network::micelle::legacy::SystemV4::upgrade(self)
+        }
+    }
+
+    /// A micelle checkpoint of the current layout but for its system's.
+    #[derive(Deserialize)]
+    pub struct OlderSystemCheckpoint<S> {
+        system: S,
+        frame: MicelleFrame,
+        block: ProfileBlock,
+        list_reference: Vec<[f64; 3]>,
+        list_builds: u64,
+    }
+
+    /// A micelle checkpoint of format 3: the system of formats 1 and 2.
+    pub type MicelleCheckpointV3 = OlderSystemCheckpoint<SystemV2>;
+    /// A micelle checkpoint of format 4: the system of format 4.
+    pub type MicelleCheckpointV4 = OlderSystemCheckpoint<network::micelle::legacy::SystemV4>;
 
     /// A Hydra checkpoint of format 3: the network without its label.
     #[derive(Deserialize)]
@@ -183,7 +183,7 @@ mod legacy {
         }
     }
 
-    impl MicelleCheckpointV3 {
+    impl<S: OlderSystem> OlderSystemCheckpoint<S> {
         /// The current layout, the system upgraded from its embedded spec.
         pub fn upgrade(self) -> Result<MicelleCheckpoint, String> {
             Ok(MicelleCheckpoint {
