@@ -106,6 +106,7 @@ fn panels(input: &Path, readable_prefix: bool) -> Result<Vec<Panel>, String> {
     if is_json {
         return result_panels(input);
     }
+    crate::kind::refuse_other_model(input, "plot")?;
     let rec = record::reader::read(input).map_err(|e| e.to_string())?;
     refuse_damaged(&rec, input, Some(readable_prefix))?;
     if !rec.observables.is_empty() {

@@ -65,6 +65,19 @@ pub struct Input {
     pub model: Model,
 }
 
+/// Refuses a recording of a model other than Hydra and the micelles (one on the generic
+/// stages), naming it and what reads it, for a verb that measures or draws recordings.
+pub fn refuse_other_model(path: &Path, verb: &str) -> Result<(), String> {
+    match other_model(path) {
+        Some(kind) => Err(format!(
+            "{}: a recording of model `{kind}` (metadata `run.kind`), a model on the generic stages (crates/model) that somersault does not measure: `somersault {verb}` takes Hydra and micelle recordings; `somersault inspect {}` lists any recording, and the model's own program analyses it (e.g. `hanging-chain analyze` for `chain`)",
+            path.display(),
+            path.display()
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The `run.kind` of a recording that declares a model other than Hydra and the micelles.
 fn other_model(path: &Path) -> Option<String> {
     let mut bytes = Vec::new();
@@ -201,14 +214,7 @@ impl Input {
     pub fn recording(path: &Path, verb: &str) -> Result<Input, String> {
         let input = Input::detect(path)?;
         match input.stage {
-            Stage::Unknown if verb != "inspect" => match other_model(path) {
-                Some(kind) => Err(format!(
-                    "{}: a recording of model `{kind}` (metadata `run.kind`), a model on the generic stages (crates/model) that somersault does not measure: `somersault {verb}` takes Hydra and micelle recordings; `somersault inspect {}` lists any recording, and the model's own program analyses it (e.g. `hanging-chain analyze` for `chain`)",
-                    path.display(),
-                    path.display()
-                )),
-                None => Ok(input),
-            },
+            Stage::Unknown if verb != "inspect" => refuse_other_model(path, verb).map(|()| input),
             Stage::Recording | Stage::Unknown => Ok(input),
             _ => Err(input.refuse(
                 path,

@@ -572,3 +572,25 @@ fn a_damaged_or_foreign_system_file_is_refused_with_what_is_wrong() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_recording_of_another_model_is_named_by_every_verb_that_measures_or_draws() {
+    // a model on the generic stages (e.g. examples/hanging-chain) records `run.kind` = its own
+    let dir = tmp("other-model");
+    let meta = std::collections::BTreeMap::from([("kind".to_string(), "chain".to_string())]);
+    record::file::McapFile::create(&dir.join("c.mcap"), &[("run".into(), meta)], &[], 1.0)
+        .expect("create")
+        .finish("completed", 0, "")
+        .expect("finish");
+    for args in [
+        vec!["analyze", "c.mcap", "-o", "r.json"],
+        vec!["plot", "c.mcap", "-o", "p.svg"],
+        vec!["export", "xyz", "c.mcap", "-o", "c.extxyz"],
+    ] {
+        let args: Vec<&dyn AsRef<std::ffi::OsStr>> =
+            args.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>).collect();
+        refused(&dir, &args, &["c.mcap", "model `chain`", "somersault inspect"]);
+    }
+    // and inspect lists it
+    assert!(ok(&dir, &[&"inspect", &"c.mcap"]).contains("kind = chain"));
+}
