@@ -587,9 +587,15 @@ fn a_recording_of_another_model_is_named_by_every_verb_that_measures_or_draws() 
         vec!["plot", "c.mcap", "-o", "p.svg"],
         vec!["export", "xyz", "c.mcap", "-o", "c.extxyz"],
     ] {
-        let args: Vec<&dyn AsRef<std::ffi::OsStr>> =
-            args.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>).collect();
-        refused(&dir, &args, &["c.mcap", "model `chain`", "somersault inspect"]);
+        let args: Vec<&dyn AsRef<std::ffi::OsStr>> = args
+            .iter()
+            .map(|a| a as &dyn AsRef<std::ffi::OsStr>)
+            .collect();
+        refused(
+            &dir,
+            &args,
+            &["c.mcap", "model `chain`", "somersault inspect"],
+        );
     }
     // and inspect lists it
     assert!(ok(&dir, &[&"inspect", &"c.mcap"]).contains("kind = chain"));
