@@ -1,12 +1,41 @@
 //! A custom pipeline: build the default Hydra network from its spec with an override, add a
 //! force of our own (a steady sideways current pushing the body column), integrate, record an
-//! MCAP file and analyse it — each stage through a crate's public API.
+//! MCAP file and analyse it — each stage through a crate's public API, the stepping by the one
+//! generic runner (`model::run::run`) on a schedule of our own.
 //!
 //! Usage: `cargo run --release -p somersault-examples --bin custom-force -- OUT.mcap [CURRENT]`
 
 use integrate::Vec3;
 use integrate::force::Force;
+use model::run::Start;
+use model::schedule::{Operation, Schedule, Trigger};
+use network::Network;
+use runner::hydra::{Hydra, HydraSim};
 use trajectory::Sink;
+
+/// Where our schedule's operations write: the observables and states of a Hydra recording.
+struct Writers {
+    recorder: record::writer::Recorder,
+}
+
+impl model::run::Sink<Hydra> for Writers {
+    type Error = String;
+
+    fn fire(&mut self, op: Operation, net: &Network, sim: &HydraSim) -> Result<(), String> {
+        let state = &sim.sim.state;
+        let written = match op {
+            Operation::Observe => self.recorder.observables(&sim.observe(net)),
+            Operation::State => self.recorder.state(&trajectory::StateFrame {
+                step: state.step,
+                time: state.time,
+                x: state.x.clone(),
+                v: state.v.clone(),
+            }),
+            _ => Ok(()),
+        };
+        written.map_err(|e| e.to_string())
+    }
+}
 
 /// A uniform current along +y acting on every bead of the body column (not the shoulder):
 /// F = c ŷ per bead, V = −c y.
@@ -56,33 +85,35 @@ fn main() -> Result<(), String> {
         beads: body,
         strength,
     };
-    let mut sim = runner::assemble(&net, vec![Box::new(current)]);
-
-    // 3. integrate and record: observables every 200 steps, states every 2000
-    let mut recorder = record::writer::Recorder::create(&out, &record::hydra::header(&net, None))
-        .map_err(|e| e.to_string())?;
-    let observer = runner::observe::Observer::new(&net);
+    let sim = runner::assemble(&net, vec![Box::new(current)]);
     let steps = net.plan.steps;
-    for _ in 0..steps {
-        sim.step().map_err(|e| e.to_string())?;
-        let k = sim.state.step;
-        if k.is_multiple_of(200) || k == steps {
-            recorder
-                .observables(&observer.sample(&sim, &net.units))
-                .map_err(|e| e.to_string())?;
-        }
-        if k.is_multiple_of(2000) || k == steps {
-            recorder
-                .state(&trajectory::StateFrame {
-                    step: k,
-                    time: sim.state.time,
-                    x: sim.state.x.clone(),
-                    v: sim.state.v.clone(),
-                })
-                .map_err(|e| e.to_string())?;
-        }
-    }
-    let written = recorder
+    let mut sim = HydraSim::new(&net, sim, None, steps);
+
+    // 3. integrate and record through the generic runner: our own schedule (observables every
+    //    200 steps, states every 2000, both at the end too) into a sink of our own
+    let schedule = Schedule {
+        steps,
+        operations: vec![
+            (Operation::Observe, Trigger::every(200)),
+            (Operation::Observe, Trigger::At(steps)),
+            (Operation::State, Trigger::every(2000)),
+            (Operation::State, Trigger::At(steps)),
+        ],
+    };
+    let recorder = record::writer::Recorder::create(&out, &record::hydra::header(&net, None))
+        .map_err(|e| e.to_string())?;
+    let mut writers = Writers { recorder };
+    model::run::run::<Hydra, _>(
+        &net,
+        &mut sim,
+        &schedule,
+        &mut writers,
+        &|| false,
+        Start::Fire,
+    )
+    .map_err(|e| e.to_string())?;
+    let written = writers
+        .recorder
         .finish(&record::writer::RunStatus {
             outcome: "completed".into(),
             steps,

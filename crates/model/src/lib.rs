@@ -60,8 +60,9 @@ pub struct Blowup {
 /// A model: what the generic stages need to run, record, resume and hand it to its analysis.
 ///
 /// Life cycle: `initial_state(system)` (or a checkpoint's state) → `assemble` → `advance` in
-/// stretches between the operations' steps → `state` for checkpoints; `observe` and `positions`
-/// for the writers.
+/// stretches between the operations' steps, `check` where the schedule says → `state` for
+/// checkpoints; `observe` and `positions` for the generic writers (a model's own writers, its
+/// [`run::Sink`], read the simulation directly).
 pub trait Model {
     /// The `kind` the model's files declare (spec, built system, MCAP metadata, checkpoint).
     const KIND: &'static str;
@@ -73,19 +74,28 @@ pub trait Model {
     type State: Serialize + DeserializeOwned + Clone;
     /// A running simulation: the state and the integrator's working data.
     type Sim;
+    /// How advancing or checking fails (a blow-up, with the step).
+    type Error;
 
     /// The state a run starts from.
     fn initial_state(system: &Self::System) -> Self::State;
     /// A simulation of `system` from `state`.
     fn assemble(system: &Self::System, state: Self::State) -> Self::Sim;
     /// Advances `steps` steps, or stops at the first step whose state is not finite.
-    fn advance(sim: &mut Self::Sim, steps: u64) -> Result<(), Blowup>;
-    /// The current state.
-    fn state(sim: &Self::Sim) -> &Self::State;
-    /// The step and time of `state`.
-    fn clock(state: &Self::State) -> Clock;
-    /// When the operations fire and where the run ends: the built system's.
-    fn schedule(system: &Self::System) -> &schedule::Schedule;
+    fn advance(sim: &mut Self::Sim, steps: u64) -> Result<(), Self::Error>;
+    /// When an [`schedule::Operation::Check`] fires: whether the run is over (`Ok(true)`, e.g.
+    /// the state settled), or an error (a blow-up the stepping does not see). By default the
+    /// run goes on.
+    fn check(_system: &Self::System, _sim: &mut Self::Sim) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
+    /// The current state (for a checkpoint).
+    fn state(sim: &Self::Sim) -> Self::State;
+    /// The step and time of the simulation.
+    fn clock(sim: &Self::Sim) -> Clock;
+    /// When the operations fire and where the run ends, as the built system plans it (a
+    /// caller may add operations, e.g. checkpoints, before it runs).
+    fn schedule(system: &Self::System) -> schedule::Schedule;
     /// Names (with units in brackets) of the observables, in the order
     /// [`Model::observe`] writes them.
     fn observable_names(system: &Self::System) -> Vec<String>;

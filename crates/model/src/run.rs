@@ -1,94 +1,127 @@
 //! The one generic runner: any [`Model`] through its [`Schedule`], into a [`Sink`].
 //!
 //! Per step order, at every step s from the start state's to the schedule's end: the
-//! operations whose trigger fires at s, in the schedule's order (so a checkpoint listed after
-//! the writers holds a state whose records are already written); then the model advances to
-//! the next step where an operation fires or the run ends, in one stretch (which lets a model
-//! keep its threads busy between operations). A run that starts from a checkpoint at step s
-//! fires the operations of s again, so its file holds the trajectory from s on, as the
-//! uninterrupted run's does.
+//! operations whose trigger fires at s, in the schedule's order, each at most once (an
+//! operation listed with several triggers fires once if any fires; a checkpoint listed after
+//! the writers holds a state whose records are already written); a [`Operation::Check`] asks
+//! the model ([`Model::check`]) and may end the run; then, unless the run ends at s, the model
+//! advances to the next step where an operation fires or the run ends, in one stretch (which
+//! lets a model keep its threads busy between operations). A run that ends before the
+//! schedule's end (the model's check, or `stop`) first fires the end operations
+//! ([`Schedule::end_operations`]) that have not fired at that step.
+//!
+//! [`Start::Fire`] fires the operations of the start step (a fresh run records its first
+//! state; a generic resume rewrites the checkpoint's step, so that its file holds the
+//! trajectory from there on); [`Start::After`] begins after it (a resume whose file continues
+//! where the checkpointed records ended).
 
+use crate::Model;
 use crate::schedule::{Operation, Schedule};
-use crate::{Blowup, Clock, Model, Vec3};
 
-/// Where a run's records go.
+/// What the operations write to: a model's recorder. It is handed the simulation when an
+/// operation fires and reads from it what the operation records.
 pub trait Sink<M: Model> {
-    /// The observables at `clock`, in [`Model::observable_names`]'s order.
-    fn observables(&mut self, clock: Clock, values: &[f64]) -> Result<(), String>;
-    /// A scene frame at `clock`.
-    fn scene(&mut self, clock: Clock, x: &[Vec3]) -> Result<(), String>;
-    /// A checkpoint of `system` at `state`.
-    fn checkpoint(&mut self, system: &M::System, state: &M::State) -> Result<(), String>;
+    /// How writing fails.
+    type Error;
+    /// Operation `op` fired at the simulation's current step ([`Operation::Check`] is the
+    /// runner's and never reaches a sink).
+    fn fire(&mut self, op: Operation, system: &M::System, sim: &M::Sim) -> Result<(), Self::Error>;
 }
 
-/// How a run ended.
+/// How a run ended without an error.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// It reached the schedule's end.
     Completed,
-    /// `stop` asked it to end (at this step, after the step's operations).
+    /// The model's check ended it at this step (e.g. the state settled).
+    Finished(u64),
+    /// It was asked to stop; the last completed step.
     Stopped(u64),
+}
+
+/// Whether the operations of the start step fire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// They fire (a fresh run; a resume that rewrites the checkpoint's step).
+    Fire,
+    /// The run begins after the start step (a resume that continues a file).
+    After,
 }
 
 /// Why a run failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RunError {
-    /// The model's state stopped being finite.
+pub enum RunError<E, S> {
+    /// The model failed (a blow-up).
     #[error(transparent)]
-    Blowup(#[from] Blowup),
-    /// A sink could not write.
-    #[error("at step {step}: {message}")]
+    Model(E),
+    /// A sink failed at `step`.
+    #[error("at step {step}: {source}")]
     Sink {
-        /// The step whose records failed.
+        /// The step.
         step: u64,
         /// The sink's error.
-        message: String,
+        source: S,
     },
     /// The schedule is not valid.
     #[error("schedule: {0}")]
     Schedule(String),
 }
 
-/// Runs `sim` (of `system`) to the end of the system's schedule, firing its operations into
-/// `sink`; `stop` is asked after each step's operations whether to end early.
-pub fn run<M: Model>(
+/// Runs `sim` (of `system`) through `schedule` (the model's, [`Model::schedule`], or one made
+/// from it) into `sink`, from `start`, until the schedule's end, the model's check ends it, or
+/// `stop()` returns true (asked between stretches).
+pub fn run<M: Model, K: Sink<M>>(
     system: &M::System,
     sim: &mut M::Sim,
-    sink: &mut dyn Sink<M>,
+    schedule: &Schedule,
+    sink: &mut K,
     stop: &dyn Fn() -> bool,
-) -> Result<Outcome, RunError> {
-    let schedule: &Schedule = M::schedule(system);
+    start: Start,
+) -> Result<Outcome, RunError<M::Error, K::Error>> {
     schedule.check().map_err(RunError::Schedule)?;
-    let mut values = Vec::new();
+    let mut first = true;
     loop {
-        let clock = M::clock(M::state(sim));
-        let sink_err = |message: String| RunError::Sink {
-            step: clock.step,
-            message,
+        let step = M::clock(sim).step;
+        let mut fired = 0u8;
+        let fire = |op: Operation, sim: &M::Sim, sink: &mut K, fired: &mut u8| {
+            *fired |= op.bit();
+            sink.fire(op, system, sim)
+                .map_err(|source| RunError::Sink { step, source })
         };
-        for (op, trigger) in &schedule.operations {
-            if !trigger.fires(clock.step) {
-                continue;
-            }
-            match op {
-                Operation::Observe => {
-                    M::observe(system, sim, &mut values);
-                    sink.observables(clock, &values).map_err(sink_err)?;
+        if !(first && start == Start::After) {
+            for (op, trigger) in &schedule.operations {
+                if !trigger.fires(step) || fired & op.bit() != 0 {
+                    continue;
                 }
-                Operation::Scene => sink.scene(clock, M::positions(sim)).map_err(sink_err)?,
-                Operation::Checkpoint => {
-                    sink.checkpoint(system, M::state(sim)).map_err(sink_err)?
+                if *op == Operation::Check {
+                    fired |= op.bit();
+                    if M::check(system, sim).map_err(RunError::Model)? {
+                        for end in schedule.end_operations() {
+                            if fired & end.bit() == 0 {
+                                fire(end, sim, sink, &mut fired)?;
+                            }
+                        }
+                        return Ok(Outcome::Finished(step));
+                    }
+                    continue;
                 }
+                fire(*op, sim, sink, &mut fired)?;
             }
         }
-        if clock.step >= schedule.steps {
+        first = false;
+        if step >= schedule.steps {
             return Ok(Outcome::Completed);
         }
         if stop() {
-            return Ok(Outcome::Stopped(clock.step));
+            for end in schedule.end_operations() {
+                if fired & end.bit() == 0 {
+                    fire(end, sim, sink, &mut fired)?;
+                }
+            }
+            return Ok(Outcome::Stopped(step));
         }
-        let next = schedule.next_stop(clock.step);
-        M::advance(sim, next - clock.step)?;
+        let next = schedule.next_stop(step);
+        M::advance(sim, next - step).map_err(RunError::Model)?;
     }
 }
 
@@ -115,5 +148,27 @@ mod tests {
         assert_eq!(Trigger::At(7).next_after(3), Some(7));
         assert_eq!(Trigger::At(7).next_after(7), None);
         assert_eq!(Trigger::every(4).next_after(0), Some(4));
+        // a window: its own steps only, and next_after walks them
+        let w = Trigger::Window {
+            period: 3,
+            from: 4,
+            until: 13,
+        };
+        let fired: Vec<u64> = (0..20).filter(|&s| w.fires(s)).collect();
+        assert_eq!(fired, [6, 9, 12]);
+        let (mut s, mut walked) = (0, Vec::new());
+        while let Some(n) = w.next_after(s) {
+            walked.push(n);
+            s = n;
+        }
+        assert_eq!(walked, fired);
+        let from_zero = Trigger::Window {
+            period: 5,
+            from: 0,
+            until: u64::MAX,
+        };
+        assert!(from_zero.fires(0));
+        assert_eq!(from_zero.next_after(0), Some(5));
+        assert_eq!(from_zero.next_after(u64::MAX - 1), None);
     }
 }

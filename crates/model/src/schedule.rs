@@ -1,5 +1,10 @@
-//! Operations and their triggers: when a run writes observables, scene frames and
-//! checkpoints, and where it ends. Plain data, carried by a built system.
+//! Operations and their triggers: when a run writes observables, scene frames, states and
+//! checkpoints, when the model checks itself, and where the run ends. Plain data, carried by a
+//! built system (or made from it by the model).
+//!
+//! The operations whose trigger includes `At(steps)` (the end of the schedule) are the run's
+//! *end operations*: a run that ends earlier — the model's check says it is over, or it is
+//! asked to stop — fires them at the step where it ends, so its file ends with that state.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,6 +17,19 @@ pub enum Operation {
     Scene,
     /// Write a checkpoint (system and state) that `resume` continues from.
     Checkpoint,
+    /// Write the full state (positions, velocities) as a trajectory frame.
+    State,
+    /// Let the model check its state ([`crate::Model::check`]): a blow-up, or the run is over.
+    Check,
+    /// Report progress (no record).
+    Progress,
+}
+
+impl Operation {
+    /// A bit of its own, for the runner's "fired at this step" set.
+    pub(crate) fn bit(self) -> u8 {
+        1 << (self as u8)
+    }
 }
 
 /// When an operation fires.
@@ -26,6 +44,16 @@ pub enum Trigger {
     },
     /// Once, at this step.
     At(u64),
+    /// At every step s with `from` ≤ s < `until` and s mod `period` = 0 (`period` ≥ 1): a
+    /// cadence that holds for one phase of a run.
+    Window {
+        /// Steps between firings.
+        period: u64,
+        /// First step of the window.
+        from: u64,
+        /// First step after it.
+        until: u64,
+    },
 }
 
 impl Trigger {
@@ -39,6 +67,11 @@ impl Trigger {
         match *self {
             Self::Periodic { period, phase } => step % period.max(1) == phase % period.max(1),
             Self::At(s) => s == step,
+            Self::Window {
+                period,
+                from,
+                until,
+            } => (from..until).contains(&step) && step.is_multiple_of(period.max(1)),
         }
     }
 
@@ -51,6 +84,16 @@ impl Trigger {
                 Some(if next > step { next } else { next + p })
             }
             Self::At(s) => (s > step).then_some(s),
+            Self::Window {
+                period,
+                from,
+                until,
+            } => {
+                let p = period.max(1);
+                let at = step.max(from.saturating_sub(1));
+                let next = (at / p).checked_add(1)?.checked_mul(p)?;
+                (next < until).then_some(next)
+            }
         }
     }
 }
@@ -73,10 +116,18 @@ impl Schedule {
             .fold(self.steps, u64::min)
     }
 
+    /// The end operations (see the module doc), in order.
+    pub fn end_operations(&self) -> impl Iterator<Item = Operation> + '_ {
+        self.operations
+            .iter()
+            .filter(|(_, t)| *t == Trigger::At(self.steps))
+            .map(|(op, _)| *op)
+    }
+
     /// Checks the schedule; an error names the field and what is allowed.
     pub fn check(&self) -> Result<(), String> {
         for (k, (op, t)) in self.operations.iter().enumerate() {
-            if let Trigger::Periodic { period: 0, .. } = t {
+            if let Trigger::Periodic { period: 0, .. } | Trigger::Window { period: 0, .. } = t {
                 return Err(format!(
                     "operations[{k}] ({op:?}): period 0; a period is a whole number of steps ≥ 1"
                 ));

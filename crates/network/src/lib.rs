@@ -14,6 +14,7 @@ pub mod file;
 pub mod frame;
 pub mod legacy;
 pub mod micelle;
+pub mod scene;
 
 use serde::{Deserialize, Serialize};
 

@@ -1,9 +1,7 @@
 //! What a Hydra run records besides its frames: its topics and schema names, metadata,
 //! attachments and the scene style.
 
-use crate::scene::SceneStyle;
 use crate::writer::RunHeader;
-use network::{Network, Region};
 use std::collections::BTreeMap;
 
 /// Topic of Hydra's full-precision states.
@@ -20,44 +18,7 @@ pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// needs nothing but the recording.
 pub const NETWORK_ATTACHMENT: &str = "network.bin";
 
-/// Bead colours: shoulder, body, anchored head ring, basal ring (RGBA).
-pub const SHOULDER: [f64; 4] = [0.95, 0.55, 0.15, 1.0];
-/// Body bead colour.
-pub const BODY: [f64; 4] = [0.15, 0.6, 0.7, 1.0];
-/// Anchored bead colour.
-pub const ANCHORED: [f64; 4] = [0.5, 0.5, 0.5, 1.0];
-/// Basal-tip bead colour.
-pub const BASAL: [f64; 4] = [0.85, 0.15, 0.2, 1.0];
-
-/// How the scene draws this network.
-pub fn scene_style(net: &Network) -> SceneStyle {
-    let basal = net.basal_ring();
-    let colours = (0..net.bead_count())
-        .map(|b| {
-            if net.anchored[b] {
-                ANCHORED
-            } else if basal.contains(&b) {
-                BASAL
-            } else if net.region_of(b) == Region::Shoulder {
-                SHOULDER
-            } else {
-                BODY
-            }
-        })
-        .collect();
-    SceneStyle {
-        entity: "hydra".into(),
-        pairs: net.springs.iter().map(|s| [s.i, s.j]).collect(),
-        colours,
-        bead_diameter: 0.5
-            * net
-                .report
-                .radius
-                .min(net.report.length / f64::from(net.rings.max(2) - 1)),
-        floor_height: net.floor.map(|f| f.height),
-        floor_half_width: 0.75 * net.report.length,
-    }
-}
+pub use network::scene::{ANCHORED, BASAL, BODY, SHOULDER, scene_style};
 
 /// The metadata and attachments recorded with every run.
 pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {

@@ -12,6 +12,7 @@
 use crate::file::McapFile;
 use crate::{RecordError, scene};
 use model::run::Sink;
+use model::schedule::Operation;
 use model::{Clock, Model, SceneStyle, Vec3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -46,6 +47,7 @@ pub struct ModelRecorder<M: Model> {
     sequence: [u32; 2],
     checkpoint: Option<PathBuf>,
     buffer: Vec<u8>,
+    values: Vec<f64>,
     _model: std::marker::PhantomData<M>,
 }
 
@@ -96,6 +98,7 @@ impl<M: Model> ModelRecorder<M> {
             sequence: [0; 2],
             checkpoint,
             buffer: Vec::new(),
+            values: Vec::new(),
             _model: std::marker::PhantomData,
         })
     }
@@ -120,7 +123,7 @@ fn observables_schema(names: &[String]) -> String {
     serde_json::json!({ "type": "object", "properties": props }).to_string()
 }
 
-impl<M: Model> Sink<M> for ModelRecorder<M> {
+impl<M: Model> ModelRecorder<M> {
     fn observables(&mut self, clock: Clock, values: &[f64]) -> Result<(), String> {
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
             return Err(format!(
@@ -153,12 +156,33 @@ impl<M: Model> Sink<M> for ModelRecorder<M> {
         self.sequence[1] += 1;
         Ok(())
     }
+}
 
-    fn checkpoint(&mut self, system: &M::System, state: &M::State) -> Result<(), String> {
-        let Some(path) = &self.checkpoint else {
-            return Ok(());
-        };
-        write_checkpoint::<M>(path, system, state).map_err(|e| e.to_string())
+/// The generic writers: observables (`/KIND/observables`), the scene (`/KIND/scene`) and
+/// checkpoints; a generic recording has no state channel, so [`Operation::State`] and
+/// [`Operation::Progress`] write nothing.
+impl<M: Model> Sink<M> for ModelRecorder<M> {
+    type Error = String;
+
+    fn fire(&mut self, op: Operation, system: &M::System, sim: &M::Sim) -> Result<(), String> {
+        let clock = M::clock(sim);
+        match op {
+            Operation::Observe => {
+                let mut values = std::mem::take(&mut self.values);
+                M::observe(system, sim, &mut values);
+                let written = self.observables(clock, &values);
+                self.values = values;
+                written
+            }
+            Operation::Scene => self.scene(clock, M::positions(sim)),
+            Operation::Checkpoint => match &self.checkpoint {
+                Some(path) => {
+                    write_checkpoint::<M>(path, system, &M::state(sim)).map_err(|e| e.to_string())
+                }
+                None => Ok(()),
+            },
+            Operation::State | Operation::Progress | Operation::Check => Ok(()),
+        }
     }
 }
 

@@ -1,18 +1,21 @@
 //! Runs a [`network::Network`]: the glue between the built model, the engine and the writers.
 //!
 //! [`assemble`] turns the network into an [`integrate::Simulation`] (springs, effective
-//! gravity, floor; damped Verlet with the network's drag and anchors). [`run`] then steps it,
-//! and on its triggers (every `state_every`, `observables_every`, `scene_every` steps, and at
-//! step 0 and the last step) hands frames to a [`trajectory::Sink`]. [`resume`] continues from
-//! a [`Checkpoint`] so that the trajectory is bit-identical to an uninterrupted one.
+//! gravity, floor; damped Verlet with the network's drag and anchors). [`run`] then steps it
+//! through the generic runner ([`model::run::run`], the Hydra model of [`hydra`]) on the
+//! network's plan (every `state_every`, `observables_every`, `scene_every` steps, and at step 0
+//! and the last step) and hands frames to a [`trajectory::Sink`]. [`resume`] continues from a
+//! [`Checkpoint`] so that the trajectory is bit-identical to an uninterrupted one.
 //!
 //! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
 
+pub mod hydra;
 pub mod micelle;
 pub mod observe;
 pub mod stretch;
 pub mod trial;
 
+use hydra::{Hydra, HydraSim, HydraState};
 use integrate::dissipation::{AxialDrag, Dashpot, Dissipation};
 use integrate::floor::WcaFloor;
 use integrate::force::{Force, ForceSet};
@@ -20,8 +23,9 @@ use integrate::gravity::ConstantForce;
 use integrate::springs::HarmonicSprings;
 use integrate::verlet::DampedVerlet;
 use integrate::{BlowUp, Simulation, State};
+use model::run::{Outcome, Start};
+use model::schedule::Operation;
 use network::{Network, Region};
-use observe::Observer;
 pub use trajectory::Checkpoint;
 use trajectory::{Sink, StateFrame};
 
@@ -173,7 +177,8 @@ pub fn run<S: Sink>(
     if net.plan.relax_steps > 0 {
         relax(net, &mut sim, net.plan.relax_steps)?;
     }
-    drive(net, sim, None, sink, options, progress)
+    let sim = HydraSim::new(net, sim, None, net.plan.steps);
+    drive(net, sim, Start::Fire, sink, options, progress)
 }
 
 /// Continues a run from a checkpoint: the states, observables and scene frames it hands to
@@ -185,180 +190,146 @@ pub fn resume<S: Sink>(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<RunOutcome, RunError> {
     let net = &checkpoint.network;
-    let state = State {
+    let state = HydraState {
         x: checkpoint.x.clone(),
         v: checkpoint.v.clone(),
         step: checkpoint.step,
         time: checkpoint.time,
+        f_prev: checkpoint.f_prev.clone(),
+        slow_since: checkpoint.slow_since,
     };
-    let mut sim = assemble(net, Vec::new());
-    sim.state = state;
-    sim.integrator
-        .prime_with_previous(&sim.state, &mut sim.forces, &checkpoint.f_prev);
-    drive(
-        net,
-        sim,
-        Some(checkpoint.slow_since),
-        sink,
-        options,
-        progress,
-    )
+    let sim = <Hydra as model::Model>::assemble(net, state);
+    drive(net, sim, Start::After, sink, options, progress)
 }
 
-/// The stepping loop shared by [`run`] and [`resume`].
+/// [`run`] and [`resume`]: the Hydra model through the generic runner, on the network's plan
+/// ([`hydra::schedule`]) and the options, into `sink`.
 fn drive<S: Sink>(
     net: &Network,
-    mut sim: Simulation,
-    slow_since: Option<Option<u64>>,
+    mut sim: HydraSim,
+    start: Start,
     sink: &mut S,
     options: &RunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<RunOutcome, RunError> {
-    let observer = Observer::new(net);
-    let total = options.steps.unwrap_or(net.plan.steps);
-    let plan = &net.plan;
-    let sink_err = |step: u64| {
-        move |e: S::Error| RunError::Sink {
+    let end = options.steps.unwrap_or(net.plan.steps);
+    sim.end = end;
+    let checkpoint = options.checkpoint.as_ref();
+    let schedule = hydra::schedule(net, end, checkpoint.map_or(0, |(every, _)| *every));
+    let stop = || {
+        options
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+    };
+    let mut writers = Writers {
+        sink,
+        checkpoint: checkpoint.map(|(_, save)| &**save),
+        progress,
+        end,
+    };
+    let outcome = model::run::run::<Hydra, _>(net, &mut sim, &schedule, &mut writers, &stop, start)
+        .map_err(|e| match e {
+            model::run::RunError::Model(blow_up) => RunError::BlowUp(blow_up),
+            model::run::RunError::Sink { source, .. } => source,
+            model::run::RunError::Schedule(message) => RunError::Sink {
+                step: sim.sim.state.step,
+                source: message.into(),
+            },
+        })?;
+    let state = sim.sim.state;
+    match outcome {
+        Outcome::Completed => Ok(RunOutcome {
+            steps: state.step,
+            state,
+            settled_at: None,
+        }),
+        Outcome::Finished(k) => Ok(RunOutcome {
+            steps: k,
+            state,
+            settled_at: Some(k),
+        }),
+        Outcome::Stopped(step) => Err(RunError::Interrupted {
+            step,
+            time: state.time,
+        }),
+    }
+}
+
+/// The Hydra writers of the generic runner's operations: a [`trajectory::Sink`] for the
+/// observables, scene and state frames, the options' checkpoint function, the progress
+/// callback.
+struct Writers<'a, S: Sink> {
+    sink: &'a mut S,
+    checkpoint: Option<&'a CheckpointFn>,
+    progress: &'a mut dyn FnMut(u64, u64),
+    end: u64,
+}
+
+impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
+    type Error = RunError;
+
+    fn fire(&mut self, op: Operation, net: &Network, sim: &HydraSim) -> Result<(), RunError> {
+        let state = &sim.sim.state;
+        let step = state.step;
+        let sink_err = |e: S::Error| RunError::Sink {
             step,
             source: Box::new(e),
-        }
-    };
-    let report_every = (total / 100).max(1);
-    let check_every = 100;
-    let emit = |sim: &Simulation, sink: &mut S, force_all: bool| -> Result<(), RunError> {
-        let step = sim.state.step;
-        let (state_every, observables_every, scene_every) = plan.cadence(step);
-        if force_all || step.is_multiple_of(observables_every) {
-            let sample = observer.sample(sim, &net.units);
-            // a finite state whose energies or forces overflow f64 is a blow-up too: nothing
-            // measured from it means anything, and the recording stays readable
-            if let Some((name, value)) = sample.first_non_finite() {
-                return Err(RunError::BlowUp(BlowUp {
-                    step,
-                    time: sim.state.time,
-                    bead: None,
-                    cause: format!(
-                        "the observable {name} is {value} (not a finite number) while every position and velocity is finite: energies or forces overflow f64, so the stiffnesses or units are far outside any physical range"
-                    ),
-                }));
-            }
-            sink.observables(&sample).map_err(sink_err(step))?;
-        }
-        if force_all || step.is_multiple_of(scene_every) {
-            sink.scene(sim.state.time, &sim.state.x)
-                .map_err(sink_err(step))?;
-        }
-        if force_all || step.is_multiple_of(state_every) {
-            let frame = StateFrame {
-                step,
-                time: sim.state.time,
-                x: sim.state.x.clone(),
-                v: sim.state.v.clone(),
-            };
-            sink.state(&frame).map_err(sink_err(step))?;
-        }
-        Ok(())
-    };
-    // a fresh run records its first state; a resumed one starts after the checkpoint's state
-    let resumed = slow_since.is_some();
-    if !resumed {
-        emit(&sim, sink, true)?;
-    }
-    let settle2 = plan.settle_speed * plan.settle_speed;
-    let mut slow_since: Option<u64> = slow_since.flatten();
-    while sim.state.step < total {
-        // every step up to the next one at which anything below fires, in one stretch (the
-        // integrator fuses the steps of a stretch; the states are the same bits)
-        let at = sim.state.step;
-        let (state_every, observables_every, scene_every) = plan.cadence(at);
-        let checkpoint_every = options.checkpoint.as_ref().map_or(0, |(every, _)| *every);
-        let mut next = total;
-        for every in [
-            check_every,
-            report_every,
-            state_every,
-            observables_every,
-            scene_every,
-            checkpoint_every,
-        ] {
-            if let Some(whole) = at.checked_div(every) {
-                next = next.min((whole + 1) * every);
-            }
-        }
-        if at < plan.early_until_step {
-            next = next.min(plan.early_until_step);
-        }
-        sim.advance_to(next)?;
-        let k = sim.state.step;
-        if k.is_multiple_of(check_every) {
-            sim.check_bounds()?;
-            if plan.settle_speed > 0.0 {
-                let fastest = sim
-                    .state
-                    .v
-                    .iter()
-                    .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-                    .fold(0.0, f64::max);
-                if fastest < settle2 {
-                    let since = *slow_since.get_or_insert(k);
-                    if k - since >= plan.settle_steps && k < total {
-                        emit(&sim, sink, true)?;
-                        return Ok(RunOutcome {
-                            state: sim.state.clone(),
-                            steps: k,
-                            settled_at: Some(k),
-                        });
-                    }
-                } else {
-                    slow_since = None;
+        };
+        match op {
+            Operation::Observe => {
+                let sample = sim.observe(net);
+                // a finite state whose energies or forces overflow f64 is a blow-up too:
+                // nothing measured from it means anything, and the recording stays readable
+                if let Some((name, value)) = sample.first_non_finite() {
+                    return Err(RunError::BlowUp(BlowUp {
+                        step,
+                        time: state.time,
+                        bead: None,
+                        cause: format!(
+                            "the observable {name} is {value} (not a finite number) while every position and velocity is finite: energies or forces overflow f64, so the stiffnesses or units are far outside any physical range"
+                        ),
+                    }));
                 }
+                self.sink.observables(&sample).map_err(sink_err)
             }
-            if options
-                .stop
-                .as_ref()
-                .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
-            {
-                // hand the last state over so the file ends with it, then stop
-                emit(&sim, sink, true)?;
-                return Err(RunError::Interrupted {
-                    step: sim.state.step,
-                    time: sim.state.time,
-                });
+            Operation::Scene => self.sink.scene(state.time, &state.x).map_err(sink_err),
+            Operation::State => {
+                let frame = StateFrame {
+                    step,
+                    time: state.time,
+                    x: state.x.clone(),
+                    v: state.v.clone(),
+                };
+                self.sink.state(&frame).map_err(sink_err)
             }
-        }
-        emit(&sim, sink, k == total)?;
-        // a run stopped before the plan's end (`RunOptions::steps`) also leaves a checkpoint at
-        // its last step, so that `resume` can continue it
-        let cut_short = k == total && total < plan.steps;
-        if let Some((every, save)) = options.checkpoint.as_ref()
-            && *every > 0
-            && ((k.is_multiple_of(*every) && k < total) || cut_short)
-        {
-            let cp = Checkpoint {
-                network: net.clone(),
-                step: k,
-                time: sim.state.time,
-                x: sim.state.x.clone(),
-                v: sim.state.v.clone(),
-                f_prev: sim.integrator.previous_forces().to_vec(),
-                slow_since,
-            };
-            save(&cp).map_err(|source| RunError::Sink { step: k, source })?;
-        }
-        if k.is_multiple_of(report_every) {
-            progress(k, total);
+            Operation::Checkpoint => {
+                let Some(save) = self.checkpoint else {
+                    return Ok(());
+                };
+                let cp = Checkpoint {
+                    network: net.clone(),
+                    step,
+                    time: state.time,
+                    x: state.x.clone(),
+                    v: state.v.clone(),
+                    f_prev: sim.sim.integrator.previous_forces().to_vec(),
+                    slow_since: sim.slow_since(),
+                };
+                save(&cp).map_err(|source| RunError::Sink { step, source })
+            }
+            Operation::Progress => {
+                (self.progress)(step, self.end);
+                Ok(())
+            }
+            Operation::Check => Ok(()),
         }
     }
-    Ok(RunOutcome {
-        state: sim.state.clone(),
-        steps: sim.state.step,
-        settled_at: None,
-    })
 }
 
 /// Relaxes the pose with the basal ring held as well as the anchors, then zeroes velocities
 /// and restarts the clock: "both ends held until the basal ring is released at t = 0".
-fn relax(net: &Network, sim: &mut Simulation, steps: u64) -> Result<(), BlowUp> {
+pub(crate) fn relax(net: &Network, sim: &mut Simulation, steps: u64) -> Result<(), BlowUp> {
     let mut held = net.anchored.clone();
     for b in net.basal_ring() {
         held[b] = true;

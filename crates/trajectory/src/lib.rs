@@ -77,6 +77,12 @@ impl Observables {
     /// The first observable that is not a finite number, with its value: a state that is
     /// finite can still overflow f64 in its energies or forces (stiffnesses far out of range).
     pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        self.fields().into_iter().find(|(_, v)| !v.is_finite())
+    }
+
+    /// Every observable but the step, by name, in the order of the struct (vectors by
+    /// component).
+    pub fn fields(&self) -> [(&'static str, f64); 22] {
         let [svx, svy, svz] = self.shoulder_velocity;
         let [bvx, bvy, bvz] = self.basal_velocity;
         [
@@ -103,8 +109,6 @@ impl Observables {
             ("drag_power", self.drag_power),
             ("dashpot_power", self.dashpot_power),
         ]
-        .into_iter()
-        .find(|(_, v)| !v.is_finite())
     }
 }
 

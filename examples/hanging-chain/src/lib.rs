@@ -183,6 +183,7 @@ impl Model for HangingChain {
     type System = Chain;
     type State = ChainState;
     type Sim = ChainSim;
+    type Error = Blowup;
 
     fn initial_state(c: &Chain) -> ChainState {
         let c = &c.params;
@@ -237,16 +238,16 @@ impl Model for HangingChain {
         Ok(())
     }
 
-    fn state(sim: &ChainSim) -> &ChainState {
-        &sim.state
+    fn state(sim: &ChainSim) -> ChainState {
+        sim.state.clone()
     }
 
-    fn clock(state: &ChainState) -> Clock {
-        state.clock
+    fn clock(sim: &ChainSim) -> Clock {
+        sim.state.clock
     }
 
-    fn schedule(c: &Chain) -> &Schedule {
-        &c.schedule
+    fn schedule(c: &Chain) -> Schedule {
+        c.schedule.clone()
     }
 
     fn observable_names(_: &Chain) -> Vec<String> {

@@ -77,8 +77,12 @@ fn record(
         record::model::ModelRecorder::<HangingChain>::create(out, system, &run, checkpoint)
             .map_err(|e| e.to_string())?;
     let mut sim = HangingChain::assemble(system, state);
-    let outcome = model::run::run::<HangingChain>(system, &mut sim, &mut rec, &|| false);
-    let step = HangingChain::clock(HangingChain::state(&sim)).step;
+    let schedule = HangingChain::schedule(system);
+    // a resume rewrites the checkpoint's step, so that its file holds the run from there on
+    let start = model::run::Start::Fire;
+    let outcome =
+        model::run::run::<HangingChain, _>(system, &mut sim, &schedule, &mut rec, &|| false, start);
+    let step = HangingChain::clock(&sim).step;
     match outcome {
         Ok(_) => rec
             .finish("completed", step, "")

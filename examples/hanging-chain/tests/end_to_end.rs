@@ -33,8 +33,12 @@ fn record(
     )
     .expect("recorder");
     let mut sim = HangingChain::assemble(system, state);
-    let outcome = model::run::run::<HangingChain>(system, &mut sim, &mut rec, stop).expect("run");
-    let step = HangingChain::clock(HangingChain::state(&sim)).step;
+    let schedule = HangingChain::schedule(system);
+    let start = model::run::Start::Fire;
+    let outcome =
+        model::run::run::<HangingChain, _>(system, &mut sim, &schedule, &mut rec, stop, start)
+            .expect("run");
+    let step = HangingChain::clock(&sim).step;
     rec.finish(&format!("{outcome:?}"), step, "")
         .expect("finish");
 }
@@ -134,6 +138,7 @@ fn bad_input_is_refused_by_name() {
         type System = hanging_chain::Chain;
         type State = hanging_chain::ChainState;
         type Sim = hanging_chain::ChainSim;
+        type Error = model::Blowup;
         fn initial_state(s: &Self::System) -> Self::State {
             HangingChain::initial_state(s)
         }
@@ -143,14 +148,14 @@ fn bad_input_is_refused_by_name() {
         fn advance(sim: &mut Self::Sim, n: u64) -> Result<(), model::Blowup> {
             HangingChain::advance(sim, n)
         }
-        fn state(sim: &Self::Sim) -> &Self::State {
+        fn state(sim: &Self::Sim) -> Self::State {
             HangingChain::state(sim)
         }
-        fn clock(st: &Self::State) -> model::Clock {
-            st.clock
+        fn clock(sim: &Self::Sim) -> model::Clock {
+            HangingChain::clock(sim)
         }
-        fn schedule(s: &Self::System) -> &model::schedule::Schedule {
-            &s.schedule
+        fn schedule(s: &Self::System) -> model::schedule::Schedule {
+            s.schedule.clone()
         }
         fn observable_names(s: &Self::System) -> Vec<String> {
             HangingChain::observable_names(s)
