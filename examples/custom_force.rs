@@ -21,7 +21,7 @@ struct Writers {
 impl model::run::Sink<Hydra> for Writers {
     type Error = String;
 
-    fn fire(&mut self, op: Operation, net: &Network, sim: &HydraSim) -> Result<(), String> {
+    fn fire(&mut self, op: Operation, net: &Network, sim: &mut HydraSim) -> Result<(), String> {
         let state = &sim.sim.state;
         let written = match op {
             Operation::Observe => self.recorder.observables(&sim.observe(net)),

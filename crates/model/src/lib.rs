@@ -89,6 +89,12 @@ pub trait Model {
     fn check(_system: &Self::System, _sim: &mut Self::Sim) -> Result<bool, Self::Error> {
         Ok(false)
     }
+    /// When an [`schedule::Operation::Measure`]`(k)` fires: take measurement k into the
+    /// simulation's accumulators. By default there are none.
+    fn measure(_system: &Self::System, _sim: &mut Self::Sim, _k: u8) {}
+    /// When an [`schedule::Operation::Phase`] fires: change the configuration as the system
+    /// plans it for this step. By default a model has one phase.
+    fn phase(_system: &Self::System, _sim: &mut Self::Sim) {}
     /// The current state (for a checkpoint).
     fn state(sim: &Self::Sim) -> Self::State;
     /// The step and time of the simulation.
@@ -99,8 +105,9 @@ pub trait Model {
     /// Names (with units in brackets) of the observables, in the order
     /// [`Model::observe`] writes them.
     fn observable_names(system: &Self::System) -> Vec<String>;
-    /// The observables of the current state into `out` (cleared first).
-    fn observe(system: &Self::System, sim: &Self::Sim, out: &mut Vec<f64>);
+    /// The observables of the current state into `out` (cleared first); a model whose
+    /// observables average its measurements since the last ones restarts those averages.
+    fn observe(system: &Self::System, sim: &mut Self::Sim, out: &mut Vec<f64>);
     /// The bead positions the scene draws.
     fn positions(sim: &Self::Sim) -> &[Vec3];
     /// How the scene draws them.

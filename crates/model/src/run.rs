@@ -10,10 +10,15 @@
 //! schedule's end (the model's check, or `stop`) first fires the end operations
 //! ([`Schedule::end_operations`]) that have not fired at that step.
 //!
+//! A model's own operations ([`Operation::Check`], [`Operation::Measure`],
+//! [`Operation::Phase`]) go to the model, the others to the sink; when the model fails (a
+//! blow-up in a stretch or a check), the sink is told ([`Sink::failed`]) before the error is
+//! returned.
+//!
 //! [`Start::Fire`] fires the operations of the start step (a fresh run records its first
 //! state; a generic resume rewrites the checkpoint's step, so that its file holds the
 //! trajectory from there on); [`Start::After`] begins after it (a resume whose file continues
-//! where the checkpointed records ended).
+//! where the checkpointed records ended); a phase change at the start step still happens.
 
 use crate::Model;
 use crate::schedule::{Operation, Schedule};
@@ -23,9 +28,18 @@ use crate::schedule::{Operation, Schedule};
 pub trait Sink<M: Model> {
     /// How writing fails.
     type Error;
-    /// Operation `op` fired at the simulation's current step ([`Operation::Check`] is the
-    /// runner's and never reaches a sink).
-    fn fire(&mut self, op: Operation, system: &M::System, sim: &M::Sim) -> Result<(), Self::Error>;
+    /// Operation `op` fired at the simulation's current step ([`Operation::Check`],
+    /// [`Operation::Measure`] and [`Operation::Phase`] are the model's and never reach a sink).
+    fn fire(
+        &mut self,
+        op: Operation,
+        system: &M::System,
+        sim: &mut M::Sim,
+    ) -> Result<(), Self::Error>;
+
+    /// The model failed (its error is what the run returns): the sink's last chance to record
+    /// what led to it. By default nothing.
+    fn failed(&mut self, _system: &M::System, _sim: &mut M::Sim) {}
 }
 
 /// How a run ended without an error.
@@ -82,20 +96,40 @@ pub fn run<M: Model, K: Sink<M>>(
     let mut first = true;
     loop {
         let step = M::clock(sim).step;
-        let mut fired = 0u8;
-        let fire = |op: Operation, sim: &M::Sim, sink: &mut K, fired: &mut u8| {
+        let at_end = step >= schedule.steps;
+        let mut fired = 0u32;
+        let fire = |op: Operation, sim: &mut M::Sim, sink: &mut K, fired: &mut u32| {
             *fired |= op.bit();
             sink.fire(op, system, sim)
                 .map_err(|source| RunError::Sink { step, source })
         };
-        if !(first && start == Start::After) {
-            for (op, trigger) in &schedule.operations {
-                if !trigger.fires(step) || fired & op.bit() != 0 {
-                    continue;
-                }
-                if *op == Operation::Check {
+        let skip_writers = first && start == Start::After;
+        for (op, trigger) in &schedule.operations {
+            if !trigger.fires(step) || fired & op.bit() != 0 {
+                continue;
+            }
+            match op {
+                Operation::Phase => {
                     fired |= op.bit();
-                    if M::check(system, sim).map_err(RunError::Model)? {
+                    if !at_end {
+                        M::phase(system, sim);
+                    }
+                }
+                _ if skip_writers => {}
+                Operation::Measure(k) => {
+                    fired |= op.bit();
+                    M::measure(system, sim, *k);
+                }
+                Operation::Check => {
+                    fired |= op.bit();
+                    let over = match M::check(system, sim) {
+                        Ok(over) => over,
+                        Err(e) => {
+                            sink.failed(system, sim);
+                            return Err(RunError::Model(e));
+                        }
+                    };
+                    if over {
                         for end in schedule.end_operations() {
                             if fired & end.bit() == 0 {
                                 fire(end, sim, sink, &mut fired)?;
@@ -103,13 +137,12 @@ pub fn run<M: Model, K: Sink<M>>(
                         }
                         return Ok(Outcome::Finished(step));
                     }
-                    continue;
                 }
-                fire(*op, sim, sink, &mut fired)?;
+                _ => fire(*op, sim, sink, &mut fired)?,
             }
         }
         first = false;
-        if step >= schedule.steps {
+        if at_end {
             return Ok(Outcome::Completed);
         }
         if stop() {
@@ -121,7 +154,10 @@ pub fn run<M: Model, K: Sink<M>>(
             return Ok(Outcome::Stopped(step));
         }
         let next = schedule.next_stop(step);
-        M::advance(sim, next - step).map_err(RunError::Model)?;
+        if let Err(e) = M::advance(sim, next - step) {
+            sink.failed(system, sim);
+            return Err(RunError::Model(e));
+        }
     }
 }
 

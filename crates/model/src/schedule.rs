@@ -23,12 +23,29 @@ pub enum Operation {
     Check,
     /// Report progress (no record).
     Progress,
+    /// Let the model take its measurement number k ([`crate::Model::measure`]): an analyzer
+    /// that accumulates into the state (e.g. a profile averaged until the next observables).
+    Measure(u8),
+    /// Let the model change its configuration at this step ([`crate::Model::phase`], e.g. the
+    /// end of a warm-up, the start of shear). It fires at a resumed run's first step too (it
+    /// configures the state; it writes nothing), and never at the schedule's end (nothing is
+    /// run in the new configuration).
+    Phase,
 }
 
 impl Operation {
     /// A bit of its own, for the runner's "fired at this step" set.
-    pub(crate) fn bit(self) -> u8 {
-        1 << (self as u8)
+    pub(crate) fn bit(self) -> u32 {
+        match self {
+            Self::Observe => 1,
+            Self::Scene => 1 << 1,
+            Self::Checkpoint => 1 << 2,
+            Self::State => 1 << 3,
+            Self::Check => 1 << 4,
+            Self::Progress => 1 << 5,
+            Self::Phase => 1 << 6,
+            Self::Measure(k) => 1 << (8 + u32::from(k).min(23)),
+        }
     }
 }
 
@@ -127,6 +144,13 @@ impl Schedule {
     /// Checks the schedule; an error names the field and what is allowed.
     pub fn check(&self) -> Result<(), String> {
         for (k, (op, t)) in self.operations.iter().enumerate() {
+            if let Operation::Measure(m) = op
+                && *m > 23
+            {
+                return Err(format!(
+                    "operations[{k}] (Measure({m})): allowed are measurements 0 to 23"
+                ));
+            }
             if let Trigger::Periodic { period: 0, .. } | Trigger::Window { period: 0, .. } = t {
                 return Err(format!(
                     "operations[{k}] ({op:?}): period 0; a period is a whole number of steps ≥ 1"

@@ -164,7 +164,7 @@ impl<M: Model> ModelRecorder<M> {
 impl<M: Model> Sink<M> for ModelRecorder<M> {
     type Error = String;
 
-    fn fire(&mut self, op: Operation, system: &M::System, sim: &M::Sim) -> Result<(), String> {
+    fn fire(&mut self, op: Operation, system: &M::System, sim: &mut M::Sim) -> Result<(), String> {
         let clock = M::clock(sim);
         match op {
             Operation::Observe => {
@@ -181,7 +181,11 @@ impl<M: Model> Sink<M> for ModelRecorder<M> {
                 }
                 None => Ok(()),
             },
-            Operation::State | Operation::Progress | Operation::Check => Ok(()),
+            Operation::State
+            | Operation::Progress
+            | Operation::Check
+            | Operation::Measure(_)
+            | Operation::Phase => Ok(()),
         }
     }
 }

@@ -232,7 +232,7 @@ impl model::Model for Hydra {
         OBSERVABLE_NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observe(net: &Network, sim: &HydraSim, out: &mut Vec<f64>) {
+    fn observe(net: &Network, sim: &mut HydraSim, out: &mut Vec<f64>) {
         out.clear();
         out.extend(sim.observe(net).fields().map(|(_, v)| v));
     }

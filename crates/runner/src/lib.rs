@@ -269,7 +269,7 @@ struct Writers<'a, S: Sink> {
 impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
     type Error = RunError;
 
-    fn fire(&mut self, op: Operation, net: &Network, sim: &HydraSim) -> Result<(), RunError> {
+    fn fire(&mut self, op: Operation, net: &Network, sim: &mut HydraSim) -> Result<(), RunError> {
         let state = &sim.sim.state;
         let step = state.step;
         let sink_err = |e: S::Error| RunError::Sink {
@@ -322,7 +322,7 @@ impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
                 (self.progress)(step, self.end);
                 Ok(())
             }
-            Operation::Check => Ok(()),
+            Operation::Check | Operation::Measure(_) | Operation::Phase => Ok(()),
         }
     }
 }

@@ -108,20 +108,39 @@ pub struct MicelleObservables {
 }
 
 impl MicelleObservables {
+    /// The names of [`MicelleObservables::scalars`].
+    pub const SCALARS: [&'static str; 9] = [
+        "time",
+        "temperature",
+        "potential_per_monomer",
+        "mean_chain_length",
+        "two_bonded_fraction",
+        "branched_fraction",
+        "mean_bond_length",
+        "bond_p2_x",
+        "persistence_length",
+    ];
+
+    /// The scalar observables (not the step), by name.
+    pub fn scalars(&self) -> [(&'static str, f64); 9] {
+        let v = [
+            self.time,
+            self.temperature,
+            self.potential_per_monomer,
+            self.mean_chain_length,
+            self.two_bonded_fraction,
+            self.branched_fraction,
+            self.mean_bond_length,
+            self.bond_p2_x,
+            self.persistence_length,
+        ];
+        std::array::from_fn(|k| (Self::SCALARS[k], v[k]))
+    }
+
     /// The first observable that is not a finite number (a layer entry named with its
     /// index), with its value.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
-        let scalars = [
-            ("time", self.time),
-            ("temperature", self.temperature),
-            ("potential_per_monomer", self.potential_per_monomer),
-            ("mean_chain_length", self.mean_chain_length),
-            ("two_bonded_fraction", self.two_bonded_fraction),
-            ("branched_fraction", self.branched_fraction),
-            ("mean_bond_length", self.mean_bond_length),
-            ("bond_p2_x", self.bond_p2_x),
-            ("persistence_length", self.persistence_length),
-        ];
+        let scalars = self.scalars();
         let layers = [
             ("layer_z", &self.layer_z),
             ("layer_vx", &self.layer_vx),

@@ -254,7 +254,7 @@ impl Model for HangingChain {
         NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observe(c: &Chain, sim: &ChainSim, out: &mut Vec<f64>) {
+    fn observe(c: &Chain, sim: &mut ChainSim, out: &mut Vec<f64>) {
         let (c, x) = (&c.params, &sim.state.x);
         let length: f64 = (1..c.beads)
             .map(|i| {

@@ -160,7 +160,7 @@ fn bad_input_is_refused_by_name() {
         fn observable_names(s: &Self::System) -> Vec<String> {
             HangingChain::observable_names(s)
         }
-        fn observe(s: &Self::System, sim: &Self::Sim, out: &mut Vec<f64>) {
+        fn observe(s: &Self::System, sim: &mut Self::Sim, out: &mut Vec<f64>) {
             HangingChain::observe(s, sim, out)
         }
         fn positions(sim: &Self::Sim) -> &[model::Vec3] {
