@@ -207,4 +207,199 @@ mod tests {
         assert_eq!(from_zero.next_after(0), Some(5));
         assert_eq!(from_zero.next_after(u64::MAX - 1), None);
     }
+
+    /// A counter model that logs what reaches it, for the runner's contract.
+    mod counter {
+        use crate::run::{Outcome, RunError, Sink, Start, run};
+        use crate::schedule::{Operation, Schedule, Trigger};
+        use crate::{Clock, Model, SceneStyle, Vec3};
+
+        pub struct Counter;
+        pub struct Sim {
+            pub step: u64,
+            pub log: Vec<String>,
+            pub fail_at: Option<u64>,
+            pub over_at: Option<u64>,
+        }
+
+        impl Model for Counter {
+            const KIND: &'static str = "counter";
+            type System = Schedule;
+            type State = u64;
+            type Sim = Sim;
+            type Error = String;
+            fn initial_state(_: &Schedule) -> u64 {
+                0
+            }
+            fn assemble(_: &Schedule, step: u64) -> Sim {
+                Sim {
+                    step,
+                    log: Vec::new(),
+                    fail_at: None,
+                    over_at: None,
+                }
+            }
+            fn advance(sim: &mut Sim, steps: u64) -> Result<(), String> {
+                for _ in 0..steps {
+                    sim.step += 1;
+                    if sim.fail_at == Some(sim.step) {
+                        return Err(format!("blew up at {}", sim.step));
+                    }
+                }
+                Ok(())
+            }
+            fn check(_: &Schedule, sim: &mut Sim) -> Result<bool, String> {
+                sim.log.push(format!("{} check", sim.step));
+                Ok(sim.over_at.is_some_and(|s| sim.step >= s))
+            }
+            fn measure(_: &Schedule, sim: &mut Sim, k: u8) {
+                sim.log.push(format!("{} measure {k}", sim.step));
+            }
+            fn phase(_: &Schedule, sim: &mut Sim) {
+                sim.log.push(format!("{} phase", sim.step));
+            }
+            fn state(sim: &Sim) -> u64 {
+                sim.step
+            }
+            fn clock(sim: &Sim) -> Clock {
+                Clock {
+                    step: sim.step,
+                    time: sim.step as f64,
+                }
+            }
+            fn schedule(s: &Schedule) -> Schedule {
+                s.clone()
+            }
+            fn observable_names(_: &Schedule) -> Vec<String> {
+                Vec::new()
+            }
+            fn observe(_: &Schedule, _: &mut Sim, out: &mut Vec<f64>) {
+                out.clear();
+            }
+            fn positions(_: &Sim) -> &[Vec3] {
+                &[]
+            }
+            fn scene_style(_: &Schedule) -> SceneStyle {
+                SceneStyle::default()
+            }
+        }
+
+        /// Logs every operation that reaches it.
+        pub struct Log;
+        impl Sink<Counter> for Log {
+            type Error = String;
+            fn fire(&mut self, op: Operation, _: &Schedule, sim: &mut Sim) -> Result<(), String> {
+                sim.log.push(format!("{} {op:?}", sim.step));
+                Ok(())
+            }
+            fn failed(&mut self, _: &Schedule, sim: &mut Sim) {
+                sim.log.push(format!("{} failed", sim.step));
+            }
+        }
+
+        pub fn schedule() -> Schedule {
+            Schedule {
+                steps: 10,
+                operations: vec![
+                    (Operation::State, Trigger::At(0)),
+                    (
+                        Operation::Check,
+                        Trigger::Window {
+                            period: 4,
+                            from: 1,
+                            until: u64::MAX,
+                        },
+                    ),
+                    (
+                        Operation::Measure(3),
+                        Trigger::Window {
+                            period: 2,
+                            from: 5,
+                            until: u64::MAX,
+                        },
+                    ),
+                    (Operation::Observe, Trigger::every(4)),
+                    (Operation::State, Trigger::every(5)),
+                    (Operation::State, Trigger::At(10)),
+                    (Operation::Phase, Trigger::At(4)),
+                    (Operation::Phase, Trigger::At(10)),
+                ],
+            }
+        }
+
+        /// Runs the counter from `start_at`; `stop` says yes from the stop point whose step
+        /// is `stop_at` on (the points of [`schedule`] are steps 0, 4, 5, 6, 8, and `stop` is
+        /// asked once after each point's operations, so calls count the steps).
+        pub fn go(
+            start_at: u64,
+            start: Start,
+            stop_at: Option<u64>,
+            tweak: impl FnOnce(&mut Sim),
+        ) -> (Result<Outcome, RunError<String, String>>, Vec<String>) {
+            let s = schedule();
+            let mut sim = Counter::assemble(&s, start_at);
+            tweak(&mut sim);
+            let points = [0u64, 4, 5, 6, 8];
+            let first = points.iter().position(|&p| p >= start_at).unwrap_or(0);
+            let calls = std::cell::Cell::new(first);
+            let stop = || {
+                let k = calls.get();
+                calls.set(k + 1);
+                stop_at.is_some_and(|at| points.get(k).is_some_and(|&p| p >= at))
+            };
+            let result = run::<Counter, _>(&s, &mut sim, &s, &mut Log, &stop, start);
+            (result, sim.log)
+        }
+    }
+
+    #[test]
+    fn the_runner_fires_each_operation_once_in_order_and_ends_with_the_end_operations() {
+        use crate::run::{Outcome, Start};
+        let (r, log) = counter::go(0, Start::Fire, None, |_| {});
+        assert_eq!(r, Ok(Outcome::Completed));
+        assert_eq!(
+            log,
+            [
+                "0 State",
+                "0 Observe",
+                "4 check",
+                "4 Observe",
+                "4 phase",
+                "5 State",
+                "6 measure 3",
+                "8 check",
+                "8 measure 3",
+                "8 Observe",
+                "10 measure 3",
+                "10 State",
+            ]
+            .map(String::from),
+            "the step 10 phase is at the end: not run"
+        );
+    }
+
+    #[test]
+    fn a_resumed_run_skips_its_first_writers_but_not_its_phase() {
+        use crate::run::{Outcome, Start};
+        let (r, log) = counter::go(4, Start::After, None, |_| {});
+        assert_eq!(r, Ok(Outcome::Completed));
+        assert_eq!(log[0], "4 phase");
+        assert_eq!(log[1], "5 State");
+    }
+
+    #[test]
+    fn a_check_or_a_stop_ends_with_the_end_operations_and_a_failure_tells_the_sink() {
+        use crate::run::{Outcome, RunError, Start};
+        let (r, log) = counter::go(0, Start::Fire, None, |s| s.over_at = Some(8));
+        assert_eq!(r, Ok(Outcome::Finished(8)));
+        assert_eq!(log.last().map(String::as_str), Some("8 State"));
+        assert!(!log.iter().any(|l| l == "8 Observe"), "{log:?}");
+        let (r, log) = counter::go(0, Start::Fire, Some(5), |_| {});
+        assert_eq!(r, Ok(Outcome::Stopped(5)));
+        assert_eq!(log.last().map(String::as_str), Some("5 State"));
+        assert_eq!(log.iter().filter(|l| l.starts_with("5 State")).count(), 1);
+        let (r, log) = counter::go(0, Start::Fire, None, |s| s.fail_at = Some(7));
+        assert_eq!(r, Err(RunError::Model("blew up at 7".into())));
+        assert_eq!(log.last().map(String::as_str), Some("7 failed"));
+    }
 }

@@ -34,6 +34,11 @@ pub enum Operation {
 }
 
 impl Operation {
+    /// Whether it goes to the sink (a writer, or progress), not to the model.
+    pub fn is_writer(self) -> bool {
+        !matches!(self, Self::Check | Self::Measure(_) | Self::Phase)
+    }
+
     /// A bit of its own, for the runner's "fired at this step" set.
     pub(crate) fn bit(self) -> u32 {
         match self {
@@ -133,11 +138,12 @@ impl Schedule {
             .fold(self.steps, u64::min)
     }
 
-    /// The end operations (see the module doc), in order.
+    /// The end operations (see the module doc), in order: the writers (and progress) with a
+    /// trigger at the schedule's end; a check, measurement or phase change there is not one.
     pub fn end_operations(&self) -> impl Iterator<Item = Operation> + '_ {
         self.operations
             .iter()
-            .filter(|(_, t)| *t == Trigger::At(self.steps))
+            .filter(|(op, t)| *t == Trigger::At(self.steps) && op.is_writer())
             .map(|(op, _)| *op)
     }
 
