@@ -199,12 +199,9 @@ fn exercise_checkpoint(cp: &Checkpoint) {
 fn exercise_micelle(cp: &MicelleCheckpoint) {
     // `resume` runs what the checkpoint's system carries (validated when it was read)
     let mut sink = trajectory::micelle::MicelleMemory::default();
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(cp.frame.step.saturating_add(3)),
-            ..Default::default()
-        },
-        checkpoint: None,
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(cp.frame.step.saturating_add(3)),
+        ..Default::default()
     };
     let _ = runner::micelle::resume(cp, &mut sink, &options, &mut |_, _| {});
 }

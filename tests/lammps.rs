@@ -203,11 +203,8 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
     ]);
     let sys = model_build::micelle::build(&spec).expect("build");
     let mut mem = trajectory::micelle::MicelleMemory::default();
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(3000),
-            ..Default::default()
-        },
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(3000),
         ..Default::default()
     };
     runner::micelle::run(&sys, &mut mem, &options, &mut |_, _| {}).expect("run");
@@ -352,7 +349,7 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
         runner::micelle::resume(
             &cp,
             &mut mem,
-            &runner::micelle::MicelleOptions::default(),
+            &runner::micelle::MicelleRunOptions::default(),
             &mut |_, _| {},
         )
         .expect("shear");

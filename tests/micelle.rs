@@ -378,8 +378,9 @@ fn a_resumed_micelle_run_is_bit_identical() {
     let sys = model_build::micelle::build(&spec).expect("build");
     let saved: std::sync::Arc<std::sync::Mutex<Vec<MicelleCheckpoint>>> = Default::default();
     let keep = saved.clone();
-    let options = runner::micelle::MicelleOptions {
-        common: Default::default(),
+    let options = runner::micelle::MicelleRunOptions {
+        steps: None,
+        stop: None,
         checkpoint: Some((
             100,
             std::sync::Arc::new(move |cp: &MicelleCheckpoint| {

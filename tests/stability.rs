@@ -254,12 +254,9 @@ fn micelle_run(sets: &[&str]) -> Result<(), String> {
     all.extend_from_slice(sets);
     let spec = workspace_tests::small_micelle_spec(&all);
     let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(6_000),
-            ..Default::default()
-        },
-        checkpoint: None,
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(6_000),
+        ..Default::default()
     };
     let mut sink = trajectory::micelle::MicelleMemory::default();
     runner::micelle::run(&sys, &mut sink, &options, &mut |_, _| {})
@@ -288,12 +285,9 @@ fn the_largest_micelle_step_validation_accepts_is_stable_and_a_larger_one_blows_
     let mut spec = workspace_tests::small_micelle_spec(&["analysis.discard_steps=0"]);
     spec.dynamics.dt = 0.01;
     let sys = model_build::micelle::build(&spec).expect("builds");
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(6_000),
-            ..Default::default()
-        },
-        checkpoint: None,
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(6_000),
+        ..Default::default()
     };
     let mut sink = trajectory::micelle::MicelleMemory::default();
     let err =

@@ -74,16 +74,14 @@ pub fn micelle_checkpoint_at(
 ) -> trajectory::micelle::MicelleCheckpoint {
     let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
     let keep = kept.clone();
-    let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+    let save: std::sync::Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
         std::sync::Arc::new(move |cp| {
             *keep.lock().expect("lock") = Some(cp.clone());
             Ok(())
         });
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(until),
-            ..Default::default()
-        },
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(until),
+        stop: None,
         checkpoint: Some((until, save)),
     };
     let mut mem = trajectory::micelle::MicelleMemory::default();

@@ -193,20 +193,20 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
         scenes: 0,
     };
     let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
-    let checkpoint_fn: Option<(u64, Arc<runner::micelle::MicelleCheckpointFn>)> = every_checkpoint
-        .map(|n| {
-            let path = out.with_extension("ckpt");
-            let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
+    let checkpoint_fn: Option<(
+        u64,
+        Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>>,
+    )> = every_checkpoint.map(|n| {
+        let path = out.with_extension("ckpt");
+        let save: Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+            Arc::new(move |cp| {
                 record::checkpoint::write_micelle(cp, &path).map_err(|e| Box::new(e) as _)
             });
-            (n, save)
-        });
-    let options = runner::micelle::MicelleOptions {
-        common: runner::RunOptions {
-            steps: Some(until),
-            stop: Some(stop.requested.clone()),
-            checkpoint: None,
-        },
+        (n, save)
+    });
+    let options = runner::micelle::MicelleRunOptions {
+        steps: Some(until),
+        stop: Some(stop.requested.clone()),
         checkpoint: checkpoint_fn,
     };
     let started = std::time::Instant::now();

@@ -115,20 +115,40 @@ pub fn assemble(net: &Network, extra: Vec<Box<dyn Force>>) -> Simulation {
     )
 }
 
-/// Options of one run.
-#[derive(Clone, Default)]
-pub struct RunOptions {
-    /// Run this many steps instead of the network's plan.
+/// Options of one run of either model; `C` is the model's checkpoint ([`Checkpoint`] for
+/// Hydra, [`trajectory::micelle::MicelleCheckpoint`] for micelles).
+pub struct RunOptions<C = Checkpoint> {
+    /// Stop at this step instead of the plan's end.
     pub steps: Option<u64>,
     /// Set from outside (e.g. a signal handler) to stop the run at the next check.
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
-    /// Every this many steps, hand a [`Checkpoint`] to the function (which writes it).
-    pub checkpoint: Option<(u64, std::sync::Arc<CheckpointFn>)>,
+    /// Every this many steps, hand a checkpoint to the function (which writes it).
+    pub checkpoint: Option<(u64, std::sync::Arc<CheckpointFn<C>>)>,
+}
+
+impl<C> Default for RunOptions<C> {
+    fn default() -> Self {
+        Self {
+            steps: None,
+            stop: None,
+            checkpoint: None,
+        }
+    }
+}
+
+impl<C> Clone for RunOptions<C> {
+    fn clone(&self) -> Self {
+        Self {
+            steps: self.steps,
+            stop: self.stop.clone(),
+            checkpoint: self.checkpoint.clone(),
+        }
+    }
 }
 
 /// Receives checkpoints (the caller owns the file format and the writing).
-pub type CheckpointFn =
-    dyn Fn(&Checkpoint) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + Send + Sync;
+pub type CheckpointFn<C = Checkpoint> =
+    dyn Fn(&C) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + Send + Sync;
 
 /// How a run ended.
 #[derive(Debug, thiserror::Error)]

@@ -14,7 +14,7 @@
 //! configuration it was computed in. The first and last states are always recorded (the
 //! first before the first observables), and a blow-up records the state that led to it.
 
-use crate::{RunError, RunOptions};
+use crate::{CheckpointFn, RunError, RunOptions};
 use integrate::langevin::{
     FrictionReference, LangevinParams, MicelleSim, MicelleState, Walls, zone,
 };
@@ -36,19 +36,8 @@ use trajectory::micelle::{
 /// Noise purpose tag of the Langevin noise.
 const NOISE_LANGEVIN: u64 = 1;
 
-/// Receives micelle checkpoints.
-pub type MicelleCheckpointFn = dyn Fn(&MicelleCheckpoint) -> Result<(), Box<dyn std::error::Error + Send + Sync>>
-    + Send
-    + Sync;
-
-/// Options of a micelle run beyond [`RunOptions`] (whose `steps` and `stop` apply).
-#[derive(Clone, Default)]
-pub struct MicelleOptions {
-    /// Common options (step limit, stop flag); its `checkpoint` is unused here.
-    pub common: RunOptions,
-    /// Every this many steps, hand a checkpoint to the function.
-    pub checkpoint: Option<(u64, std::sync::Arc<MicelleCheckpointFn>)>,
-}
+/// The options of a micelle run.
+pub type MicelleRunOptions = RunOptions<MicelleCheckpoint>;
 
 /// What a micelle run leaves.
 #[derive(Debug, Clone)]
@@ -207,7 +196,7 @@ pub fn initial_state(sys: &MicelleSystem) -> MicelleState {
 pub fn run<S: MicelleSink>(
     sys: &MicelleSystem,
     sink: &mut S,
-    options: &MicelleOptions,
+    options: &MicelleRunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
     let sim = assemble(sys, initial_state(sys), None);
@@ -219,7 +208,7 @@ pub fn run<S: MicelleSink>(
 pub fn resume<S: MicelleSink>(
     cp: &MicelleCheckpoint,
     sink: &mut S,
-    options: &MicelleOptions,
+    options: &MicelleRunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
     let run = <Micelles as model::Model>::assemble(&cp.system, MicelleResume::of(cp));
@@ -490,19 +479,17 @@ fn drive<S: MicelleSink>(
     mut run: MicelleRun,
     start: Start,
     sink: &mut S,
-    options: &MicelleOptions,
+    options: &MicelleRunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<MicelleOutcome, RunError> {
     let plan = &sys.plan;
     let end = options
-        .common
         .steps
         .unwrap_or(plan.equilibration_steps + plan.shear_steps);
     let checkpoint = options.checkpoint.as_ref();
     let schedule = schedule(sys, end, checkpoint.map_or(0, |(every, _)| *every));
     let stop = || {
         options
-            .common
             .stop
             .as_ref()
             .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
@@ -539,7 +526,7 @@ fn drive<S: MicelleSink>(
 /// checkpoint function, the progress callback.
 struct Writers<'a, S: MicelleSink> {
     sink: &'a mut S,
-    checkpoint: Option<&'a MicelleCheckpointFn>,
+    checkpoint: Option<&'a CheckpointFn<MicelleCheckpoint>>,
     progress: &'a mut dyn FnMut(u64, u64),
     end: u64,
 }

@@ -324,7 +324,7 @@ static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(
 /// recorded to an MCAP file with a checkpoint half way, as `somersault micelle run` records.
 /// Returns the production run's share of the bare loop's speed (medians).
 pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
-    use runner::micelle::{MicelleOptions, assemble, end_warmup, initial_state, start_shear};
+    use runner::micelle::{MicelleRunOptions, assemble, end_warmup, initial_state, start_shear};
     let steps = o.micelle_steps;
     let path = crate::root().join("data/micelle/default.toml");
     let base = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
@@ -382,13 +382,13 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
             let out = dir.join("production.mcap");
             let _ = std::fs::remove_file(&out);
             let at = checkpoint.clone();
-            let save: std::sync::Arc<runner::micelle::MicelleCheckpointFn> =
+            let save: std::sync::Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
                 std::sync::Arc::new(move |cp| {
                     record::checkpoint::write_micelle(cp, &at).map_err(|e| Box::new(e) as _)
                 });
-            let options = MicelleOptions {
-                common: runner::RunOptions::default(),
+            let options = MicelleRunOptions {
                 checkpoint: Some(((equilibration + steps / 2).max(1), save)),
+                ..Default::default()
             };
             let t0 = Instant::now();
             let mut rec =

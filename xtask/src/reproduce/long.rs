@@ -272,22 +272,21 @@ fn first_leg(
         // killed command loses neither the state nor the wall time up to its last checkpoint
         let shared = Arc::new(std::sync::Mutex::new((legs, started)));
         let (at, legs_dir, record) = (checkpoint.clone(), dir.to_path_buf(), shared.clone());
-        let save: Arc<runner::micelle::MicelleCheckpointFn> = Arc::new(move |cp| {
-            record::checkpoint::write_micelle(cp, &at)?;
-            let mut guard = record.lock().map_err(|e| e.to_string())?;
-            let elapsed = guard.1.elapsed().as_secs_f64();
-            if let Some(last) = guard.0.last_mut() {
-                last.steps.1 = cp.frame.step;
-                last.seconds = elapsed;
-            }
-            write_legs(&legs_dir, &guard.0)?;
-            Ok(())
-        });
-        let options = runner::micelle::MicelleOptions {
-            common: runner::RunOptions {
-                steps: Some(stop),
-                ..Default::default()
-            },
+        let save: Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+            Arc::new(move |cp| {
+                record::checkpoint::write_micelle(cp, &at)?;
+                let mut guard = record.lock().map_err(|e| e.to_string())?;
+                let elapsed = guard.1.elapsed().as_secs_f64();
+                if let Some(last) = guard.0.last_mut() {
+                    last.steps.1 = cp.frame.step;
+                    last.seconds = elapsed;
+                }
+                write_legs(&legs_dir, &guard.0)?;
+                Ok(())
+            });
+        let options = runner::micelle::MicelleRunOptions {
+            steps: Some(stop),
+            stop: None,
             checkpoint: Some((limits.checkpoint_every.max(1), save)),
         };
         eprintln!(
