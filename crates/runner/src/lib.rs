@@ -236,27 +236,14 @@ fn drive<S: Sink>(
     sim.end = end;
     let checkpoint = options.checkpoint.as_ref();
     let schedule = hydra::schedule(net, end, checkpoint.map_or(0, |(every, _)| *every));
-    let stop = || {
-        options
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
-    };
     let mut writers = Writers {
         sink,
         checkpoint: checkpoint.map(|(_, save)| &**save),
         progress,
         end,
     };
-    let outcome = model::run::run::<Hydra, _>(net, &mut sim, &schedule, &mut writers, &stop, start)
-        .map_err(|e| match e {
-            model::run::RunError::Model(blow_up) => RunError::BlowUp(blow_up),
-            model::run::RunError::Sink { source, .. } => source,
-            model::run::RunError::Schedule(message) => RunError::Sink {
-                step: sim.sim.state.step,
-                source: message.into(),
-            },
-        })?;
+    let outcome =
+        through_runner::<Hydra, _, _>(net, &mut sim, &schedule, &mut writers, options, start)?;
     let state = sim.sim.state;
     match outcome {
         Outcome::Completed => Ok(RunOutcome {
@@ -274,6 +261,36 @@ fn drive<S: Sink>(
             time: state.time,
         }),
     }
+}
+
+/// `sim` of model `M` through the generic runner on `schedule` into `writers`, stopping when the
+/// options' stop flag is set; its errors in this crate's terms.
+pub(crate) fn through_runner<M, K, C>(
+    system: &M::System,
+    sim: &mut M::Sim,
+    schedule: &model::schedule::Schedule,
+    writers: &mut K,
+    options: &RunOptions<C>,
+    start: Start,
+) -> Result<Outcome, RunError>
+where
+    M: model::Model<Error = BlowUp>,
+    K: model::run::Sink<M, Error = RunError>,
+{
+    let stop = || {
+        options
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+    };
+    model::run::run::<M, K>(system, sim, schedule, writers, &stop, start).map_err(|e| match e {
+        model::run::RunError::Model(blow_up) => RunError::BlowUp(blow_up),
+        model::run::RunError::Sink { source, .. } => source,
+        model::run::RunError::Schedule(message) => RunError::Sink {
+            step: M::clock(sim).step,
+            source: message.into(),
+        },
+    })
 }
 
 /// The Hydra writers of the generic runner's operations: a [`trajectory::Sink`] for the

@@ -7,7 +7,7 @@ use super::{
     Cadence, MicelleOutcome, MicelleRunOptions, assemble, cadence, configure_shear, end_warmup,
     finite, frame, initial_state, layers, observe, sample_profile, sample_stress,
 };
-use crate::{CheckpointFn, RunError};
+use crate::{CheckpointFn, RunError, through_runner};
 use integrate::langevin::{MicelleSim, MicelleState};
 use integrate::layers::{LayerMoments, Layers};
 use integrate::stress::LayerStress;
@@ -283,12 +283,6 @@ pub(super) fn drive<S: MicelleSink>(
         .unwrap_or(plan.equilibration_steps + plan.shear_steps);
     let checkpoint = options.checkpoint.as_ref();
     let schedule = schedule(sys, end, checkpoint.map_or(0, |(every, _)| *every));
-    let stop = || {
-        options
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
-    };
     let mut writers = Writers {
         sink,
         checkpoint: checkpoint.map(|(_, write)| &**write),
@@ -296,15 +290,7 @@ pub(super) fn drive<S: MicelleSink>(
         end,
     };
     let outcome =
-        model::run::run::<Micelles, _>(sys, &mut run, &schedule, &mut writers, &stop, start)
-            .map_err(|e| match e {
-                model::run::RunError::Model(blow_up) => RunError::BlowUp(blow_up),
-                model::run::RunError::Sink { source, .. } => source,
-                model::run::RunError::Schedule(message) => RunError::Sink {
-                    step: run.sim.state.step,
-                    source: message.into(),
-                },
-            })?;
+        through_runner::<Micelles, _, _>(sys, &mut run, &schedule, &mut writers, options, start)?;
     match outcome {
         Outcome::Stopped(step) => Err(RunError::Interrupted {
             step,
