@@ -24,6 +24,10 @@ use trajectory::micelle::{
 /// runner on [`schedule`].
 pub struct Micelles;
 
+/// Steps between two looks at the stop flag (an interrupt request), at most: a check (which
+/// finds nothing to do) ends a stretch this often.
+const STOP_POLL_EVERY: u64 = 100;
+
 /// The profile (k = 0) and stress (k = 1) measurements of [`Operation::Measure`].
 const MEASURE_PROFILE: u8 = 0;
 const MEASURE_STRESS: u8 = 1;
@@ -132,6 +136,8 @@ pub fn schedule(sys: &MicelleSystem, end: u64, checkpoint_every: u64) -> Schedul
     }
     operations.push((Operation::Progress, window((end / 200).max(1), 1, u64::MAX)));
     operations.push((Operation::Progress, Trigger::At(end)));
+    // a stop request is looked at between stretches: at least every this many steps
+    operations.push((Operation::Check, window(STOP_POLL_EVERY, 1, u64::MAX)));
     operations.push((Operation::Phase, Trigger::At(plan.warmup_steps)));
     operations.push((Operation::Phase, Trigger::At(plan.equilibration_steps)));
     Schedule {
