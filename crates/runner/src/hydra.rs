@@ -40,6 +40,33 @@ pub struct HydraState {
     pub slow_since: Option<u64>,
 }
 
+impl HydraState {
+    /// What `cp` holds besides its network.
+    pub fn of(cp: &trajectory::Checkpoint) -> Self {
+        Self {
+            x: cp.x.clone(),
+            v: cp.v.clone(),
+            step: cp.step,
+            time: cp.time,
+            f_prev: cp.f_prev.clone(),
+            slow_since: cp.slow_since,
+        }
+    }
+
+    /// The checkpoint of `network` at this state.
+    pub fn into_checkpoint(self, network: Network) -> trajectory::Checkpoint {
+        trajectory::Checkpoint {
+            network,
+            step: self.step,
+            time: self.time,
+            x: self.x,
+            v: self.v,
+            f_prev: self.f_prev,
+            slow_since: self.slow_since,
+        }
+    }
+}
+
 /// A running Hydra simulation: the engine's, what the observables need, and the settling
 /// counter.
 pub struct HydraSim {
@@ -65,11 +92,6 @@ impl HydraSim {
     /// The observables of the current state.
     pub fn observe(&self, net: &Network) -> trajectory::Observables {
         self.observer.sample(&self.sim, &net.units)
-    }
-
-    /// Since which step every bead has been slower than the settle speed, if so.
-    pub fn slow_since(&self) -> Option<u64> {
-        self.slow_since
     }
 }
 

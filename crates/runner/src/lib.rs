@@ -210,15 +210,7 @@ pub fn resume<S: Sink>(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<RunOutcome, RunError> {
     let net = &checkpoint.network;
-    let state = HydraState {
-        x: checkpoint.x.clone(),
-        v: checkpoint.v.clone(),
-        step: checkpoint.step,
-        time: checkpoint.time,
-        f_prev: checkpoint.f_prev.clone(),
-        slow_since: checkpoint.slow_since,
-    };
-    let sim = <Hydra as model::Model>::assemble(net, state);
+    let sim = <Hydra as model::Model>::assemble(net, HydraState::of(checkpoint));
     drive(net, sim, Start::After, sink, options, progress)
 }
 
@@ -344,15 +336,7 @@ impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
                 let Some(save) = self.checkpoint else {
                     return Ok(());
                 };
-                let cp = Checkpoint {
-                    network: net.clone(),
-                    step,
-                    time: state.time,
-                    x: state.x.clone(),
-                    v: state.v.clone(),
-                    f_prev: sim.sim.integrator.previous_forces().to_vec(),
-                    slow_since: sim.slow_since(),
-                };
+                let cp = <Hydra as model::Model>::state(sim).into_checkpoint(net.clone());
                 save(&cp).map_err(|source| RunError::Sink { step, source })
             }
             Operation::Progress => {

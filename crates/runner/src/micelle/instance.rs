@@ -58,6 +58,19 @@ impl MicelleResume {
     }
 }
 
+impl MicelleResume {
+    /// The checkpoint of `system` at this state.
+    pub fn into_checkpoint(self, system: MicelleSystem) -> MicelleCheckpoint {
+        MicelleCheckpoint {
+            system,
+            frame: self.frame,
+            block: self.block,
+            list_reference: self.list_reference,
+            list_builds: self.list_builds,
+        }
+    }
+}
+
 /// A running micelle simulation with its measurements' accumulators.
 pub struct MicelleRun {
     /// The simulation.
@@ -347,13 +360,7 @@ impl<S: MicelleSink> model::run::Sink<Micelles> for Writers<'_, S> {
                 let Some(write) = self.checkpoint else {
                     return Ok(());
                 };
-                let cp = MicelleCheckpoint {
-                    system: sys.clone(),
-                    frame: frame(&run.sim),
-                    block: run.block.clone(),
-                    list_reference: run.sim.forces.list.reference().to_vec(),
-                    list_builds: run.sim.forces.list.builds(),
-                };
+                let cp = <Micelles as model::Model>::state(run).into_checkpoint(sys.clone());
                 write(&cp).map_err(|source| RunError::Sink { step, source })
             }
             Operation::Progress => {
