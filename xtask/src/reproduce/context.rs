@@ -37,6 +37,9 @@ pub struct Ctx {
     pub base: PathBuf,
     pub out: PathBuf,
     pub quick: bool,
+    /// `--fresh-micelle`: run the micelle cases a full reproduction otherwise draws from
+    /// stored results (fig. 5.5's `in_full = false` in data/reproduce/micelle.toml).
+    pub fresh_micelle: bool,
     collecting: bool,
     pub requests: Vec<Request>,
     outputs: BTreeMap<String, Output>,
@@ -68,6 +71,7 @@ impl Ctx {
             base,
             out,
             quick,
+            fresh_micelle: false,
             collecting: true,
             requests: Vec::new(),
             outputs: BTreeMap::new(),

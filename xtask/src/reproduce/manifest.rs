@@ -114,8 +114,11 @@ pub struct FigA2 {
 #[serde(deny_unknown_fields)]
 pub struct Sets {
     pub sets: Vec<String>,
-    /// The α columns (the densities are the main grid's).
+    /// The α columns.
     pub alphas: Vec<f64>,
+    /// The density rows; absent: the main grid's.
+    #[serde(default)]
+    pub densities_percent: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -158,8 +161,10 @@ impl Manifest {
     pub fn quick(mut self) -> Self {
         self.alphas = self.quick.alphas.clone();
         self.densities_percent = self.quick.densities_percent.clone();
-        self.fig3_9a.alphas = self.alphas.clone();
-        self.fig3_9b.alphas = self.alphas.clone();
+        for f in [&mut self.fig3_9a, &mut self.fig3_9b] {
+            f.alphas = self.alphas.clone();
+            f.densities_percent = None;
+        }
         self.other_readings = Cells {
             alphas: self.alphas.clone(),
             densities_percent: self.densities_percent.clone(),

@@ -66,7 +66,24 @@ struct Fig52 {
 struct Cases {
     sets: Vec<String>,
     quick_sets: Vec<String>,
+    /// Whether a full reproduction runs these cases (`--quick` always does, with its
+    /// `quick_sets`). Fig. 5.5 sets it false: its figure is drawn from the stored
+    /// thesis-length results (`--long`), and runs at the lengths above cost more than the
+    /// whole reproduction's time; `--fresh-micelle` runs them anyway.
+    #[serde(default = "yes")]
+    in_full: bool,
     case: Vec<Case>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Cases {
+    /// Whether this reproduction runs the cases (see `in_full`).
+    fn runs(&self, ctx: &Ctx) -> bool {
+        ctx.quick || self.in_full || ctx.fresh_micelle
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -132,7 +149,7 @@ pub fn prepare(ctx: &Ctx) -> Result<usize, String> {
         }
     }
     for case in &m.fig5_5.case {
-        if !ctx.skip(&["fig5_5"]) {
+        if !ctx.skip(&["fig5_5"]) && m.fig5_5.runs(ctx) {
             run(
                 ctx,
                 &base,
@@ -451,39 +468,74 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
     let mut text = String::new();
     let mut pictures = Vec::new();
     let mut csvs = Vec::new();
-    for case in &m.fig5_5.case {
-        let sets = sets_for(ctx, &m.fig5_5, case);
-        let o = run(ctx, base, &format!("fig5_5{}", case.name), &sets)?;
-        let spec = MicelleSpec::load(base, &sets).map_err(|e| e.to_string())?;
+    let fresh = m.fig5_5.runs(ctx);
+    if !fresh {
         let _ = writeln!(
             text,
-            "**{}** (ε_αα = {:.3e}): {} monomers, {} equilibration + {} shear steps (the thesis: 2·10⁶ discarded + 10⁵ averaged), averaging after {} shear steps.",
-            case.name,
-            spec.potentials.like.epsilon,
-            o.monomers,
-            spec.equilibration.steps,
-            spec.shear.steps,
-            spec.analysis.discard_steps
+            "Drawn from the stored thesis-length runs (`cargo xtask reproduce --long`, committed under `{}/`): runs of fig. 5.5's length cost hours per case, far more than a reproduction's 30 min, so a full reproduction reads their stored results; `--fresh-micelle` adds runs of {} shear steps beside them, and `--quick` runs short ones.\n",
+            super::long::RESULTS_DIR,
+            MicelleSpec::load(base, &sets_for(ctx, &m.fig5_5, &m.fig5_5.case[0]))
+                .map_err(|e| e.to_string())?
+                .shear
+                .steps
         );
-        if let Some(e) = &o.error {
-            let _ = writeln!(text, "The run stopped: {e}.");
-        }
-        let Some(p) = o.result.as_ref().and_then(|r| r.profile.clone()) else {
+    }
+    for case in &m.fig5_5.case {
+        let sets = sets_for(ctx, &m.fig5_5, case);
+        let spec = MicelleSpec::load(base, &sets).map_err(|e| e.to_string())?;
+        let o = if fresh {
+            let o = run(ctx, base, &format!("fig5_5{}", case.name), &sets)?;
+            let _ = writeln!(
+                text,
+                "**{}** (ε_αα = {:.3e}): {} monomers, {} equilibration + {} shear steps (the thesis: 2·10⁶ discarded + 10⁵ averaged), averaging after {} shear steps.",
+                case.name,
+                spec.potentials.like.epsilon,
+                o.monomers,
+                spec.equilibration.steps,
+                spec.shear.steps,
+                spec.analysis.discard_steps
+            );
+            if let Some(e) = &o.error {
+                let _ = writeln!(text, "The run stopped: {e}.");
+            }
+            Some(o)
+        } else {
+            let _ = writeln!(
+                text,
+                "**{}** (ε_αα = {:.3e}):",
+                case.name, spec.potentials.like.epsilon
+            );
+            None
+        };
+        let result = o.as_ref().and_then(|o| o.result.as_ref());
+        let this = result.and_then(|r| r.profile.clone());
+        if fresh && this.is_none() {
             let _ = writeln!(
                 text,
                 "No profile (the run did not reach the averaging window).\n"
             );
+        }
+        let stored = super::long::stored(&crate::root(), &case.name);
+        let long_profile = stored.as_ref().and_then(|s| s.result.profile.clone());
+        // the figure's own profile: this run's, or the stored one when nothing ran
+        let Some(p) = this.clone().or(long_profile.clone()) else {
+            long_result(&mut text, &case.name, &m.verdict);
             continue;
         };
-        let v_top = o.result.as_ref().map_or(f64::NAN, |r| r.top_wall_velocity);
+        let v_top = match (result, stored.as_ref()) {
+            (Some(r), _) => r.top_wall_velocity,
+            (None, Some(s)) => s.result.top_wall_velocity,
+            (None, None) => f64::NAN,
+        };
         let id = format!("fig5_5{}", case.name.to_lowercase());
-        let stored = super::long::stored(&crate::root(), &case.name);
-        let long_profile = stored.as_ref().and_then(|s| s.result.profile.as_ref());
-        let mut series = vec![Series::new(
-            format!("this run (steps {}-{})", p.steps.0, p.steps.1),
-            p.z.iter().copied().zip(p.vx.iter().copied()).collect(),
-        )];
-        if let Some(l) = long_profile {
+        let mut series = Vec::new();
+        if let Some(t) = &this {
+            series.push(Series::new(
+                format!("this run (steps {}-{})", t.steps.0, t.steps.1),
+                t.z.iter().copied().zip(t.vx.iter().copied()).collect(),
+            ));
+        }
+        if let Some(l) = &long_profile {
             series.push(Series::new(
                 format!("thesis length, stored (steps {}-{})", l.steps.0, l.steps.1),
                 l.z.iter().copied().zip(l.vx.iter().copied()).collect(),
@@ -534,27 +586,27 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
             "z,vx,vx_linear,temperature,density",
             &rows,
         )?);
-        let (t_lo, t_hi) = measurements::extent(&p.temperature);
-        let t_spread = t_hi - t_lo;
         let rule = &m.verdict;
-        let verdict = rule.judge(&p);
-        let _ = writeln!(
-            text,
-            "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < {}). Banding (steady, and deviation > {} or a layer faster than {} × the wall; thresholds from `data/reproduce/micelle.toml`): **{}**.\n",
-            p.samples,
-            p.steps.0,
-            p.steps.1,
-            p.deviation_from_linear,
-            v_top,
-            p.fastest_relative,
-            t_spread,
-            p.drift,
-            rule.steady_drift,
-            rule.deviation,
-            rule.fastest,
-            verdict
-        );
-        if let Some(c) = o.result.as_ref().and_then(|r| r.chains_last.as_ref()) {
+        if let Some(t) = &this {
+            let (t_lo, t_hi) = measurements::extent(&t.temperature);
+            let _ = writeln!(
+                text,
+                "Profile over {} samples (steps {}–{}): RMS deviation from the linear profile {:.3} of the wall speed {:.3} σ/τ; fastest layer {:.3} of the wall speed; layer temperatures within {:.3} kT; drift between the halves of the window {:.3} of the wall speed (steady when < {}). Banding (steady, and deviation > {} or a layer faster than {} × the wall; thresholds from `data/reproduce/micelle.toml`): **{}**.\n",
+                t.samples,
+                t.steps.0,
+                t.steps.1,
+                t.deviation_from_linear,
+                v_top,
+                t.fastest_relative,
+                t_hi - t_lo,
+                t.drift,
+                rule.steady_drift,
+                rule.deviation,
+                rule.fastest,
+                rule.judge(t)
+            );
+        }
+        if let Some(c) = result.and_then(|r| r.chains_last.as_ref()) {
             let _ = writeln!(
                 text,
                 "Chains at the end: mean length {:.2} (bonded clusters), valence 0/1/2/≥3 = {}.\n",
@@ -572,7 +624,7 @@ fn fig5_5(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureDoc, String>
         );
         long_result(&mut text, &case.name, rule);
         let mut runs = Vec::new();
-        if let Some(r) = o.result.as_ref() {
+        if let Some(r) = result {
             runs.push(measurements::Labelled {
                 label: "this run",
                 result: r,

@@ -80,6 +80,13 @@ pub struct Args {
     /// there are threads, one thread each on two cores).
     #[arg(long, value_name = "CASE", value_delimiter = ',', requires = "long")]
     case: Vec<String>,
+    /// Also run fig. 5.5 A and B at the lengths of data/reproduce/micelle.toml's [fig5_5]
+    /// (1.2·10⁵ steps of 12 960 monomers: about 10 min per case on two cores) and draw them
+    /// beside the stored thesis-length results. By default a full reproduction draws fig. 5.5
+    /// from the stored results only, so that it keeps its 30 min; --quick always runs its
+    /// short cases.
+    #[arg(long, conflicts_with_all = ["quick", "long"])]
+    fresh_micelle: bool,
 }
 
 /// `--shard K/N`: two whole numbers with 1 <= K <= N.
@@ -147,6 +154,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let variants = variants::Variants::load(&crate::root().join("data/reproduce/variants.toml"))?;
     let mut ctx = Ctx::new(manifest.clone(), base.clone(), out.clone(), args.quick);
     ctx.only = args.only.clone();
+    ctx.fresh_micelle = args.fresh_micelle;
     figures::all(&mut ctx)?;
     // every variant with overrides runs the claim-bearing figures again (the one without is
     // the base spec: the main context), restricted by --only as the main context is

@@ -235,6 +235,7 @@ pub fn all(ctx: &mut Ctx) -> Result<Vec<FigureDoc>, String> {
         if ctx.skip(&[id]) {
             continue;
         }
+        let densities = extra.densities_percent.unwrap_or_else(|| densities.clone());
         let (extra, alphas) = (extra.sets, extra.alphas);
         let mut sets = extra.clone();
         sets.push(reading(&first));
