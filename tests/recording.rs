@@ -9,7 +9,7 @@ struct Both<'a> {
     memory: MemorySink,
 }
 
-impl Sink for Both<'_> {
+impl Sink<StateFrame, Observables> for Both<'_> {
     type Error = record::RecordError;
     fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
         let _ = self.memory.state(frame);
@@ -19,8 +19,8 @@ impl Sink for Both<'_> {
         let _ = self.memory.observables(sample);
         self.recorder.observables(sample)
     }
-    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error> {
-        self.recorder.scene(time, x)
+    fn scene(&mut self, time: f64, x: &[[f64; 3]], zone: &[u8]) -> Result<(), Self::Error> {
+        self.recorder.scene(time, x, zone)
     }
 }
 

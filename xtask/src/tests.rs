@@ -80,7 +80,16 @@ fn the_options_of_every_subcommand_are_the_documented_ones() {
     assert_eq!(
         longs("reproduce"),
         [
-            "case", "long", "merge", "only", "out", "plan", "quick", "quiet", "shard"
+            "case",
+            "fresh-micelle",
+            "long",
+            "merge",
+            "only",
+            "out",
+            "plan",
+            "quick",
+            "quiet",
+            "shard"
         ]
     );
     assert_eq!(
@@ -183,7 +192,7 @@ fn the_values_reach_the_subcommands() {
     };
     assert_eq!(
         format!("{a:?}"),
-        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false, long: false, case: [] }"#
+        r#"Args { quick: true, only: Some("fig3_8"), out: Some("o"), shard: None, merge: ["a", "b"], quiet: true, plan: false, long: false, case: [], fresh_micelle: false }"#
     );
     let Ok(Cli {
         command: super::Command::Reproduce(a),
@@ -191,7 +200,9 @@ fn the_values_reach_the_subcommands() {
     else {
         panic!("reproduce --long --case parses")
     };
-    assert!(format!("{a:?}").ends_with(r#"long: true, case: ["A", "B", "C"] }"#));
+    assert!(
+        format!("{a:?}").ends_with(r#"long: true, case: ["A", "B", "C"], fresh_micelle: false }"#)
+    );
     assert!(parse("reproduce --case A").is_err(), "--case needs --long");
     let Ok(Cli {
         command: super::Command::Bench(b),

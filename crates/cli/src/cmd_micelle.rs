@@ -9,6 +9,7 @@ use crate::ending::Ending;
 use crate::exit::{self, Exit, Failure};
 use crate::outputs::{self, Output};
 
+use crate::tee::{Columns, Keep, Tee};
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use network::micelle::MicelleSystem;
@@ -16,7 +17,7 @@ use record::micelle::MicelleRecorder;
 use spec::micelle::MicelleSpec;
 use std::path::Path;
 use std::sync::Arc;
-use trajectory::micelle::{MicelleFrame, MicelleObservables, MicelleSink};
+use trajectory::micelle::MicelleObservables;
 
 /// Where a micelle run starts.
 pub enum Start<'a> {
@@ -31,52 +32,27 @@ pub enum Start<'a> {
 /// The thermo columns of a micelle run (step, rate and ETA are added by [`Thermo`]).
 const THERMO_COLUMNS: &[&str] = &["Time_tau", "Phase", "T_kT", "PE_kT", "ChainLen", "Vwall"];
 
-/// The recorder, the thermo output, the last observables (for the summary) and the scene
-/// frames written (a run shorter than `scene_every` has none).
-struct Tee {
-    recorder: MicelleRecorder,
-    thermo: Thermo,
-    top_wall_velocity: f64,
-    last: Option<MicelleObservables>,
-    scenes: u64,
-}
-
-impl Tee {
-    /// The cells of a thermo line, in the order of [`THERMO_COLUMNS`]: the wall moves only
-    /// under shear.
-    fn cells(&self, o: &MicelleObservables) -> Vec<String> {
-        let wall = if o.phase == "shear" {
-            self.top_wall_velocity
-        } else {
-            0.0
-        };
-        vec![
-            format!("{:.2}", o.time),
-            o.phase.clone(),
-            format!("{:.4}", o.temperature),
-            format!("{:.4}", o.potential_per_monomer),
-            format!("{:.3}", o.mean_chain_length),
-            format!("{wall:.4}"),
-        ]
-    }
-}
-
-impl MicelleSink for Tee {
-    type Error = record::RecordError;
-    fn state(&mut self, frame: &MicelleFrame) -> Result<(), Self::Error> {
-        self.recorder.state(frame)
-    }
-    fn observables(&mut self, sample: &MicelleObservables) -> Result<(), Self::Error> {
-        if self.thermo.due(sample.step) {
-            let cells = self.cells(sample);
-            self.thermo.line(sample.step, &cells);
-        }
-        self.last = Some(sample.clone());
-        self.recorder.observables(sample)
-    }
-    fn scene(&mut self, time: f64, x: &[[f64; 3]], zone: &[u8]) -> Result<(), Self::Error> {
-        self.scenes += 1;
-        self.recorder.scene(time, x, zone)
+/// The micelle thermo columns: the wall moves only under shear, at `top_wall_velocity`. A
+/// micelle run writes no CSV (its observables carry layer profiles; `analyze` writes them).
+fn columns(top_wall_velocity: f64) -> Columns<MicelleObservables> {
+    Columns {
+        step: |o| o.step,
+        cells: Box::new(move |o: &MicelleObservables| {
+            let wall = if o.phase == "shear" {
+                top_wall_velocity
+            } else {
+                0.0
+            };
+            vec![
+                format!("{:.2}", o.time),
+                o.phase.clone(),
+                format!("{:.4}", o.temperature),
+                format!("{:.4}", o.potential_per_monomer),
+                format!("{:.3}", o.mean_chain_length),
+                format!("{wall:.4}"),
+            ]
+        }),
+        csv_row: |_| String::new(),
     }
 }
 
@@ -185,13 +161,13 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     if let Some((_, sentence)) = &resumed {
         thermo.note(sentence);
     }
-    let mut tee = Tee {
-        recorder,
+    let mut tee = Tee::new(
+        Some(recorder),
+        None,
         thermo,
-        top_wall_velocity: sys.plan.top_wall_velocity,
-        last: None,
-        scenes: 0,
-    };
+        columns(sys.plan.top_wall_velocity),
+        Keep::Last,
+    );
     let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
     let checkpoint_fn: Option<(
         u64,
@@ -228,19 +204,19 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
             format!("{}; {sentence}", ending.message)
         };
     }
-    if let Some(last) = &tee.last
-        && !tee.thermo.shown(last.step)
-    {
-        let cells = tee.cells(last);
-        tee.thermo.line(last.step, &cells);
-    }
+    tee.close_thermo();
+    let last = tee.last().cloned();
     let Tee {
         recorder,
         thermo,
-        last,
         scenes,
         ..
     } = tee;
+    let Some(recorder) = recorder else {
+        return Err(
+            String::from("the micelle recorder was taken before the run ended (a bug)").into(),
+        );
+    };
     // an error finishing a file never hides the run's own error (which carries the OS
     // cause of a failed write)
     let written = recorder.finish(ending.outcome, ending.step, &ending.message);

@@ -8,21 +8,13 @@ use crate::exit::{self, Exit, Failure};
 use crate::kind::{Input, Model, Stage};
 use crate::outputs::{self, Output};
 use crate::staged::Staged;
+use crate::tee::{Columns, Keep, Tee};
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use crate::{console, source, summary};
 use record::writer::{Recorder, RunStatus};
 use std::path::Path;
-use trajectory::{MemorySink, Observables, Sink, StateFrame};
-
-/// The recorder (if any), the CSV (if any), the thermo output, plus an in-memory copy of the
-/// observables for the summary.
-struct Tee {
-    recorder: Option<Recorder>,
-    csv: Option<TextOut>,
-    thermo: Thermo,
-    memory: MemorySink,
-}
+use trajectory::Observables;
 
 /// The thermo columns of a Hydra run (step, rate and ETA are added by [`Thermo`]).
 const THERMO_COLUMNS: &[&str] = &[
@@ -50,29 +42,12 @@ fn thermo_cells(s: &Observables) -> Vec<String> {
     ]
 }
 
-impl Sink for Tee {
-    type Error = record::RecordError;
-    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
-        self.recorder.as_mut().map_or(Ok(()), |r| r.state(frame))
-    }
-    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
-        let _ = self.memory.observables(sample);
-        if self.thermo.due(sample.step) {
-            self.thermo.line(sample.step, &thermo_cells(sample));
-        }
-        if let Some(csv) = &mut self.csv {
-            csv.write(&analyze::csv::observables_row(sample))
-                .map_err(|source| record::RecordError::Io {
-                    path: csv.shown(),
-                    source,
-                })?;
-        }
-        self.recorder
-            .as_mut()
-            .map_or(Ok(()), |r| r.observables(sample))
-    }
-    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error> {
-        self.recorder.as_mut().map_or(Ok(()), |r| r.scene(time, x))
+/// Hydra's thermo and CSV columns.
+fn columns() -> Columns<Observables> {
+    Columns {
+        step: |s| s.step,
+        cells: Box::new(thermo_cells),
+        csv_row: analyze::csv::observables_row,
     }
 }
 
@@ -333,12 +308,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     if let Some((_, sentence)) = &resumed {
         thermo.note(sentence);
     }
-    let mut tee = Tee {
-        recorder: opened.recorder,
-        csv: opened.csv,
-        thermo,
-        memory: MemorySink::default(),
-    };
+    let mut tee = Tee::new(opened.recorder, opened.csv, thermo, columns(), Keep::All);
     let checkpoint_fn: Option<(u64, std::sync::Arc<runner::CheckpointFn>)> =
         match (args.checkpoint_every, args.out) {
             (Some(every), Some(out)) => {
@@ -375,13 +345,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
             format!("{}; {sentence}", ending.message)
         };
     }
-    // the last sample gets its line too, so that a log ends with the final state
-    if let Some(last) = tee.memory.observables.last()
-        && !tee.thermo.shown(last.step)
-    {
-        let cells = thermo_cells(last);
-        tee.thermo.line(last.step, &cells);
-    }
+    tee.close_thermo();
     let status = RunStatus {
         outcome: ending.outcome.into(),
         steps: ending.step,
@@ -400,7 +364,11 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
                 )),
             },
         );
-    let Tee { thermo, memory, .. } = tee;
+    let Tee {
+        thermo,
+        kept: series,
+        ..
+    } = tee;
     let log_written = thermo.finish(&ending.line()).map(|r| r.map(Some));
     let mut problems = Vec::new();
     let mut kept = Vec::new();
@@ -445,7 +413,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let run = summary::Run {
         net: &net,
         source: input,
-        series: &memory.observables,
+        series: &series,
         final_x: &outcome.state.x,
         elapsed_s: elapsed,
         first,

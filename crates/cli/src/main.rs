@@ -23,6 +23,7 @@ mod signals;
 mod source;
 mod staged;
 mod summary;
+mod tee;
 mod text_out;
 mod thermo;
 

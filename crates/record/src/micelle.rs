@@ -23,7 +23,8 @@ use foxglove::schemas::{
 use network::micelle::MicelleSystem;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use trajectory::micelle::{MicelleFrame, MicelleObservables, MicelleSink};
+use trajectory::Sink;
+use trajectory::micelle::{MicelleFrame, MicelleObservables};
 
 /// Topic of full-precision states.
 pub const TOPIC_STATE: &str = "/micelle/state";
@@ -220,7 +221,7 @@ fn rgba(t: u8, zone: u8) -> [u8; 4] {
     }
 }
 
-impl MicelleSink for MicelleRecorder {
+impl Sink<MicelleFrame, MicelleObservables> for MicelleRecorder {
     type Error = RecordError;
 
     fn state(&mut self, frame: &MicelleFrame) -> Result<(), RecordError> {

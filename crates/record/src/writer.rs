@@ -115,7 +115,7 @@ impl Recorder {
     }
 }
 
-impl Sink for Recorder {
+impl Sink<StateFrame, Observables> for Recorder {
     type Error = RecordError;
 
     fn state(&mut self, frame: &StateFrame) -> Result<(), RecordError> {
@@ -158,7 +158,8 @@ impl Sink for Recorder {
         self.write(self.observables_channel, seq, sample.time)
     }
 
-    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), RecordError> {
+    /// The scene is drawn in the header's style (Hydra's regions), so `zone` is not read.
+    fn scene(&mut self, time: f64, x: &[[f64; 3]], _zone: &[u8]) -> Result<(), RecordError> {
         let (Some(channel), Some(style)) = (self.scene_channel, self.scene_style.as_ref()) else {
             return Ok(());
         };

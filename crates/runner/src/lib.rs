@@ -27,7 +27,7 @@ use model::run::{Outcome, Start};
 use model::schedule::Operation;
 use network::{Network, Region};
 pub use trajectory::Checkpoint;
-use trajectory::{Sink, StateFrame};
+use trajectory::{Observables, Sink, StateFrame};
 
 /// Energy group of shoulder springs in [`HarmonicSprings`].
 pub const GROUP_SHOULDER: u8 = 0;
@@ -187,7 +187,7 @@ pub struct RunOutcome {
 }
 
 /// Runs `net` and feeds `sink`; `progress(step, total)` is called about every 1 % of the run.
-pub fn run<S: Sink>(
+pub fn run<S: Sink<StateFrame, Observables>>(
     net: &Network,
     sink: &mut S,
     options: &RunOptions,
@@ -203,7 +203,7 @@ pub fn run<S: Sink>(
 
 /// Continues a run from a checkpoint: the states, observables and scene frames it hands to
 /// `sink` are bit for bit those the uninterrupted run produces from that step on.
-pub fn resume<S: Sink>(
+pub fn resume<S: Sink<StateFrame, Observables>>(
     checkpoint: &Checkpoint,
     sink: &mut S,
     options: &RunOptions,
@@ -216,7 +216,7 @@ pub fn resume<S: Sink>(
 
 /// [`run`] and [`resume`]: the Hydra model through the generic runner, on the network's plan
 /// ([`hydra::schedule`]) and the options, into `sink`.
-fn drive<S: Sink>(
+fn drive<S: Sink<StateFrame, Observables>>(
     net: &Network,
     mut sim: HydraSim,
     start: Start,
@@ -288,14 +288,14 @@ where
 /// The Hydra writers of the generic runner's operations: a [`trajectory::Sink`] for the
 /// observables, scene and state frames, the options' checkpoint function, the progress
 /// callback.
-struct Writers<'a, S: Sink> {
+struct Writers<'a, S: Sink<StateFrame, Observables>> {
     sink: &'a mut S,
     checkpoint: Option<&'a CheckpointFn>,
     progress: &'a mut dyn FnMut(u64, u64),
     end: u64,
 }
 
-impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
+impl<S: Sink<StateFrame, Observables>> model::run::Sink<Hydra> for Writers<'_, S> {
     type Error = RunError;
 
     fn fire(&mut self, op: Operation, net: &Network, sim: &mut HydraSim) -> Result<(), RunError> {
@@ -322,7 +322,7 @@ impl<S: Sink> model::run::Sink<Hydra> for Writers<'_, S> {
                 }
                 self.sink.observables(&sample).map_err(sink_err)
             }
-            Operation::Scene => self.sink.scene(state.time, &state.x).map_err(sink_err),
+            Operation::Scene => self.sink.scene(state.time, &state.x, &[]).map_err(sink_err),
             Operation::State => {
                 let frame = StateFrame {
                     step,

@@ -31,9 +31,8 @@ use integrate::stress::LayerStress;
 use micelle_model::potential::pair_potential;
 use model::run::Start;
 use network::micelle::MicelleSystem;
-use trajectory::micelle::{
-    MicelleCheckpoint, MicelleFrame, MicelleObservables, MicelleSink, ProfileBlock,
-};
+use trajectory::Sink;
+use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 
 /// Noise purpose tag of the Langevin noise.
 const NOISE_LANGEVIN: u64 = 1;
@@ -195,7 +194,7 @@ pub fn initial_state(sys: &MicelleSystem) -> MicelleState {
 }
 
 /// Runs `sys` from its initial state.
-pub fn run<S: MicelleSink>(
+pub fn run<S: Sink<MicelleFrame, MicelleObservables>>(
     sys: &MicelleSystem,
     sink: &mut S,
     options: &MicelleRunOptions,
@@ -207,7 +206,7 @@ pub fn run<S: MicelleSink>(
 }
 
 /// Continues from a checkpoint, bit for bit as the uninterrupted run.
-pub fn resume<S: MicelleSink>(
+pub fn resume<S: Sink<MicelleFrame, MicelleObservables>>(
     cp: &MicelleCheckpoint,
     sink: &mut S,
     options: &MicelleRunOptions,

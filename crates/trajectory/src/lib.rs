@@ -1,6 +1,6 @@
 //! What a run produces, as plain data: [`StateFrame`] (full precision, for analysis and
 //! restart), [`Observables`] (one sample of the measured quantities, plottable), and the
-//! [`Sink`] trait that writers implement and the runner feeds.
+//! [`Sink`] trait that every model's writers implement and its runner feeds (`sink.rs`).
 //!
 //! Architecture invariant: data types only. No integration, no file formats.
 //! [`Checkpoint`] is here, as data; `record::checkpoint` owns its file format.
@@ -10,6 +10,9 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod micelle;
+mod sink;
+
+pub use sink::{Memory, Sink};
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -132,42 +135,5 @@ pub struct Checkpoint {
     pub slow_since: Option<u64>,
 }
 
-/// Receives what a run produces. Each call may fail (a full disk); the runner stops at the
-/// first failure and reports it.
-pub trait Sink {
-    /// The writer's error type.
-    type Error: std::error::Error + Send + Sync + 'static;
-    /// A full-precision state.
-    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error>;
-    /// An observables sample.
-    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error>;
-    /// Positions for a 3-D scene frame at `time` [su].
-    fn scene(&mut self, time: f64, x: &[[f64; 3]]) -> Result<(), Self::Error>;
-}
-
-/// A sink that keeps everything in memory (tests, quick summaries).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct MemorySink {
-    /// States received.
-    pub states: Vec<StateFrame>,
-    /// Observables received.
-    pub observables: Vec<Observables>,
-    /// Number of scene frames received.
-    pub scenes: usize,
-}
-
-impl Sink for MemorySink {
-    type Error = std::convert::Infallible;
-    fn state(&mut self, frame: &StateFrame) -> Result<(), Self::Error> {
-        self.states.push(frame.clone());
-        Ok(())
-    }
-    fn observables(&mut self, sample: &Observables) -> Result<(), Self::Error> {
-        self.observables.push(sample.clone());
-        Ok(())
-    }
-    fn scene(&mut self, _time: f64, _x: &[[f64; 3]]) -> Result<(), Self::Error> {
-        self.scenes += 1;
-        Ok(())
-    }
-}
+/// A sink that keeps a Hydra run in memory.
+pub type MemorySink = Memory<StateFrame, Observables>;

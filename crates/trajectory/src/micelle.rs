@@ -1,6 +1,7 @@
 //! What a micelle run produces: states, observables with layer profiles, checkpoints, and the
 //! sink that receives them.
 
+use crate::Memory;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -218,44 +219,8 @@ pub struct ProfileBlock {
     pub pressure_kinetic: Vec<[f64; 6]>,
 }
 
-/// Receives what a micelle run produces.
-pub trait MicelleSink {
-    /// The writer's error type.
-    type Error: std::error::Error + Send + Sync + 'static;
-    /// A full-precision state.
-    fn state(&mut self, frame: &MicelleFrame) -> Result<(), Self::Error>;
-    /// An observables sample.
-    fn observables(&mut self, sample: &MicelleObservables) -> Result<(), Self::Error>;
-    /// Positions and zones for a 3-D frame.
-    fn scene(&mut self, time: f64, x: &[[f64; 3]], zone: &[u8]) -> Result<(), Self::Error>;
-}
-
-/// A sink that keeps everything in memory.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct MicelleMemory {
-    /// States.
-    pub states: Vec<MicelleFrame>,
-    /// Observables.
-    pub observables: Vec<MicelleObservables>,
-    /// Scene frames seen.
-    pub scenes: usize,
-}
-
-impl MicelleSink for MicelleMemory {
-    type Error = std::convert::Infallible;
-    fn state(&mut self, frame: &MicelleFrame) -> Result<(), Self::Error> {
-        self.states.push(frame.clone());
-        Ok(())
-    }
-    fn observables(&mut self, sample: &MicelleObservables) -> Result<(), Self::Error> {
-        self.observables.push(sample.clone());
-        Ok(())
-    }
-    fn scene(&mut self, _: f64, _: &[[f64; 3]], _: &[u8]) -> Result<(), Self::Error> {
-        self.scenes += 1;
-        Ok(())
-    }
-}
+/// A sink that keeps a micelle run in memory.
+pub type MicelleMemory = Memory<MicelleFrame, MicelleObservables>;
 
 #[cfg(test)]
 mod tests {

@@ -1,7 +1,7 @@
 //! The micelle model as an instance of [`model::Model`] ([`Micelles`]): its simulation with the
 //! measurements' accumulators ([`MicelleRun`]), what its checkpoints hold besides the system
 //! ([`MicelleResume`]), its schedule ([`schedule`]), and the run through the generic runner
-//! into a [`MicelleSink`] (the writers of the operations, [`drive`]).
+//! into a [`trajectory::Sink`] of micelle frames (the writers of the operations, [`drive`]).
 
 use super::{
     Cadence, MicelleOutcome, MicelleRunOptions, assemble, cadence, configure_shear, end_warmup,
@@ -16,9 +16,8 @@ use model::run::{Outcome, Start};
 use model::schedule::{Operation, Schedule, Trigger};
 use network::micelle::MicelleSystem;
 use serde::{Deserialize, Serialize};
-use trajectory::micelle::{
-    MicelleCheckpoint, MicelleFrame, MicelleObservables, MicelleSink, ProfileBlock,
-};
+use trajectory::Sink;
+use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 
 /// The micelle model (chapter 5) as an instance of [`model::Model`], run by the generic
 /// runner on [`schedule`].
@@ -288,7 +287,7 @@ impl model::Model for Micelles {
 
 /// [`run`] and [`resume`]: the micelle model through the generic runner on [`schedule`] and
 /// the options, into `sink`.
-pub(super) fn drive<S: MicelleSink>(
+pub(super) fn drive<S: Sink<MicelleFrame, MicelleObservables>>(
     sys: &MicelleSystem,
     mut run: MicelleRun,
     start: Start,
@@ -322,16 +321,16 @@ pub(super) fn drive<S: MicelleSink>(
     }
 }
 
-/// The micelle writers of the generic runner's operations: a [`MicelleSink`], the options'
+/// The micelle writers of the generic runner's operations: a [`trajectory::Sink`] of micelle frames, the options'
 /// checkpoint function, the progress callback.
-struct Writers<'a, S: MicelleSink> {
+struct Writers<'a, S: Sink<MicelleFrame, MicelleObservables>> {
     sink: &'a mut S,
     checkpoint: Option<&'a CheckpointFn<MicelleCheckpoint>>,
     progress: &'a mut dyn FnMut(u64, u64),
     end: u64,
 }
 
-impl<S: MicelleSink> model::run::Sink<Micelles> for Writers<'_, S> {
+impl<S: Sink<MicelleFrame, MicelleObservables>> model::run::Sink<Micelles> for Writers<'_, S> {
     type Error = RunError;
 
     fn fire(
