@@ -85,7 +85,7 @@ fn main() -> Result<(), String> {
         beads: body,
         strength,
     };
-    let sim = runner::assemble(&net, vec![Box::new(current)]);
+    let sim = runner::hydra::assemble(&net, vec![Box::new(current)]);
     let steps = net.plan.steps;
     let mut sim = HydraSim::new(&net, sim, None, steps);
 

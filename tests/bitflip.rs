@@ -172,7 +172,7 @@ fn exercise_network(net: &Network) {
         steps: Some(30),
         ..Default::default()
     };
-    let _ = runner::run(net, &mut sink, &options, &mut |_, _| {});
+    let _ = runner::hydra::run(net, &mut sink, &options, &mut |_, _| {});
     let _ = analyze::geometry::check(net, &net.positions);
     let mut rec = record::reader::Recording {
         observables: sink.observables,
@@ -192,7 +192,7 @@ fn exercise_checkpoint(cp: &Checkpoint) {
         steps: Some(cp.step.saturating_add(30)),
         ..Default::default()
     };
-    let _ = runner::resume(cp, &mut sink, &options, &mut |_, _| {});
+    let _ = runner::hydra::resume(cp, &mut sink, &options, &mut |_, _| {});
     let _ = analyze::geometry::check(&cp.network, &cp.x);
 }
 

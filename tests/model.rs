@@ -42,7 +42,7 @@ fn engine_pose_energy(sets: &[&str]) -> f64 {
     let mut sets = sets.to_vec();
     sets.push("environment.gravity=false");
     let net = default_network(&sets);
-    let sim = runner::assemble(&net, Vec::new());
+    let sim = runner::hydra::assemble(&net, Vec::new());
     sim.forces
         .breakdown(&sim.state.x)
         .filter(|(n, _)| *n == "springs")
@@ -128,7 +128,9 @@ fn keff_ratio(strain: f64, k_scale: f64) -> f64 {
             ..*s
         })
         .collect();
-    let r = runner::stretch::effective_stiffness(&net, &springs, &straight, strain, 1e-9, 400_000);
+    let r = runner::hydra::stretch::effective_stiffness(
+        &net, &springs, &straight, strain, 1e-9, 400_000,
+    );
     assert!(
         r.residual_force < 1e-9,
         "strain {strain}: not relaxed ({} after {} steps)",
@@ -227,7 +229,7 @@ fn tau_collapse_same_drag_to_energy_ratio_gives_the_same_motion() {
 fn default_run_contracts_then_rises_to_stand_inverted_without_defects() {
     let net = default_network(&[]);
     let mut sink = MemorySink::default();
-    let outcome = runner::run(
+    let outcome = runner::hydra::run(
         &net,
         &mut sink,
         &runner::RunOptions::default(),

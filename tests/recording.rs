@@ -45,7 +45,7 @@ fn short_run(path: &std::path::Path) -> MemorySink {
         recorder: &mut recorder,
         memory: MemorySink::default(),
     };
-    let outcome = runner::run(
+    let outcome = runner::hydra::run(
         &net,
         &mut both,
         &runner::RunOptions::default(),

@@ -16,24 +16,26 @@ fn check(name: &str, sets: &[&str]) {
         ..Default::default()
     };
     let mut whole = MemorySink::default();
-    runner::run(&net, &mut whole, &options, &mut |_, _| {}).expect("uninterrupted run");
+    runner::hydra::run(&net, &mut whole, &options, &mut |_, _| {}).expect("uninterrupted run");
 
     // the same run, checkpointing every 7 000 steps; keep the checkpoint at step 14 000
     let kept: Arc<Mutex<Option<Checkpoint>>> = Arc::new(Mutex::new(None));
     let keep = kept.clone();
-    let save: Arc<runner::CheckpointFn> = Arc::new(move |cp: &Checkpoint| {
-        if cp.step == 14_000 {
-            *keep.lock().map_err(|e| e.to_string())? = Some(cp.clone());
-        }
-        Ok(())
-    });
+    let save: Arc<runner::CheckpointFn<runner::hydra::Checkpoint>> =
+        Arc::new(move |cp: &Checkpoint| {
+            if cp.step == 14_000 {
+                *keep.lock().map_err(|e| e.to_string())? = Some(cp.clone());
+            }
+            Ok(())
+        });
     let with_checkpoints = runner::RunOptions {
         steps: Some(steps),
         checkpoint: Some((7_000, save)),
         ..Default::default()
     };
     let mut first = MemorySink::default();
-    runner::run(&net, &mut first, &with_checkpoints, &mut |_, _| {}).expect("run with checkpoints");
+    runner::hydra::run(&net, &mut first, &with_checkpoints, &mut |_, _| {})
+        .expect("run with checkpoints");
     assert_eq!(
         first.observables, whole.observables,
         "checkpointing does not change the run"
@@ -51,7 +53,7 @@ fn check(name: &str, sets: &[&str]) {
     record::checkpoint::write(&cp, &path).expect("write");
     let cp = record::checkpoint::read(&path).expect("read");
     let mut resumed = MemorySink::default();
-    runner::resume(&cp, &mut resumed, &options, &mut |_, _| {}).expect("resume");
+    runner::hydra::resume(&cp, &mut resumed, &options, &mut |_, _| {}).expect("resume");
 
     let later: Vec<_> = whole.states.iter().filter(|s| s.step > 14_000).collect();
     assert!(!later.is_empty());

@@ -26,7 +26,7 @@ fn run_for(net: &network::Network, steps: u64) -> Result<(), String> {
         steps: Some(steps),
         ..Default::default()
     };
-    runner::run(net, &mut MemorySink::default(), &options, &mut |_, _| {})
+    runner::hydra::run(net, &mut MemorySink::default(), &options, &mut |_, _| {})
         .map(|_| ())
         .map_err(|e| e.to_string())
 }
@@ -144,7 +144,7 @@ const BEYOND_THE_SWEEP: [&[&str]; 7] = [
 ];
 
 fn checked(sets: &[&str]) -> Result<model_build::trial::Checked, model_build::BuildError> {
-    model_build::trial::build_checked(&default_spec(sets), &mut runner::trial::trial)
+    model_build::trial::build_checked(&default_spec(sets), &mut runner::hydra::trial::trial)
 }
 
 #[test]

@@ -34,7 +34,7 @@ pub fn record_run(net: &network::Network, path: &std::path::Path) {
             Ok(r) => r,
             Err(e) => panic!("create {}: {e}", path.display()),
         };
-    let outcome = match runner::run(
+    let outcome = match runner::hydra::run(
         net,
         &mut recorder,
         &runner::RunOptions::default(),
@@ -56,7 +56,7 @@ pub fn record_run(net: &network::Network, path: &std::path::Path) {
 /// Runs `net` with default options into memory.
 pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
     let mut sink = trajectory::MemorySink::default();
-    if let Err(e) = runner::run(
+    if let Err(e) = runner::hydra::run(
         net,
         &mut sink,
         &runner::RunOptions::default(),

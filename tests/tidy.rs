@@ -95,6 +95,28 @@ fn the_model_interface_names_no_model() {
     }
 }
 
+#[test]
+fn the_runners_root_names_no_model() {
+    // what both models share is at the root; each model's own code is in its module
+    let path = workspace_tests::root().join("crates/runner/src/lib.rs");
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(!text.is_empty(), "{} is missing", path.display());
+    for line in text.lines() {
+        let code = line.trim();
+        if code.starts_with("//") || code.starts_with("pub mod ") {
+            continue;
+        }
+        let lower = code.to_lowercase();
+        for name in ["hydra", "micelle", "network", "spring", "monomer"] {
+            assert!(
+                !lower.contains(name),
+                "{}: `{code}` names `{name}`: the runner's root holds what every model shares",
+                path.display()
+            );
+        }
+    }
+}
+
 /// The `[dependencies]` of `crates/KRATE/Cargo.toml`; a crate that is not there fails the
 /// check (a renamed crate must not make its boundary pass unchecked).
 fn dependencies(krate: &str) -> toml::Table {

@@ -309,18 +309,20 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
         thermo.note(sentence);
     }
     let mut tee = Tee::new(opened.recorder, opened.csv, thermo, columns(), Keep::All);
-    let checkpoint_fn: Option<(u64, std::sync::Arc<runner::CheckpointFn>)> =
-        match (args.checkpoint_every, args.out) {
-            (Some(every), Some(out)) => {
-                let path = out.with_extension("ckpt");
-                let save: std::sync::Arc<runner::CheckpointFn> =
-                    std::sync::Arc::new(move |cp: &runner::Checkpoint| {
-                        record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
-                    });
-                Some((every, save))
-            }
-            _ => None,
-        };
+    let checkpoint_fn: Option<(
+        u64,
+        std::sync::Arc<runner::CheckpointFn<runner::hydra::Checkpoint>>,
+    )> = match (args.checkpoint_every, args.out) {
+        (Some(every), Some(out)) => {
+            let path = out.with_extension("ckpt");
+            let save: std::sync::Arc<runner::CheckpointFn<runner::hydra::Checkpoint>> =
+                std::sync::Arc::new(move |cp: &runner::hydra::Checkpoint| {
+                    record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
+                });
+            Some((every, save))
+        }
+        _ => None,
+    };
     let options = runner::RunOptions {
         steps: Some(until),
         stop: Some(stop.requested.clone()),
@@ -330,8 +332,8 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let bar = tee.thermo.bar();
     let mut progress = |k: u64, _total: u64| bar.set_position(k);
     let outcome = match &checkpoint {
-        Some(cp) => runner::resume(cp, &mut tee, &options, &mut progress),
-        None => runner::run(&net, &mut tee, &options, &mut progress),
+        Some(cp) => runner::hydra::resume(cp, &mut tee, &options, &mut progress),
+        None => runner::hydra::run(&net, &mut tee, &options, &mut progress),
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {

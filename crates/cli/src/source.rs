@@ -53,7 +53,7 @@ fn build_spec_with(
     if trial == Trial::Skip {
         spec.integrator.trial_duration = 0.0;
     }
-    let checked = model_build::trial::build_checked(&spec, &mut runner::trial::trial)
+    let checked = model_build::trial::build_checked(&spec, &mut runner::hydra::trial::trial)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     for r in &checked.retries {
         eprintln!(
@@ -73,7 +73,7 @@ fn build_spec_with(
 /// `trial_duration`: the default is used).
 fn trial_network(net: &Network, path: &Path) -> Result<(), String> {
     let steps = model_build::trial::trial_steps(spec::hydra::DEFAULT_TRIAL_DURATION, net);
-    runner::trial::trial(net, steps).map_err(|failure| {
+    runner::hydra::trial::trial(net, steps).map_err(|failure| {
         format!(
             "{}: the network's time step {} su blows up in the trial of its first {} su: {failure}; rebuild it from its spec with a smaller integrator.stability_fraction or time_step = 0 (auto)",
             path.display(),

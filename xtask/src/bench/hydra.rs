@@ -22,7 +22,7 @@ pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String>
         )?;
     }
     let mut ours = || {
-        let mut sim = runner::assemble(&net, Vec::new());
+        let mut sim = runner::hydra::assemble(&net, Vec::new());
         let t0 = Instant::now();
         sim.advance(steps, 100).map_err(|e| e.to_string())?;
         Ok(t0.elapsed().as_secs_f64())
@@ -86,7 +86,7 @@ pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String>
 /// bands are, for "what bounds it".
 pub(super) fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut String) {
     use integrate::force::Force;
-    let mut springs = runner::springs_of(net);
+    let mut springs = runner::hydra::springs_of(net);
     let mut f = vec![[0.0; 3]; net.bead_count()];
     springs.accumulate(&net.positions, &mut f);
     // band elements per step (springs in bands plus fillers), for the kernel's time per element
@@ -166,7 +166,7 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
         let t0 = Instant::now();
         nets.par_iter().try_for_each(|net| {
             let mut sink = trajectory::MemorySink::default();
-            runner::run(net, &mut sink, &Default::default(), &mut |_, _| {})
+            runner::hydra::run(net, &mut sink, &Default::default(), &mut |_, _| {})
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         })?;
@@ -209,7 +209,7 @@ pub(super) fn lanes(o: &Options, md: &mut String) -> Result<f64, String> {
     let path = crate::root().join("data/hydra/default.toml");
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     let net = model_build::build(&spec).map_err(|e| e.to_string())?;
-    let mut springs = runner::springs_of(&net);
+    let mut springs = runner::hydra::springs_of(&net);
     let elements = springs
         .band_elements_for(net.bead_count())
         .ok_or("the default network has no spring bands")? as f64;
@@ -281,7 +281,7 @@ pub(super) fn variants(md: &mut String) -> Result<(), String> {
         .map(|(_, net)| {
             let steps = (span / net.plan.time_step).round() as u64;
             Box::new(move || {
-                let mut sim = runner::assemble(net, Vec::new());
+                let mut sim = runner::hydra::assemble(net, Vec::new());
                 let t0 = Instant::now();
                 sim.advance(steps, 100).map_err(|e| e.to_string())?;
                 Ok(t0.elapsed().as_secs_f64())

@@ -80,8 +80,8 @@ pub struct Args {
     /// there are threads, one thread each on two cores).
     #[arg(long, value_name = "CASE", value_delimiter = ',', requires = "long")]
     case: Vec<String>,
-    /// Also run fig. 5.5 A and B at the lengths of data/reproduce/micelle.toml's [fig5_5]
-    /// (1.2·10⁵ steps of 12 960 monomers: about 10 min per case on two cores) and draw them
+    /// Also run fig. 5.5 A and B at the lengths of the fig5_5 table of
+    /// data/reproduce/micelle.toml (1.2·10⁵ steps of 12 960 monomers: about 10 min per case on two cores) and draw them
     /// beside the stored thesis-length results. By default a full reproduction draws fig. 5.5
     /// from the stored results only, so that it keeps its 30 min; --quick always runs its
     /// short cases.

@@ -171,7 +171,7 @@ fn run_one(r: &Resolved) -> Output {
         }
     };
     let mut sink = trajectory::MemorySink::default();
-    if let Err(e) = runner::run(
+    if let Err(e) = runner::hydra::run(
         &net,
         &mut sink,
         &runner::RunOptions::default(),

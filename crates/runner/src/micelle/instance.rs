@@ -313,6 +313,7 @@ pub(super) fn drive<S: Sink<MicelleFrame, MicelleObservables>>(
         Outcome::Stopped(step) => Err(RunError::Interrupted {
             step,
             time: run.sim.state.time,
+            unit: "τ",
         }),
         Outcome::Completed | Outcome::Finished(_) => Ok(MicelleOutcome {
             list_builds: run.sim.forces.list.builds(),

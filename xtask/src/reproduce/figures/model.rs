@@ -32,7 +32,9 @@ pub fn fig2_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
                 ..*s
             })
             .collect();
-        runner::stretch::effective_stiffness(&net, &springs, &straight, strain, 1e-9, 400_000)
+        runner::hydra::stretch::effective_stiffness(
+            &net, &springs, &straight, strain, 1e-9, 400_000,
+        )
     };
     let k0 = net.report.k0;
     let strains = ctx.manifest.fig2_3.strains.clone();

@@ -1,6 +1,7 @@
 //! The Hydra model as an instance of [`model::Model`], so that the one generic runner
-//! ([`model::run::run`]) drives it: [`crate::run`] and [`crate::resume`] are this model through
-//! that runner into a [`trajectory::Sink`], and a program of one's own (e.g.
+//! ([`model::run::run`]) drives it: [`run()`] and [`resume`] are this model through that runner
+//! into a [`trajectory::Sink`] (`run.rs`), [`assemble()`] builds its simulation from a network
+//! (`assemble.rs`), and a program of one's own (e.g.
 //! `examples/custom_force.rs`) runs a Hydra simulation with forces of its own the same way.
 //!
 //! The schedule ([`schedule`]) is the network's run plan as operations on triggers: a check
@@ -9,11 +10,21 @@
 //! the run. The per-step order is the schedule's: check, observables, scene, state,
 //! checkpoint, progress.
 
-use crate::observe::Observer;
+pub mod assemble;
+pub mod observe;
+pub mod run;
+pub mod stretch;
+pub mod trial;
+
+pub use assemble::{GROUP_BODY, GROUP_SHOULDER, assemble, dissipation_of, forces_of, springs_of};
+pub use run::{RunOutcome, resume, run};
+pub use trajectory::Checkpoint;
+
 use integrate::{BlowUp, Simulation, State};
 use model::schedule::{Operation, Schedule, Trigger};
 use model::{Clock, SceneStyle, Vec3};
 use network::Network;
+use observe::Observer;
 use serde::{Deserialize, Serialize};
 
 /// Steps between two checks of the state (bounds, settling).
@@ -169,9 +180,9 @@ impl model::Model for Hydra {
     /// The network's pose, relaxed with the basal ring held when the plan says so (a blow-up
     /// while relaxing leaves the unrelaxed pose, which the run then reports).
     fn initial_state(net: &Network) -> HydraState {
-        let mut sim = crate::assemble(net, Vec::new());
+        let mut sim = assemble::assemble(net, Vec::new());
         if net.plan.relax_steps > 0 {
-            let _ = crate::relax(net, &mut sim, net.plan.relax_steps);
+            let _ = assemble::relax(net, &mut sim, net.plan.relax_steps);
         }
         let s = &sim.state;
         HydraState {
@@ -185,7 +196,7 @@ impl model::Model for Hydra {
     }
 
     fn assemble(net: &Network, state: HydraState) -> HydraSim {
-        let mut sim = crate::assemble(net, Vec::new());
+        let mut sim = assemble::assemble(net, Vec::new());
         sim.state = State {
             x: state.x,
             v: state.v,

@@ -1,7 +1,8 @@
 //! The trial the step check of `model_build::trial` runs: the first steps of the run itself,
 //! into memory, reporting a blow-up (the run's own detector) as text.
 
-use crate::{RunError, RunOptions, run};
+use super::run;
+use crate::{RunError, RunOptions};
 use network::Network;
 use trajectory::MemorySink;
 

@@ -51,7 +51,7 @@ pub fn effective_stiffness(
     for s in springs {
         list.add(s.i, s.j, s.stiffness, s.rest_length, 0);
     }
-    let k_max = crate::topology_stability(springs, n);
+    let k_max = super::assemble::topology_stability(springs, n);
     // Overdamped relaxation: unit mass, drag near critical for the stiffest local mode.
     let mass = 1.0;
     let gamma = 2.0 * (k_max * mass).sqrt();

@@ -1,6 +1,6 @@
 //! Observables computed from a simulation at a recording step.
 
-use crate::{GROUP_BODY, GROUP_SHOULDER, springs_of};
+use super::assemble::{GROUP_BODY, GROUP_SHOULDER, springs_of};
 use integrate::Simulation;
 use integrate::springs::HarmonicSprings;
 use network::{Network, Region};
