@@ -391,6 +391,7 @@ impl MicelleSim {
                 Err(BlowUp {
                     step: self.state.step,
                     time: self.state.time,
+                    unit: "τ",
                     bead: Some(i),
                     cause: format!(
                         "{cause} (monomer {i} at {x:?}, velocity {v:?}, bound {} σ/τ): the time step {} is likely too large for the steep (σ/r)²⁴ core, or two monomers started overlapping",

@@ -39,7 +39,7 @@ pub enum ColumnRun {
 
 /// The check of [`crate::Simulation::check_bounds`] made inside a column run, so that a long
 /// run need not leave its coordinate arrays for it: every bead within `radius` of the origin
-/// with finite velocities (the same test, `crate::within_bound`), at the steps
+/// with finite velocities (the same test, `blowup::within_bound`), at the steps
 /// `origin + k · every` (k ≥ 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundsCheck {
@@ -68,7 +68,11 @@ impl BoundsCheck {
         let b2 = self.radius * self.radius;
         let n = x[0].len();
         (0..n).all(|i| {
-            crate::within_bound([x[0][i], x[1][i], x[2][i]], [v[0][i], v[1][i], v[2][i]], b2)
+            crate::blowup::within_bound(
+                [x[0][i], x[1][i], x[2][i]],
+                [v[0][i], v[1][i], v[2][i]],
+                b2,
+            )
         })
     }
 }

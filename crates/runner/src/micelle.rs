@@ -421,6 +421,7 @@ fn finite(o: &MicelleObservables) -> Result<(), RunError> {
         Some((name, value)) => Err(RunError::BlowUp(integrate::BlowUp {
             step: o.step,
             time: o.time,
+            unit: "τ",
             bead: None,
             cause: format!(
                 "the observable {name} is {value} (not a finite number): the energies overflow f64 or a layer average has no samples"

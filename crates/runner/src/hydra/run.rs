@@ -123,6 +123,7 @@ impl<S: Sink<StateFrame, Observables>> model::run::Sink<Hydra> for Writers<'_, S
                     return Err(RunError::BlowUp(BlowUp {
                         step,
                         time: state.time,
+                        unit: "su",
                         bead: None,
                         cause: format!(
                             "the observable {name} is {value} (not a finite number) while every position and velocity is finite: energies or forces overflow f64, so the stiffnesses or units are far outside any physical range"
