@@ -117,6 +117,28 @@ fn the_runners_root_names_no_model() {
     }
 }
 
+#[test]
+fn the_engines_root_holds_only_its_modules() {
+    // each engine and its blow-up detection are modules of their own, so that no submodule
+    // imports from a root that also holds one of the engines
+    let path = workspace_tests::root().join("crates/integrate/src/lib.rs");
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(!text.is_empty(), "{} is missing", path.display());
+    for line in text.lines().map(str::trim) {
+        let allowed = line.is_empty()
+            || line.starts_with("//")
+            || line.starts_with("pub mod ")
+            || line.starts_with("mod ")
+            || line.starts_with("pub use ")
+            || line.starts_with("pub type ");
+        assert!(
+            allowed,
+            "{}: `{line}`: the root of integrate declares modules, re-exports and type aliases only",
+            path.display()
+        );
+    }
+}
+
 /// The `[dependencies]` of `crates/KRATE/Cargo.toml`; a crate that is not there fails the
 /// check (a renamed crate must not make its boundary pass unchecked).
 fn dependencies(krate: &str) -> toml::Table {
