@@ -25,7 +25,7 @@ impl model::run::Sink<Hydra> for Writers {
         let state = &sim.sim.state;
         let written = match op {
             Operation::Observe => self.recorder.observables(&sim.observe(net)),
-            Operation::State => self.recorder.state(&trajectory::StateFrame {
+            Operation::State => self.recorder.state(&trajectory::hydra::StateFrame {
                 step: state.step,
                 time: state.time,
                 x: state.x.clone(),

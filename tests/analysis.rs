@@ -4,7 +4,7 @@
 
 use analyze::fit::circle::fit_circle;
 use analyze::fit::exponential::{Acceptance, FitFailure, fit_rise};
-use trajectory::Observables;
+use trajectory::hydra::Observables;
 
 /// Deterministic standard normal deviates (xorshift + Box–Muller), so tests are reproducible.
 struct Noise(u64);

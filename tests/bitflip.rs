@@ -17,7 +17,7 @@
 use network::Network;
 
 use std::path::PathBuf;
-use trajectory::Checkpoint;
+use trajectory::hydra::Checkpoint;
 use trajectory::micelle::MicelleCheckpoint;
 
 #[path = "bitflip/campaign.rs"]
@@ -167,7 +167,7 @@ fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
 // what an accepted edit must survive
 
 fn exercise_network(net: &Network) {
-    let mut sink = trajectory::MemorySink::default();
+    let mut sink = trajectory::hydra::MemorySink::default();
     let options = runner::RunOptions {
         steps: Some(30),
         ..Default::default()
@@ -187,7 +187,7 @@ fn exercise_network(net: &Network) {
 }
 
 fn exercise_checkpoint(cp: &Checkpoint) {
-    let mut sink = trajectory::MemorySink::default();
+    let mut sink = trajectory::hydra::MemorySink::default();
     let options = runner::RunOptions {
         steps: Some(cp.step.saturating_add(30)),
         ..Default::default()

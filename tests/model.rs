@@ -2,7 +2,7 @@
 //! the pose, k_eff (fig. 2.3), the τ collapse (fig. 2.6) and the default run's outcome.
 
 use network::{Family, Region};
-use trajectory::MemorySink;
+use trajectory::hydra::MemorySink;
 use workspace_tests::{default_network, default_spec};
 
 #[test]

@@ -1,7 +1,8 @@
 //! Recording: a run written to MCAP reads back bit for bit, and a cut-off file is recovered.
 
 use record::writer::{Recorder, RunHeader, RunStatus};
-use trajectory::{MemorySink, Observables, Sink, StateFrame};
+use trajectory::Sink;
+use trajectory::hydra::{MemorySink, Observables, StateFrame};
 
 /// Feeds a recorder and a memory sink together.
 struct Both<'a> {

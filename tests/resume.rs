@@ -2,7 +2,7 @@
 //! sink exactly the states and observables, bit for bit, that the uninterrupted run does.
 
 use std::sync::{Arc, Mutex};
-use trajectory::{Checkpoint, MemorySink};
+use trajectory::hydra::{Checkpoint, MemorySink};
 
 fn bits(v: &[[f64; 3]]) -> Vec<u64> {
     v.iter().flatten().map(|x| x.to_bits()).collect()

@@ -10,7 +10,7 @@
 //! floor), so a 15 su run covers them.
 
 use spec::hydra::MAX_STABILITY_FRACTION;
-use trajectory::MemorySink;
+use trajectory::hydra::MemorySink;
 use workspace_tests::default_spec;
 
 /// The first 15 su of the default spec with `sets`: `Ok` if it did not blow up.

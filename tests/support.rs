@@ -54,8 +54,8 @@ pub fn record_run(net: &network::Network, path: &std::path::Path) {
 }
 
 /// Runs `net` with default options into memory.
-pub fn run_in_memory(net: &network::Network) -> trajectory::MemorySink {
-    let mut sink = trajectory::MemorySink::default();
+pub fn run_in_memory(net: &network::Network) -> trajectory::hydra::MemorySink {
+    let mut sink = trajectory::hydra::MemorySink::default();
     if let Err(e) = runner::hydra::run(
         net,
         &mut sink,

@@ -11,7 +11,7 @@ use crate::fit::circle::{CircleFit, fit_circle};
 use network::{Family, Network};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-use trajectory::StateFrame;
+use trajectory::hydra::StateFrame;
 
 /// One frame's bending measurement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -4,7 +4,7 @@
 
 use crate::bending::BendingSample;
 use std::fmt::Write;
-use trajectory::Observables;
+use trajectory::hydra::Observables;
 
 /// The header line of the observables series (with its newline).
 pub const OBSERVABLES_HEADER: &str = "step,time_su,time_ms,kinetic_su,potential_su,potential_shoulder_su,potential_basal_su,potential_gravity_su,potential_floor_su,tip_height_su,tip_x_su,tip_y_su,junction_force_su,junction_force_axial_su,shoulder_vx_su,shoulder_vy_su,shoulder_vz_su,basal_vx_su,basal_vy_su,basal_vz_su,momentum_difference_x_su,drag_power_su\n";

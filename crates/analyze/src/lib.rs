@@ -1,7 +1,7 @@
 //! Measurements on recorded runs.
 //!
 //! Everything here takes recorded data — a [`record::reader::Recording`] or its
-//! [`trajectory::Observables`] series and [`trajectory::StateFrame`]s — plus the network
+//! [`trajectory::hydra::Observables`] series and [`trajectory::hydra::StateFrame`]s — plus the network
 //! recorded with it, and returns numbers. [`run::analyze`] does all of them and returns an
 //! [`result::AnalysisResult`], the versioned JSON of `somersault analyze`.
 //!

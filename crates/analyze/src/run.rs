@@ -152,7 +152,7 @@ pub fn analyze(rec: &Recording, source: &str) -> Result<AnalysisResult, AnalyzeE
     })
 }
 
-fn junction(obs: &[trajectory::Observables], c: Option<usize>, window_ms: f64) -> Junction {
+fn junction(obs: &[trajectory::hydra::Observables], c: Option<usize>, window_ms: f64) -> Junction {
     let max = obs.iter().map(|o| o.junction_force).fold(0.0, f64::max);
     let Some(ci) = c else {
         return Junction {
@@ -168,7 +168,7 @@ fn junction(obs: &[trajectory::Observables], c: Option<usize>, window_ms: f64) -
         .iter()
         .filter(|o| (o.time_ms - tc_ms).abs() <= window_ms)
         .collect();
-    let mean = |f: &dyn Fn(&trajectory::Observables) -> f64| {
+    let mean = |f: &dyn Fn(&trajectory::hydra::Observables) -> f64| {
         inside.iter().map(|o| f(o)).sum::<f64>() / inside.len().max(1) as f64
     };
     Junction {

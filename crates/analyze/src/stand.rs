@@ -9,7 +9,7 @@
 use network::Network;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-use trajectory::Observables;
+use trajectory::hydra::Observables;
 
 /// The verdict and the numbers behind it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

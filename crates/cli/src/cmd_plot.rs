@@ -163,8 +163,8 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
     }
 }
 
-fn hydra_recording(obs: &[trajectory::Observables]) -> Vec<Panel> {
-    let curve = |f: fn(&trajectory::Observables) -> f64| -> Vec<(f64, f64)> {
+fn hydra_recording(obs: &[trajectory::hydra::Observables]) -> Vec<Panel> {
+    let curve = |f: fn(&trajectory::hydra::Observables) -> f64| -> Vec<(f64, f64)> {
         obs.iter().map(|o| (o.time_ms, f(o))).collect()
     };
     vec![

@@ -14,7 +14,7 @@ use crate::thermo::{self, Thermo, TimeUnit};
 use crate::{console, source, summary};
 use record::writer::{Recorder, RunStatus};
 use std::path::Path;
-use trajectory::Observables;
+use trajectory::hydra::Observables;
 
 /// The thermo columns of a Hydra run (step, rate and ETA are added by [`Thermo`]).
 const THERMO_COLUMNS: &[&str] = &[

@@ -5,7 +5,7 @@ use crate::console::{self, Verbosity};
 use crate::ending::Ending;
 use network::Network;
 use std::path::Path;
-use trajectory::Observables;
+use trajectory::hydra::Observables;
 
 /// What a finished Hydra run leaves for its summary.
 pub struct Run<'a> {

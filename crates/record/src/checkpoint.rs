@@ -1,4 +1,4 @@
-//! Checkpoint files: a framed postcard [`trajectory::Checkpoint`] (`network::frame`, magic
+//! Checkpoint files: a framed postcard [`trajectory::hydra::Checkpoint`] (`network::frame`, magic
 //! `SMSLTCKP`) or [`MicelleCheckpoint`] (`SMSLTMCK`). Written atomically (temporary name, then
 //! rename), so a crash while writing leaves the previous checkpoint intact. Read back, the
 //! frame's length and checksum are checked (damage is reported as damage), then the decoded
@@ -7,7 +7,7 @@
 use crate::RecordError;
 use network::frame::{self, FrameError};
 use std::path::Path;
-use trajectory::Checkpoint;
+use trajectory::hydra::Checkpoint;
 use trajectory::micelle::MicelleCheckpoint;
 
 /// Magic bytes of a checkpoint file.
@@ -148,8 +148,8 @@ mod legacy {
 
     impl CheckpointV3 {
         /// The current layout, the network labelled from its embedded spec.
-        pub fn upgrade(self) -> Result<trajectory::Checkpoint, String> {
-            Ok(trajectory::Checkpoint {
+        pub fn upgrade(self) -> Result<trajectory::hydra::Checkpoint, String> {
+            Ok(trajectory::hydra::Checkpoint {
                 network: self.network.upgrade()?,
                 step: self.step,
                 time: self.time,

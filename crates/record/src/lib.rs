@@ -6,9 +6,9 @@
 //! moment leaves every finished chunk readable; [`reader::read`] recovers them and says so.
 //!
 //! Channels (topics) and encodings:
-//! - [`hydra::TOPIC_STATE`]: full-precision [`trajectory::StateFrame`]s as `somersault.HydraState`
+//! - [`hydra::TOPIC_STATE`]: full-precision [`trajectory::hydra::StateFrame`]s as `somersault.HydraState`
 //!   (protobuf, its descriptor stored in the file; see [`state`]);
-//! - [`hydra::TOPIC_OBSERVABLES`]: [`trajectory::Observables`] as JSON with a JSON Schema, one message
+//! - [`hydra::TOPIC_OBSERVABLES`]: [`trajectory::hydra::Observables`] as JSON with a JSON Schema, one message
 //!   per sample, for Foxglove's Plot panel;
 //! - [`hydra::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
 //!   beads as spheres coloured by region, springs as lines, the floor.

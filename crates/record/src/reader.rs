@@ -12,7 +12,7 @@ use crate::{
 };
 use std::collections::BTreeMap;
 use std::path::Path;
-use trajectory::{Observables, StateFrame};
+use trajectory::hydra::{Observables, StateFrame};
 
 /// Messages seen on one channel.
 #[derive(Debug, Clone, PartialEq)]

@@ -24,7 +24,7 @@
 use prost::Message;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
-use trajectory::StateFrame;
+use trajectory::hydra::StateFrame;
 use trajectory::micelle::MicelleFrame;
 
 /// Message encoding of the state channels (format 2 on).

@@ -6,7 +6,8 @@ use crate::state::StateMessage;
 use crate::{RecordError, STATE_ENCODING};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use trajectory::{Observables, Sink, StateFrame};
+use trajectory::Sink;
+use trajectory::hydra::{Observables, StateFrame};
 
 /// Everything recorded about a run before its first frame.
 #[derive(Debug, Clone, Default)]

@@ -5,7 +5,7 @@
 use record::file::McapFile;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use trajectory::StateFrame;
+use trajectory::hydra::StateFrame;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("somersault-formats-{}", std::process::id()));

@@ -13,7 +13,7 @@ pub mod micelle;
 use integrate::BlowUp;
 use model::run::{Outcome, Start};
 
-/// Options of one run of either model; `C` is the model's checkpoint ([`trajectory::Checkpoint`]
+/// Options of one run of either model; `C` is the model's checkpoint ([`trajectory::hydra::Checkpoint`]
 /// for Hydra, [`trajectory::micelle::MicelleCheckpoint`] for micelles).
 pub struct RunOptions<C> {
     /// Stop at this step instead of the plan's end.

@@ -18,7 +18,7 @@ const BYTES_PER_BEAD: f64 = 512.0;
 /// Bytes per spring: the network's spring, the force's copy, the evaluation plan and a dashpot.
 const BYTES_PER_SPRING: f64 = 192.0;
 /// Bytes per observables sample the command line keeps for its summary and CSV
-/// (`trajectory::Observables` is 24 numbers).
+/// (`trajectory::hydra::Observables` is 24 numbers).
 const BYTES_PER_SAMPLE: f64 = 256.0;
 /// Bytes per monomer: x, v, F, the list's reference positions and slot copies, types, zones,
 /// the cluster analysis and the recorded frames.

@@ -1,6 +1,6 @@
 //! The one [`Sink`] trait every model's writers implement and its runner feeds, generic over
-//! the model's state frame `F` and observables sample `O` (Hydra: [`crate::StateFrame`] and
-//! [`crate::Observables`]; the micelles: [`crate::micelle::MicelleFrame`] and
+//! the model's state frame `F` and observables sample `O` (Hydra: [`crate::hydra::StateFrame`] and
+//! [`crate::hydra::Observables`]; the micelles: [`crate::micelle::MicelleFrame`] and
 //! [`crate::micelle::MicelleObservables`]), and [`Memory`], the sink that keeps everything.
 
 /// Receives what a run produces. Each call may fail (a full disk); the runner stops at the

@@ -165,7 +165,7 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
     let sweep = || {
         let t0 = Instant::now();
         nets.par_iter().try_for_each(|net| {
-            let mut sink = trajectory::MemorySink::default();
+            let mut sink = trajectory::hydra::MemorySink::default();
             runner::hydra::run(net, &mut sink, &Default::default(), &mut |_, _| {})
                 .map(|_| ())
                 .map_err(|e| e.to_string())

@@ -170,7 +170,7 @@ fn run_one(r: &Resolved) -> Output {
             return out;
         }
     };
-    let mut sink = trajectory::MemorySink::default();
+    let mut sink = trajectory::hydra::MemorySink::default();
     if let Err(e) = runner::hydra::run(
         &net,
         &mut sink,

@@ -18,7 +18,7 @@ pub mod trial;
 
 pub use assemble::{GROUP_BODY, GROUP_SHOULDER, assemble, dissipation_of, forces_of, springs_of};
 pub use run::{RunOutcome, resume, run};
-pub use trajectory::Checkpoint;
+pub use trajectory::hydra::Checkpoint;
 
 use integrate::{BlowUp, Simulation, State};
 use model::schedule::{Operation, Schedule, Trigger};
@@ -53,7 +53,7 @@ pub struct HydraState {
 
 impl HydraState {
     /// What `cp` holds besides its network.
-    pub fn of(cp: &trajectory::Checkpoint) -> Self {
+    pub fn of(cp: &trajectory::hydra::Checkpoint) -> Self {
         Self {
             x: cp.x.clone(),
             v: cp.v.clone(),
@@ -65,8 +65,8 @@ impl HydraState {
     }
 
     /// The checkpoint of `network` at this state.
-    pub fn into_checkpoint(self, network: Network) -> trajectory::Checkpoint {
-        trajectory::Checkpoint {
+    pub fn into_checkpoint(self, network: Network) -> trajectory::hydra::Checkpoint {
+        trajectory::hydra::Checkpoint {
             network,
             step: self.step,
             time: self.time,
@@ -101,7 +101,7 @@ impl HydraSim {
     }
 
     /// The observables of the current state.
-    pub fn observe(&self, net: &Network) -> trajectory::Observables {
+    pub fn observe(&self, net: &Network) -> trajectory::hydra::Observables {
         self.observer.sample(&self.sim, &net.units)
     }
 }
@@ -279,7 +279,7 @@ impl model::Model for Hydra {
     }
 }
 
-/// The names of [`trajectory::Observables::fields`], with their units.
+/// The names of [`trajectory::hydra::Observables::fields`], with their units.
 const OBSERVABLE_NAMES: [&str; 22] = [
     "time [su]",
     "time_ms [ms]",

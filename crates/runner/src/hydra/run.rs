@@ -10,7 +10,8 @@ use integrate::{BlowUp, State};
 use model::run::{Outcome, Start};
 use model::schedule::Operation;
 use network::Network;
-use trajectory::{Checkpoint, Observables, Sink, StateFrame};
+use trajectory::Sink;
+use trajectory::hydra::{Checkpoint, Observables, StateFrame};
 
 /// What a finished run leaves.
 #[derive(Debug, Clone)]

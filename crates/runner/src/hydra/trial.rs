@@ -4,7 +4,7 @@
 use super::run;
 use crate::{RunError, RunOptions};
 use network::Network;
-use trajectory::MemorySink;
+use trajectory::hydra::MemorySink;
 
 /// Integrates the first `steps` steps of `net` (the same steps a run takes) and returns the
 /// blow-up it met, if any.
