@@ -9,7 +9,7 @@ use integrate::Vec3;
 use integrate::force::Force;
 use model::run::Start;
 use model::schedule::{Operation, Schedule, Trigger};
-use network::Network;
+use network::hydra::Network;
 use runner::hydra::{Hydra, HydraSim};
 use trajectory::Sink;
 

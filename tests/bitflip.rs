@@ -14,7 +14,7 @@
 //! recording. The counts are printed (`--nocapture`); the by-hand campaign of ≥ 10⁵ flips per
 //! format is the ignored test [`by_hand_campaign`] (`docs/reliability.md`).
 
-use network::Network;
+use network::hydra::Network;
 
 use std::path::PathBuf;
 use trajectory::hydra::Checkpoint;
@@ -92,8 +92,8 @@ fn finished_recording(net: &Network, name: &str) -> Vec<u8> {
 // readers, classified
 
 fn read_network(bytes: &[u8], original: &Network) -> Outcome {
-    use network::file::NetworkFileError as E;
-    match network::file::from_bytes(bytes, "flipped.net") {
+    use network::hydra::file::NetworkFileError as E;
+    match network::hydra::file::from_bytes(bytes, "flipped.net") {
         Ok(net) if &net == original => Outcome::Identical,
         Ok(_) => Outcome::Changed,
         Err(E::Damaged { .. }) => Outcome::Damaged,
@@ -181,7 +181,7 @@ fn exercise_network(net: &Network) {
     };
     rec.attachments.insert(
         record::hydra::NETWORK_ATTACHMENT.to_string(),
-        network::file::to_bytes(net),
+        network::hydra::file::to_bytes(net),
     );
     let _ = analyze::run::analyze(&rec, "edited");
 }
@@ -228,7 +228,7 @@ fn files() -> Files {
     let rec = record::reader::read_bytes(&mcap, "run.mcap").expect("read");
     assert!(rec.finished && rec.damaged.is_none());
     Files {
-        net_bytes: network::file::to_bytes(&net),
+        net_bytes: network::hydra::file::to_bytes(&net),
         cp_bytes: record::checkpoint::to_bytes(&cp),
         mcp_bytes: record::checkpoint::micelle_to_bytes(&mcp),
         mcap_digest: digest(&rec),
@@ -300,14 +300,14 @@ fn run_campaigns(n: usize, edits: usize) {
             "network",
             edited_campaign(
                 &f.net_bytes,
-                &network::file::MAGIC,
-                network::file::FORMAT_VERSION,
+                &network::hydra::file::MAGIC,
+                network::hydra::file::FORMAT_VERSION,
                 edits,
                 5,
                 &|b| {
                     let o = read_network(b, &f.net);
                     if o == Outcome::Changed
-                        && let Ok(net) = network::file::from_bytes(b, "edited")
+                        && let Ok(net) = network::hydra::file::from_bytes(b, "edited")
                     {
                         exercise_network(&net);
                     }
@@ -417,7 +417,7 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         .springs
         .iter()
         .enumerate()
-        .filter(|(_, s)| s.family == network::Family::Axial && s.i < 128)
+        .filter(|(_, s)| s.family == network::hydra::Family::Axial && s.i < 128)
         .find_map(|(k, s)| {
             (0..7)
                 .map(|b| s.i ^ (1 << b))
@@ -427,11 +427,11 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         .expect("such a spring");
     let mut edited = net.clone();
     edited.springs[k].i = bead;
-    let bytes = network::file::to_bytes(&net);
-    let (at, bit) = payload_flip(&bytes, &network::file::to_bytes(&edited));
+    let bytes = network::hydra::file::to_bytes(&net);
+    let (at, bit) = payload_flip(&bytes, &network::hydra::file::to_bytes(&edited));
     let mut flipped = bytes.clone();
     flipped[at] ^= 1 << bit;
-    match network::file::from_bytes(&flipped, "flipped.net") {
+    match network::hydra::file::from_bytes(&flipped, "flipped.net") {
         Err(e) => assert!(e.to_string().contains("damaged"), "{e}"),
         Ok(read) => {
             // main: accepted, and the check that every run's summary makes panics
@@ -440,9 +440,10 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         }
     }
     // the same edit written with a valid checksum is refused by the validation
-    let err = network::file::from_bytes(&network::file::to_bytes(&edited), "edited.net")
-        .map(|n| analyze::geometry::check(&n, &n.positions))
-        .expect_err("an axial spring out of the last ring");
+    let err =
+        network::hydra::file::from_bytes(&network::hydra::file::to_bytes(&edited), "edited.net")
+            .map(|n| analyze::geometry::check(&n, &n.positions))
+            .expect_err("an axial spring out of the last ring");
     assert!(err.to_string().contains(&format!("springs[{k}]")), "{err}");
 }
 
@@ -558,25 +559,28 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
     };
     let net = small_network();
     let legacy = workspace_tests::legacy_network(&net);
-    let old = unsealed(&network::frame::seal(&network::file::MAGIC, 2, &legacy), 2);
-    let err = network::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
+    let old = unsealed(
+        &network::frame::seal(&network::hydra::file::MAGIC, 2, &legacy),
+        2,
+    );
+    let err = network::hydra::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
     assert!(
         err.to_string().contains("version 2") && err.to_string().contains("rebuild"),
         "{err}"
     );
     // a recording of an older build carries such a network; its attachment CRC covers it
     assert_eq!(
-        network::file::from_attachment(&old, "old.mcap").expect("attached"),
+        network::hydra::file::from_attachment(&old, "old.mcap").expect("attached"),
         net
     );
     // a network file of format 3 (sealed, before the label) is upgraded from its spec
     let v3 = network::frame::seal(
-        &network::file::MAGIC,
-        network::file::UNLABELLED_VERSION,
+        &network::hydra::file::MAGIC,
+        network::hydra::file::UNLABELLED_VERSION,
         &legacy,
     );
     assert_eq!(
-        network::file::from_bytes(&v3, "old3.net").expect("format 3 reads"),
+        network::hydra::file::from_bytes(&v3, "old3.net").expect("format 3 reads"),
         net
     );
     let cp = hydra_checkpoint(&net);
@@ -648,11 +652,11 @@ fn an_older_file_whose_embedded_spec_lacks_what_the_upgrade_needs_is_refused_nam
     let mut net = small_network();
     net.spec_toml = net.spec_toml.replace("strain = ", "strain_renamed = ");
     let old = network::frame::seal(
-        &network::file::MAGIC,
-        network::file::UNLABELLED_VERSION,
+        &network::hydra::file::MAGIC,
+        network::hydra::file::UNLABELLED_VERSION,
         &workspace_tests::legacy_network(&net),
     );
-    let err = network::file::from_bytes(&old, "old.net").expect_err("no elasticity.strain");
+    let err = network::hydra::file::from_bytes(&old, "old.net").expect_err("no elasticity.strain");
     assert!(
         err.to_string().contains("old.net") && err.to_string().contains("strain"),
         "{err}"

@@ -277,7 +277,7 @@ fn anisotropic_drag_decays_the_axial_and_normal_velocity_at_their_own_rates() {
     }
 }
 
-fn build(sets: &[&str]) -> network::Network {
+fn build(sets: &[&str]) -> network::hydra::Network {
     workspace_tests::default_network(sets)
 }
 

@@ -1,7 +1,7 @@
 //! Model tests: the built network (section 2.1), the equal-energy normalisation (chapter 3),
 //! the pose, k_eff (fig. 2.3), the τ collapse (fig. 2.6) and the default run's outcome.
 
-use network::{Family, Region};
+use network::hydra::{Family, Region};
 use trajectory::hydra::MemorySink;
 use workspace_tests::{default_network, default_spec};
 
@@ -123,7 +123,7 @@ fn keff_ratio(strain: f64, k_scale: f64) -> f64 {
     let springs: Vec<_> = net
         .springs
         .iter()
-        .map(|s| network::Spring {
+        .map(|s| network::hydra::Spring {
             stiffness: s.stiffness * k_scale,
             ..*s
         })

@@ -183,7 +183,7 @@ fn fuzz_findings_stay_fixed() {
         let bytes = std::fs::read(entry.path()).expect("fixture");
         let name = entry.path().display().to_string();
         let _ = record::reader::read_bytes(&bytes, &name);
-        let _ = network::file::from_bytes(&bytes, &name);
+        let _ = network::hydra::file::from_bytes(&bytes, &name);
         if let Ok(text) = std::str::from_utf8(&bytes) {
             let _ = spec::hydra::HydraSpec::from_toml(text, &name, &[]);
         }

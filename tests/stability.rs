@@ -21,7 +21,7 @@ fn short_run(sets: &[&str]) -> Result<(), String> {
     run_for(&net, steps)
 }
 
-fn run_for(net: &network::Network, steps: u64) -> Result<(), String> {
+fn run_for(net: &network::hydra::Network, steps: u64) -> Result<(), String> {
     let options = runner::RunOptions {
         steps: Some(steps),
         ..Default::default()
@@ -224,8 +224,8 @@ fn the_trial_leaves_the_default_and_the_thesis_grid_untouched() {
         assert!(c.retries.is_empty(), "{sets:?}: {:?}", c.retries);
         let plain = model_build::build(&default_spec(sets)).expect("builds");
         assert_eq!(
-            network::file::to_bytes(&c.net),
-            network::file::to_bytes(&plain),
+            network::hydra::file::to_bytes(&c.net),
+            network::hydra::file::to_bytes(&plain),
             "{sets:?}"
         );
     }

@@ -20,7 +20,7 @@ pub fn default_spec(sets: &[&str]) -> spec::hydra::HydraSpec {
 }
 
 /// Builds the default network with overrides.
-pub fn default_network(sets: &[&str]) -> network::Network {
+pub fn default_network(sets: &[&str]) -> network::hydra::Network {
     match model_build::build(&default_spec(sets)) {
         Ok(n) => n,
         Err(e) => panic!("build with {sets:?}: {e}"),
@@ -28,7 +28,7 @@ pub fn default_network(sets: &[&str]) -> network::Network {
 }
 
 /// Runs `net` into an MCAP file at `path` with the standard Hydra header, finished.
-pub fn record_run(net: &network::Network, path: &std::path::Path) {
+pub fn record_run(net: &network::hydra::Network, path: &std::path::Path) {
     let mut recorder =
         match record::writer::Recorder::create(path, &record::hydra::header(net, None)) {
             Ok(r) => r,
@@ -54,7 +54,7 @@ pub fn record_run(net: &network::Network, path: &std::path::Path) {
 }
 
 /// Runs `net` with default options into memory.
-pub fn run_in_memory(net: &network::Network) -> trajectory::hydra::MemorySink {
+pub fn run_in_memory(net: &network::hydra::Network) -> trajectory::hydra::MemorySink {
     let mut sink = trajectory::hydra::MemorySink::default();
     if let Err(e) = runner::hydra::run(
         net,
@@ -269,7 +269,7 @@ pub fn micelle_system_v4(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
 
 /// The postcard layout of `net` in network formats 2 and 3 (before the network carried its
 /// label), to write the files of older builds.
-pub fn legacy_network(net: &network::Network) -> Vec<u8> {
+pub fn legacy_network(net: &network::hydra::Network) -> Vec<u8> {
     let body = (
         (
             net.rings,

@@ -118,24 +118,27 @@ fn the_runners_root_names_no_model() {
 }
 
 #[test]
-fn the_engines_root_holds_only_its_modules() {
-    // each engine and its blow-up detection are modules of their own, so that no submodule
-    // imports from a root that also holds one of the engines
-    let path = workspace_tests::root().join("crates/integrate/src/lib.rs");
-    let text = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(!text.is_empty(), "{} is missing", path.display());
-    for line in text.lines().map(str::trim) {
-        let allowed = line.is_empty()
-            || line.starts_with("//")
-            || line.starts_with("pub mod ")
-            || line.starts_with("mod ")
-            || line.starts_with("pub use ")
-            || line.starts_with("pub type ");
-        assert!(
-            allowed,
-            "{}: `{line}`: the root of integrate declares modules, re-exports and type aliases only",
-            path.display()
-        );
+fn the_roots_of_the_staged_crates_hold_only_their_modules() {
+    // each model's part of a stage (and each engine) is a module of its own, so that no
+    // submodule imports from a root that also holds one model's types
+    for krate in ["integrate", "network", "trajectory"] {
+        let path = workspace_tests::root().join(format!("crates/{krate}/src/lib.rs"));
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(!text.is_empty(), "{} is missing", path.display());
+        for line in text.lines().map(str::trim) {
+            let allowed = line.is_empty()
+                || line.starts_with("//")
+                || line.starts_with("#![")
+                || line.starts_with("pub mod ")
+                || line.starts_with("mod ")
+                || line.starts_with("pub use ")
+                || line.starts_with("pub type ");
+            assert!(
+                allowed,
+                "{}: `{line}`: the root of {krate} declares modules, re-exports and type aliases only",
+                path.display()
+            );
+        }
     }
 }
 

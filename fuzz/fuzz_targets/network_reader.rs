@@ -6,11 +6,11 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = network::file::from_bytes(data, "fuzz.net");
+    let _ = network::hydra::file::from_bytes(data, "fuzz.net");
     let sealed = network::frame::seal(
-        &network::file::MAGIC,
-        network::file::FORMAT_VERSION,
+        &network::hydra::file::MAGIC,
+        network::hydra::file::FORMAT_VERSION,
         data,
     );
-    let _ = network::file::from_bytes(&sealed, "fuzz.net");
+    let _ = network::hydra::file::from_bytes(&sealed, "fuzz.net");
 });

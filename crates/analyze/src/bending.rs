@@ -8,7 +8,7 @@
 //! moment; the network's own B avoids it.) L is the shoulder's unstretched length.
 
 use crate::fit::circle::{CircleFit, fit_circle};
-use network::{Family, Network};
+use network::hydra::{Family, Network};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use trajectory::hydra::StateFrame;

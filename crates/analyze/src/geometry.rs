@@ -7,7 +7,7 @@
 //! - there is a *kink* at ring i when the angle between c_i − c_{i−1} and c_{i+1} − c_i exceeds
 //!   the threshold.
 
-use network::{Family, Network};
+use network::hydra::{Family, Network};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 

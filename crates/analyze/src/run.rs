@@ -3,7 +3,7 @@
 use crate::fit::exponential::{Acceptance, fit_rise};
 use crate::result::*;
 use crate::{bending, geometry, phases, stand, threshold};
-use network::Network;
+use network::hydra::Network;
 use record::reader::Recording;
 
 /// Why a recording cannot be analysed.
@@ -26,7 +26,7 @@ pub fn network_of(rec: &Recording, source: &str) -> Result<Network, AnalyzeError
         .attachments
         .get(record::hydra::NETWORK_ATTACHMENT)
         .ok_or_else(|| AnalyzeError::NoNetwork(source.into(), record::hydra::NETWORK_ATTACHMENT))?;
-    network::file::from_attachment(bytes, source)
+    network::hydra::file::from_attachment(bytes, source)
         .map_err(|e| AnalyzeError::Network(source.into(), e.to_string()))
 }
 

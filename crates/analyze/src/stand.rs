@@ -6,7 +6,7 @@
 //! `stand_fraction · H_straight` during the last `stand_hold` of the run. A run shorter than
 //! the hold cannot qualify.
 
-use network::Network;
+use network::hydra::Network;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use trajectory::hydra::Observables;

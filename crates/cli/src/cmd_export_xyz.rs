@@ -188,11 +188,11 @@ fn write_frames(
 }
 
 /// Hydra: `C` body, `O` shoulder; columns region, ring, anchored.
-fn hydra_layout(net: &network::Network) -> (Layout, Vec<String>) {
+fn hydra_layout(net: &network::hydra::Network) -> (Layout, Vec<String>) {
     let n = net.bead_count();
     let region = |b| match net.region_of(b) {
-        network::Region::Shoulder => ("O", "shoulder"),
-        network::Region::Body => ("C", "body"),
+        network::hydra::Region::Shoulder => ("O", "shoulder"),
+        network::hydra::Region::Body => ("C", "body"),
     };
     let layout = Layout {
         properties: "species:S:1:pos:R:3:vel:R:3:region:S:1:ring:I:1:anchored:L:1",

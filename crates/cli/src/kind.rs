@@ -120,7 +120,7 @@ impl Input {
         }
         file.read_to_end(&mut bytes).map_err(cannot)?;
         let binary = [
-            (network::file::MAGIC, Stage::Built, Model::Hydra),
+            (network::hydra::file::MAGIC, Stage::Built, Model::Hydra),
             (network::micelle::MAGIC, Stage::Built, Model::Micelle),
             (record::checkpoint::MAGIC, Stage::Checkpoint, Model::Hydra),
             (

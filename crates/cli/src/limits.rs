@@ -69,7 +69,7 @@ pub fn check_threads(threads: Option<usize>) -> Result<(), String> {
 /// Checks `--steps` against the step limit and says what a Hydra run from step `from` is
 /// expected to need (wall time, memory), to be printed before its first step.
 pub fn start_hydra(
-    net: &network::Network,
+    net: &network::hydra::Network,
     steps: Option<u64>,
     from: u64,
 ) -> Result<String, String> {

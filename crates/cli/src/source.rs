@@ -1,7 +1,7 @@
 //! Loading what a Hydra command is given: a spec (TOML) or a built network file (which model a
 //! file is, `kind.rs` says).
 
-use network::Network;
+use network::hydra::Network;
 use spec::hydra::HydraSpec;
 use std::path::Path;
 
@@ -90,9 +90,9 @@ pub fn network_from(
     trial: Trial,
 ) -> Result<(Network, Option<String>), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    if network::file::looks_like_network(&bytes) {
+    if network::hydra::file::looks_like_network(&bytes) {
         refuse_sets(path, sets, "network")?;
-        let net = network::file::from_bytes(&bytes, &path.display().to_string())
+        let net = network::hydra::file::from_bytes(&bytes, &path.display().to_string())
             .map_err(|e| e.to_string())?;
         if trial == Trial::Check {
             trial_network(&net, path)?;

@@ -3,7 +3,7 @@
 
 use crate::console::{self, Verbosity};
 use crate::ending::Ending;
-use network::Network;
+use network::hydra::Network;
 use std::path::Path;
 use trajectory::hydra::Observables;
 

@@ -468,7 +468,7 @@ fn outputs_of_earlier_builds_still_read() {
     let dir = tmp("old");
     hydra_run(&dir);
     // a Hydra recording of the first builds had no run.kind: analysed as Hydra
-    let net = network::file::read(&dir.join("h.net")).expect("network");
+    let net = network::hydra::file::read(&dir.join("h.net")).expect("network");
     let rec = record::reader::read(&dir.join("h.mcap")).expect("recording");
     let mut header = record::hydra::header(&net, None);
     for (name, map) in &mut header.metadata {

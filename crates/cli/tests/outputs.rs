@@ -407,7 +407,7 @@ fn the_csv_holds_everything_up_to_a_blow_up_with_its_status() {
     let mut net = model_build::build(&spec).expect("build");
     net.plan.time_step *= 40.0;
     let file = dir.join("unstable.net");
-    network::file::write(&net, &file).expect("write network");
+    network::hydra::file::write(&net, &file).expect("write network");
     let (out, csv) = (dir.join("b.mcap"), dir.join("b.csv"));
     // without --no-trial the step check refuses it up front, naming the trial
     let checked = somersault(&[&"run", &file, &"--quiet", &"--out", &out, &"--csv", &csv]);
@@ -616,7 +616,7 @@ fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() 
         s.stiffness *= 1e200;
     }
     let file = dir.join("stiff.net");
-    network::file::write(&net, &file).expect("write network");
+    network::hydra::file::write(&net, &file).expect("write network");
     overflowing_run_is_a_readable_blow_up(&dir, &file, &[]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,4 +1,4 @@
-//! Builds a [`network::Network`] from a [`spec::hydra::HydraSpec`].
+//! Builds a [`network::hydra::Network`] from a [`spec::hydra::HydraSpec`].
 //!
 //! The steps, each in its own module:
 //! 1. [`topology`]: rings of beads and the four spring families with rest lengths from the
@@ -18,7 +18,7 @@ pub mod pose;
 pub mod topology;
 pub mod trial;
 
-use network::{BuildReport, Damping, Floor, Network, RunPlan};
+use network::hydra::{BuildReport, Damping, Floor, Network, RunPlan};
 use spec::hydra::{GravityReading, HydraSpec};
 
 /// Why a network could not be built from a valid spec.
@@ -86,7 +86,7 @@ pub const CODE_VERSION: &str = concat!(
 /// The dashpots (η = τ_KV·k per spring, after the equal-energy normalisation) and the
 /// anisotropic drag (γ_t, γ_n with mean γ and ratio γ_n/γ_t = `drag_anisotropy`) of a spec;
 /// empty parts where the spec keeps the thesis's model.
-fn damping(spec: &HydraSpec, springs: &[network::Spring], gamma: f64, n: usize) -> Damping {
+fn damping(spec: &HydraSpec, springs: &[network::hydra::Spring], gamma: f64, n: usize) -> Damping {
     let tau = spec.elasticity.retardation_time;
     let dashpots = if tau > 0.0 {
         springs.iter().map(|s| tau * s.stiffness).collect()
@@ -309,7 +309,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
         plan,
         units,
         report,
-        criteria: network::Criteria {
+        criteria: network::hydra::Criteria {
             stand_fraction: spec.analysis.stand_fraction,
             stand_hold: spec.analysis.stand_hold,
             kink_angle_deg: spec.analysis.kink_angle_deg,
@@ -318,7 +318,7 @@ pub fn build(spec: &HydraSpec) -> Result<Network, BuildError> {
             junction_window_ms: spec.analysis.junction_window_ms,
             min_rise_fraction: spec.analysis.min_rise_fraction,
         },
-        label: network::RunLabel {
+        label: network::hydra::RunLabel {
             name: spec.name.clone(),
             strain: spec.elasticity.strain,
             density_excess: spec.environment.density_excess,

@@ -12,7 +12,7 @@
 
 use crate::BuildError;
 use crate::topology::Geometry;
-use network::{Region, Spring};
+use network::hydra::{Region, Spring};
 use spec::hydra::{HydraSpec, StrainSplit};
 
 /// The stored energy every α is normalised to \[su\].

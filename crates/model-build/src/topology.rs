@@ -5,7 +5,7 @@
 //! (j → j) and 2n diagonals (j → j±1). For 50 × 10 that is 750 + 1470 = 2 220 springs.
 //! Rest lengths are those of the unstretched straight tube, so the straight tube is stress-free.
 
-use network::{Family, Region, Spring};
+use network::hydra::{Family, Region, Spring};
 use spec::hydra::HydraSpec;
 
 /// Dimensions of the unstretched tube in simulation units.

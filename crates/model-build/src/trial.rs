@@ -13,7 +13,7 @@
 //! repeats the trial's steps bit for bit: its first `trial_duration` su cannot blow up.
 
 use crate::{BuildError, build};
-use network::Network;
+use network::hydra::Network;
 use spec::hydra::HydraSpec;
 
 /// One lowering of the auto step after a trial blow-up.

@@ -1,4 +1,4 @@
-//! Validation of a decoded [`Network`] or [`crate::micelle::MicelleSystem`] before anything
+//! Validation of a decoded [`crate::hydra::Network`] or [`crate::micelle::MicelleSystem`] before anything
 //! uses it.
 //!
 //! A file's checksum catches accidental damage; this catches a file that was built wrong or
@@ -8,7 +8,7 @@
 //! neighbour list and the analysis index by these fields). Ranges mirror the specs'
 //! (`spec::hydra`, `spec::micelle`) where a field comes straight from one. Each error names the field, the value and what is allowed.
 
-use crate::{Family, Network};
+use crate::hydra::{Family, Network};
 
 /// Rings allowed (the spec's `tube.rings`).
 const RINGS: std::ops::RangeInclusive<u32> = 3..=10_000;

@@ -137,7 +137,7 @@ mod legacy {
     /// A Hydra checkpoint of format 3: the network without its label.
     #[derive(Deserialize)]
     pub struct CheckpointV3 {
-        network: network::legacy::NetworkV3,
+        network: network::hydra::legacy::NetworkV3,
         step: u64,
         time: f64,
         x: Vec<[f64; 3]>,

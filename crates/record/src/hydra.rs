@@ -18,10 +18,10 @@ pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// needs nothing but the recording.
 pub const NETWORK_ATTACHMENT: &str = "network.bin";
 
-pub use network::scene::{ANCHORED, BASAL, BODY, SHOULDER, scene_style};
+pub use network::hydra::scene::{ANCHORED, BASAL, BODY, SHOULDER, scene_style};
 
 /// The metadata and attachments recorded with every run.
-pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
+pub fn header(net: &network::hydra::Network, spec_text: Option<&str>) -> RunHeader {
     let run = BTreeMap::from([
         ("kind".to_string(), "hydra".to_string()),
         ("spec_toml".to_string(), net.spec_toml.clone()),
@@ -36,7 +36,7 @@ pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
         ),
         (
             "network_format_version".to_string(),
-            network::file::FORMAT_VERSION.to_string(),
+            network::hydra::file::FORMAT_VERSION.to_string(),
         ),
         (
             "time_step_su".to_string(),
@@ -92,7 +92,7 @@ pub fn header(net: &network::Network, spec_text: Option<&str>) -> RunHeader {
         (
             NETWORK_ATTACHMENT.to_string(),
             "application/octet-stream".to_string(),
-            network::file::to_bytes(net),
+            network::hydra::file::to_bytes(net),
         ),
     ];
     if let Some(text) = spec_text {

@@ -109,7 +109,7 @@ impl Observables {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     /// The network being run.
-    pub network: network::Network,
+    pub network: network::hydra::Network,
     /// Step of the state.
     pub step: u64,
     /// Time of the state [su].

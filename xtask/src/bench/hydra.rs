@@ -84,7 +84,12 @@ pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String>
 
 /// The Hydra run's flat profile (one more run under `perf record`) and how full the spring
 /// bands are, for "what bounds it".
-pub(super) fn hydra_profile(net: &network::Network, steps: u64, median: f64, md: &mut String) {
+pub(super) fn hydra_profile(
+    net: &network::hydra::Network,
+    steps: u64,
+    median: f64,
+    md: &mut String,
+) {
     use integrate::force::Force;
     let mut springs = runner::hydra::springs_of(net);
     let mut f = vec![[0.0; 3]; net.bead_count()];

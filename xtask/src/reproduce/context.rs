@@ -141,7 +141,7 @@ impl Ctx {
 
     /// The network a run with these overrides starts from (built, not run), for numbers a
     /// figure derives from the model itself.
-    pub fn network(&self, sets: &[String]) -> Result<network::Network, String> {
+    pub fn network(&self, sets: &[String]) -> Result<network::hydra::Network, String> {
         let spec = spec::hydra::HydraSpec::load(&self.base, &self.all_sets(sets))
             .map_err(|e| e.to_string())?;
         model_build::build(&spec).map_err(|e| e.to_string())

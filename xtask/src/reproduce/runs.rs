@@ -67,7 +67,7 @@ pub fn key_of(spec: &spec::hydra::HydraSpec, request: &Request) -> String {
     match model_build::build(spec) {
         Ok(mut net) => {
             net.spec_toml.clear();
-            let bytes = network::file::to_bytes(&net);
+            let bytes = network::hydra::file::to_bytes(&net);
             key(&fnv_hex(&bytes), request)
         }
         Err(_) => key(&spec.to_toml(), request),
@@ -186,7 +186,7 @@ fn run_one(r: &Resolved) -> Output {
     };
     rec.attachments.insert(
         record::hydra::NETWORK_ATTACHMENT.to_string(),
-        network::file::to_bytes(&net),
+        network::hydra::file::to_bytes(&net),
     );
     rec.finished = out.error.is_none();
     match analyze::run::analyze(&rec, &r.key) {

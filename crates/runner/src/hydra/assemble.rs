@@ -9,7 +9,7 @@ use integrate::gravity::ConstantForce;
 use integrate::springs::HarmonicSprings;
 use integrate::verlet::DampedVerlet;
 use integrate::{BlowUp, Simulation, State};
-use network::{Network, Region};
+use network::hydra::{Network, Region};
 
 /// Energy group of shoulder springs in [`HarmonicSprings`].
 pub const GROUP_SHOULDER: u8 = 0;
@@ -115,7 +115,7 @@ pub(crate) fn relax(net: &Network, sim: &mut Simulation, steps: u64) -> Result<(
 }
 
 /// Largest Σk over the springs on one bead (the stiffest local mode's stiffness).
-pub(crate) fn topology_stability(springs: &[network::Spring], beads: usize) -> f64 {
+pub(crate) fn topology_stability(springs: &[network::hydra::Spring], beads: usize) -> f64 {
     let mut sum = vec![0.0; beads];
     for s in springs {
         sum[s.i as usize] += s.stiffness;

@@ -23,7 +23,7 @@ pub use trajectory::hydra::Checkpoint;
 use integrate::{BlowUp, Simulation, State};
 use model::schedule::{Operation, Schedule, Trigger};
 use model::{Clock, SceneStyle, Vec3};
-use network::Network;
+use network::hydra::Network;
 use observe::Observer;
 use serde::{Deserialize, Serialize};
 
@@ -275,7 +275,7 @@ impl model::Model for Hydra {
     }
 
     fn scene_style(net: &Network) -> SceneStyle {
-        network::scene::scene_style(net)
+        network::hydra::scene::scene_style(net)
     }
 }
 

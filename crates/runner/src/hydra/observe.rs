@@ -3,7 +3,7 @@
 use super::assemble::{GROUP_BODY, GROUP_SHOULDER, springs_of};
 use integrate::Simulation;
 use integrate::springs::HarmonicSprings;
-use network::{Network, Region};
+use network::hydra::{Network, Region};
 use trajectory::hydra::Observables;
 
 /// Precomputed index sets for the observables of one network.

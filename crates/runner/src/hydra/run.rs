@@ -9,7 +9,7 @@ use crate::{CheckpointFn, RunError, RunOptions, through_runner};
 use integrate::{BlowUp, State};
 use model::run::{Outcome, Start};
 use model::schedule::Operation;
-use network::Network;
+use network::hydra::Network;
 use trajectory::Sink;
 use trajectory::hydra::{Checkpoint, Observables, StateFrame};
 

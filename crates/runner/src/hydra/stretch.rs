@@ -9,7 +9,7 @@
 use integrate::force::{Force, ForceSet};
 use integrate::verlet::{DampedVerlet, ForceIndices};
 use integrate::{Simulation, State};
-use network::{Network, Spring};
+use network::hydra::{Network, Spring};
 
 /// Result of one stretch measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]

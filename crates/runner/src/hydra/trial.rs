@@ -3,7 +3,7 @@
 
 use super::run;
 use crate::{RunError, RunOptions};
-use network::Network;
+use network::hydra::Network;
 use trajectory::hydra::MemorySink;
 
 /// Integrates the first `steps` steps of `net` (the same steps a run takes) and returns the

@@ -27,7 +27,7 @@ pub fn fig2_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         let springs: Vec<_> = net
             .springs
             .iter()
-            .map(|s| network::Spring {
+            .map(|s| network::hydra::Spring {
                 stiffness: s.stiffness * scale,
                 ..*s
             })

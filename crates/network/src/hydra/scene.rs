@@ -1,7 +1,7 @@
 //! How the generic 3-D scene draws a Hydra network (`model::SceneStyle`): the recording's
 //! scene and the Hydra model's [`model::Model::scene_style`] both use it.
 
-use crate::{Network, Region};
+use super::{Network, Region};
 use model::SceneStyle;
 
 /// Bead colours: shoulder, body, anchored head ring, basal ring (RGBA).

@@ -4,7 +4,7 @@
 //! from there: a network file, checkpoint or recording of an older build goes on with this
 //! one.
 
-use crate::{BuildReport, Criteria, Damping, Floor, Network, RunLabel, RunPlan, Spring};
+use super::{BuildReport, Criteria, Damping, Floor, Network, RunLabel, RunPlan, Spring};
 use serde::Deserialize;
 
 /// A network of formats 2 and 3.

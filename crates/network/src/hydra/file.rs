@@ -1,14 +1,14 @@
 //! The network file: a [`crate::frame`]d postcard [`Network`] (magic `SMSLTNET`).
 
-use crate::Network;
+use super::Network;
 use crate::frame::{self, FrameError};
 use std::path::Path;
 
 /// Magic bytes at the start of every network file.
 pub const MAGIC: [u8; 8] = *b"SMSLTNET";
 /// The format version this code writes and reads (2: the network carries its
-/// [`crate::Damping`]; 3: the header carries the payload's length and CRC-32; 4: the network
-/// carries its [`crate::RunLabel`]). Format 3 is still read ([`crate::legacy`]), and no single
+/// [`super::Damping`]; 3: the header carries the payload's length and CRC-32; 4: the network
+/// carries its [`super::RunLabel`]). Format 3 is still read ([`super::legacy`]), and no single
 /// flipped bit turns 4 into 3 or 2 (the checksum does not cover the version field).
 pub const FORMAT_VERSION: u32 = 4;
 
@@ -90,7 +90,7 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Network, NetworkFileError>
     let found = frame::header_version(bytes, &MAGIC);
     let decoded = match found {
         Some(UNLABELLED_VERSION) => {
-            frame::decode::<crate::legacy::NetworkV3>(bytes, &MAGIC, UNLABELLED_VERSION)
+            frame::decode::<super::legacy::NetworkV3>(bytes, &MAGIC, UNLABELLED_VERSION)
                 .and_then(|old| old.upgrade().map_err(FrameError::Body))
         }
         _ => frame::decode(bytes, &MAGIC, FORMAT_VERSION),
@@ -139,9 +139,9 @@ pub fn from_attachment(bytes: &[u8], path: &str) -> Result<Network, NetworkFileE
     match from_bytes(bytes, path) {
         Err(NetworkFileError::Version { found, .. }) if found == UNSEALED_VERSION => {
             let network =
-                frame::decode_unsealed::<crate::legacy::NetworkV3>(bytes, &MAGIC, UNSEALED_VERSION)
+                frame::decode_unsealed::<super::legacy::NetworkV3>(bytes, &MAGIC, UNSEALED_VERSION)
                     .map_err(|e| format!("{e:?}"))
-                    .and_then(crate::legacy::NetworkV3::upgrade)
+                    .and_then(super::legacy::NetworkV3::upgrade)
                     .map_err(|detail| NetworkFileError::Corrupt {
                         path: path.into(),
                         detail,
