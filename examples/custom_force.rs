@@ -75,7 +75,7 @@ fn main() -> Result<(), String> {
         &["integrator.duration=200".to_string()],
     )
     .map_err(|e| e.to_string())?;
-    let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
 
     // 2. the simulation with our force added to the network's own
     let body: Vec<usize> = (0..net.bead_count())

@@ -109,17 +109,17 @@ fn time_step_is_chosen_from_the_stiffest_spring() {
     let net = default_network(&[]);
     assert!((net.plan.time_step - 0.25 * net.report.stability_limit).abs() < 1e-15);
     let spec = default_spec(&["integrator.time_step=1.0"]);
-    let err = model_build::build(&spec).expect_err("dt above the limit");
+    let err = model_build::hydra::build(&spec).expect_err("dt above the limit");
     assert!(err.to_string().contains("integrator.time_step"), "{err}");
 }
 
 /// k_eff / k_ind of a uniform (alpha = 1) straight tube stretched to `strain`.
 fn keff_ratio(strain: f64, k_scale: f64) -> f64 {
     let spec = default_spec(&["elasticity.alpha=1", "environment.gravity=false"]);
-    let net = model_build::build(&spec).expect("build");
+    let net = model_build::hydra::build(&spec).expect("build");
     let units = spec.units.derive().expect("units");
-    let geometry = model_build::topology::Geometry::from_spec(&spec, &units);
-    let straight = model_build::pose::straight_tube(&geometry, 5.0);
+    let geometry = model_build::hydra::topology::Geometry::from_spec(&spec, &units);
+    let straight = model_build::hydra::pose::straight_tube(&geometry, 5.0);
     let springs: Vec<_> = net
         .springs
         .iter()

@@ -44,7 +44,7 @@ fn good_specs_load_and_build() {
             continue;
         }
         let spec = HydraSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-        model_build::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        model_build::hydra::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }
 
@@ -59,7 +59,7 @@ fn failure(path: &Path) -> (String, Option<String>) {
     }
     match HydraSpec::load(path, &[]) {
         Err(e) => (e.to_string(), e.field().map(String::from)),
-        Ok(spec) => match model_build::build(&spec) {
+        Ok(spec) => match model_build::hydra::build(&spec) {
             Err(e) => (format!("{shown}: {e}"), e.field().map(String::from)),
             Ok(_) => (String::new(), Some("-".into())),
         },

@@ -16,7 +16,7 @@ use workspace_tests::default_spec;
 /// The first 15 su of the default spec with `sets`: `Ok` if it did not blow up.
 fn short_run(sets: &[&str]) -> Result<(), String> {
     let spec = default_spec(sets);
-    let net = model_build::build(&spec).map_err(|e| format!("{sets:?}: {e}"))?;
+    let net = model_build::hydra::build(&spec).map_err(|e| format!("{sets:?}: {e}"))?;
     let steps = (15.0 / net.plan.time_step).ceil() as u64;
     run_for(&net, steps)
 }
@@ -67,7 +67,7 @@ fn the_steps_that_blew_up_are_refused_naming_the_field_and_the_bound() {
     assert!(err.to_string().contains("(0, 0.25]"), "{err}");
 
     let spec = default_spec(&["integrator.time_step=0.02"]);
-    let err = model_build::build(&spec).expect_err("0.02 su is above the measured bound");
+    let err = model_build::hydra::build(&spec).expect_err("0.02 su is above the measured bound");
     assert_eq!(err.field(), Some("integrator.time_step"));
     let message = err.to_string();
     assert!(
@@ -143,8 +143,10 @@ const BEYOND_THE_SWEEP: [&[&str]; 7] = [
     &["elasticity.alpha=1", "elasticity.strain_split=\"uniform\""],
 ];
 
-fn checked(sets: &[&str]) -> Result<model_build::trial::Checked, model_build::BuildError> {
-    model_build::trial::build_checked(&default_spec(sets), &mut runner::hydra::trial::trial)
+fn checked(
+    sets: &[&str],
+) -> Result<model_build::hydra::trial::Checked, model_build::hydra::BuildError> {
+    model_build::hydra::trial::build_checked(&default_spec(sets), &mut runner::hydra::trial::trial)
 }
 
 #[test]
@@ -152,8 +154,8 @@ fn the_trial_lowers_every_auto_step_that_blows_up_and_the_lowered_one_runs() {
     let mut failures = Vec::new();
     for sets in BEYOND_THE_SWEEP {
         // the class is real: the plain build's step blows up within the trial's 20 su
-        let plain = model_build::build(&default_spec(sets)).expect("builds");
-        let steps = model_build::trial::trial_steps(20.0, &plain);
+        let plain = model_build::hydra::build(&default_spec(sets)).expect("builds");
+        let steps = model_build::hydra::trial::trial_steps(20.0, &plain);
         if run_for(&plain, steps).is_ok() {
             failures.push(format!(
                 "{sets:?}: no longer blows up at 0.25 (update the list)"
@@ -190,11 +192,11 @@ fn an_explicit_step_is_refused_exactly_when_its_run_blows_up_in_the_trial() {
     // blows up there, and accepts the others
     let mut refused = 0;
     for sets in BEYOND_THE_SWEEP {
-        let auto = model_build::build(&default_spec(sets)).expect("builds");
+        let auto = model_build::hydra::build(&default_spec(sets)).expect("builds");
         let dt = format!("integrator.time_step={}", auto.plan.time_step * 0.999);
         let sets: Vec<&str> = sets.iter().copied().chain([dt.as_str()]).collect();
-        let plain = model_build::build(&default_spec(&sets)).expect("builds");
-        let blows = run_for(&plain, model_build::trial::trial_steps(20.0, &plain)).is_err();
+        let plain = model_build::hydra::build(&default_spec(&sets)).expect("builds");
+        let blows = run_for(&plain, model_build::hydra::trial::trial_steps(20.0, &plain)).is_err();
         match checked(&sets) {
             Err(err) => {
                 assert!(
@@ -222,7 +224,7 @@ fn the_trial_leaves_the_default_and_the_thesis_grid_untouched() {
     ] {
         let c = checked(sets).expect("passes");
         assert!(c.retries.is_empty(), "{sets:?}: {:?}", c.retries);
-        let plain = model_build::build(&default_spec(sets)).expect("builds");
+        let plain = model_build::hydra::build(&default_spec(sets)).expect("builds");
         assert_eq!(
             network::hydra::file::to_bytes(&c.net),
             network::hydra::file::to_bytes(&plain),

@@ -21,7 +21,7 @@ pub fn default_spec(sets: &[&str]) -> spec::hydra::HydraSpec {
 
 /// Builds the default network with overrides.
 pub fn default_network(sets: &[&str]) -> network::hydra::Network {
-    match model_build::build(&default_spec(sets)) {
+    match model_build::hydra::build(&default_spec(sets)) {
         Ok(n) => n,
         Err(e) => panic!("build with {sets:?}: {e}"),
     }

@@ -22,7 +22,7 @@ pub fn load_spec(path: &Path, sets: &[String]) -> Result<HydraSpec, String> {
     HydraSpec::load(path, sets).map_err(|e| e.to_string())
 }
 
-/// Whether a built network's step is checked by the trial of `model_build::trial`.
+/// Whether a built network's step is checked by the trial of `model_build::hydra::trial`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Trial {
     /// Check it (the default of every verb).
@@ -38,7 +38,7 @@ impl Trial {
     }
 }
 
-/// Builds the network of a spec, its step checked by the trial of `model_build::trial`; an auto
+/// Builds the network of a spec, its step checked by the trial of `model_build::hydra::trial`; an auto
 /// step the trial lowered is said on stderr.
 pub fn build_spec(path: &Path, sets: &[String]) -> Result<(HydraSpec, Network), String> {
     build_spec_with(path, sets, Trial::Check)
@@ -53,7 +53,7 @@ fn build_spec_with(
     if trial == Trial::Skip {
         spec.integrator.trial_duration = 0.0;
     }
-    let checked = model_build::trial::build_checked(&spec, &mut runner::hydra::trial::trial)
+    let checked = model_build::hydra::trial::build_checked(&spec, &mut runner::hydra::trial::trial)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     for r in &checked.retries {
         eprintln!(
@@ -72,7 +72,7 @@ fn build_spec_with(
 /// Checks a built network's step by the same trial (a network file does not carry its spec's
 /// `trial_duration`: the default is used).
 fn trial_network(net: &Network, path: &Path) -> Result<(), String> {
-    let steps = model_build::trial::trial_steps(spec::hydra::DEFAULT_TRIAL_DURATION, net);
+    let steps = model_build::hydra::trial::trial_steps(spec::hydra::DEFAULT_TRIAL_DURATION, net);
     runner::hydra::trial::trial(net, steps).map_err(|failure| {
         format!(
             "{}: the network's time step {} su blows up in the trial of its first {} su: {failure}; rebuild it from its spec with a smaller integrator.stability_fraction or time_step = 0 (auto)",

@@ -404,7 +404,7 @@ fn the_csv_holds_everything_up_to_a_blow_up_with_its_status() {
     let dir = tmp("csv-blow-up");
     // a network whose time step is far beyond the stiffest spring's stability limit
     let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
-    let mut net = model_build::build(&spec).expect("build");
+    let mut net = model_build::hydra::build(&spec).expect("build");
     net.plan.time_step *= 40.0;
     let file = dir.join("unstable.net");
     network::hydra::file::write(&net, &file).expect("write network");
@@ -611,7 +611,7 @@ fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() 
     assert!(!dir.join("refused.mcap").exists() && !part(&dir.join("refused.mcap")).exists());
     // through a network file, which no spec range check sees: every spring 1e200 times stiffer
     let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
-    let mut net = model_build::build(&spec).expect("build");
+    let mut net = model_build::hydra::build(&spec).expect("build");
     for s in &mut net.springs {
         s.stiffness *= 1e200;
     }

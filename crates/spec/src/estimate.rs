@@ -36,7 +36,7 @@ pub fn hydra_beads(spec: &HydraSpec) -> f64 {
     f64::from(spec.tube.rings) * f64::from(spec.tube.beads_per_ring)
 }
 
-/// Number of springs of a Hydra spec (the families of `model_build::topology`).
+/// Number of springs of a Hydra spec (the families of `model_build::hydra::topology`).
 pub fn hydra_springs(spec: &HydraSpec) -> f64 {
     let rings = f64::from(spec.tube.rings);
     let n = f64::from(spec.tube.beads_per_ring);

@@ -9,7 +9,7 @@ use std::time::Instant;
 pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let path = crate::root().join("data/hydra/default.toml");
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
-    let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
     let steps = o.hydra_steps;
     let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
     if o.lammps {
@@ -164,7 +164,7 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
                 format!("integrator.duration={}", o.sweep_duration),
             ];
             let spec = spec::hydra::HydraSpec::load(&path, &sets).map_err(|e| e.to_string())?;
-            nets.push(model_build::build(&spec).map_err(|e| e.to_string())?);
+            nets.push(model_build::hydra::build(&spec).map_err(|e| e.to_string())?);
         }
     }
     let sweep = || {
@@ -213,7 +213,7 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
 pub(super) fn lanes(o: &Options, md: &mut String) -> Result<f64, String> {
     let path = crate::root().join("data/hydra/default.toml");
     let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
-    let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
     let mut springs = runner::hydra::springs_of(&net);
     let elements = springs
         .band_elements_for(net.bead_count())
@@ -278,7 +278,7 @@ pub(super) fn variants(md: &mut String) -> Result<(), String> {
     let mut nets = Vec::new();
     for var in &v.variant {
         let spec = spec::hydra::HydraSpec::load(&path, &var.sets).map_err(|e| e.to_string())?;
-        let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+        let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
         nets.push((var.name.clone(), net));
     }
     let mut timers: Vec<Box<dyn FnMut() -> Result<f64, String> + '_>> = nets

@@ -144,7 +144,7 @@ impl Ctx {
     pub fn network(&self, sets: &[String]) -> Result<network::hydra::Network, String> {
         let spec = spec::hydra::HydraSpec::load(&self.base, &self.all_sets(sets))
             .map_err(|e| e.to_string())?;
-        model_build::build(&spec).map_err(|e| e.to_string())
+        model_build::hydra::build(&spec).map_err(|e| e.to_string())
     }
 
     /// The output of a run with these overrides (plus the --quick ones); None while collecting.

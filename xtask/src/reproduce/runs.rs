@@ -64,7 +64,7 @@ pub struct Output {
 /// gravity reading of a run without gravity, share one run), the code version and what is kept.
 /// A spec that does not build is keyed by its text (its run records the build error).
 pub fn key_of(spec: &spec::hydra::HydraSpec, request: &Request) -> String {
-    match model_build::build(spec) {
+    match model_build::hydra::build(spec) {
         Ok(mut net) => {
             net.spec_toml.clear();
             let bytes = network::hydra::file::to_bytes(&net);
@@ -163,7 +163,7 @@ fn run_one(r: &Resolved) -> Output {
         cpu_seconds: None,
         retried: None,
     };
-    let net = match model_build::build(&r.spec) {
+    let net = match model_build::hydra::build(&r.spec) {
         Ok(n) => n,
         Err(e) => {
             out.error = Some(format!("build: {e}"));

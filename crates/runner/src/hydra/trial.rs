@@ -1,4 +1,4 @@
-//! The trial the step check of `model_build::trial` runs: the first steps of the run itself,
+//! The trial the step check of `model_build::hydra::trial` runs: the first steps of the run itself,
 //! into memory, reporting a blow-up (the run's own detector) as text.
 
 use super::run;

@@ -19,10 +19,10 @@ pub fn fig2_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         "environment.gravity=false".to_string(),
     ];
     let spec = spec::hydra::HydraSpec::load(&ctx.base, &sets).map_err(|e| e.to_string())?;
-    let net = model_build::build(&spec).map_err(|e| e.to_string())?;
+    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
     let units = spec.units.derive().map_err(|e| e.to_string())?;
-    let geometry = model_build::topology::Geometry::from_spec(&spec, &units);
-    let straight = model_build::pose::straight_tube(&geometry, 5.0);
+    let geometry = model_build::hydra::topology::Geometry::from_spec(&spec, &units);
+    let straight = model_build::hydra::pose::straight_tube(&geometry, 5.0);
     let measure = |strain: f64, scale: f64| {
         let springs: Vec<_> = net
             .springs

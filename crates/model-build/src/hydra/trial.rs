@@ -12,7 +12,7 @@
 //! knows nothing of the integrator. Since a run is deterministic, a run of the accepted network
 //! repeats the trial's steps bit for bit: its first `trial_duration` su cannot blow up.
 
-use crate::{BuildError, build};
+use super::{BuildError, build};
 use network::hydra::Network;
 use spec::hydra::HydraSpec;
 

@@ -10,8 +10,8 @@
 //! Spring energy is linear in the stiffnesses, so k₀ = E* / E_pose(k₀ = 1) makes the pose store
 //! exactly E* (to rounding).
 
-use crate::BuildError;
-use crate::topology::Geometry;
+use super::BuildError;
+use super::topology::Geometry;
 use network::hydra::{Region, Spring};
 use spec::hydra::{HydraSpec, StrainSplit};
 

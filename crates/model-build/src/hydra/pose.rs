@@ -8,8 +8,8 @@
 //! ring touch the floor (lowest bead at the WCA minimum 2^(1/6)σ). Ring planes are normal to the
 //! centre line; ring spacing is the unstretched spacing times (1 + strain of the region).
 
-use crate::BuildError;
-use crate::topology::Geometry;
+use super::BuildError;
+use super::topology::Geometry;
 use spec::hydra::{HydraSpec, StrainSplit};
 
 /// Strains (shoulder, body) whose length-weighted sum is the spec's strain.
