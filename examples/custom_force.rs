@@ -124,8 +124,8 @@ fn main() -> Result<(), String> {
     // 4. analyse the recording like any other run
     let rec = record::reader::read(&written).map_err(|e| e.to_string())?;
     let last = rec.observables.last().ok_or("no observables")?;
-    let result =
-        analyze::run::analyze(&rec, &written.display().to_string()).map_err(|e| e.to_string())?;
+    let result = analyze::hydra::run::analyze(&rec, &written.display().to_string())
+        .map_err(|e| e.to_string())?;
     println!(
         "current {strength}: {} steps recorded to {}; basal tip at t = {:.1} su: x = {:.3}, y = {:.3}, z = {:.3} su; contraction ends at t_c = {}",
         steps,

@@ -173,7 +173,7 @@ fn exercise_network(net: &Network) {
         ..Default::default()
     };
     let _ = runner::hydra::run(net, &mut sink, &options, &mut |_, _| {});
-    let _ = analyze::geometry::check(net, &net.positions);
+    let _ = analyze::hydra::geometry::check(net, &net.positions);
     let mut rec = record::reader::Recording {
         observables: sink.observables,
         states: sink.states,
@@ -183,7 +183,7 @@ fn exercise_network(net: &Network) {
         record::hydra::NETWORK_ATTACHMENT.to_string(),
         network::hydra::file::to_bytes(net),
     );
-    let _ = analyze::run::analyze(&rec, "edited");
+    let _ = analyze::hydra::run::analyze(&rec, "edited");
 }
 
 fn exercise_checkpoint(cp: &Checkpoint) {
@@ -193,7 +193,7 @@ fn exercise_checkpoint(cp: &Checkpoint) {
         ..Default::default()
     };
     let _ = runner::hydra::resume(cp, &mut sink, &options, &mut |_, _| {});
-    let _ = analyze::geometry::check(&cp.network, &cp.x);
+    let _ = analyze::hydra::geometry::check(&cp.network, &cp.x);
 }
 
 fn exercise_micelle(cp: &MicelleCheckpoint) {
@@ -435,14 +435,14 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         Err(e) => assert!(e.to_string().contains("damaged"), "{e}"),
         Ok(read) => {
             // main: accepted, and the check that every run's summary makes panics
-            let _ = analyze::geometry::check(&read, &read.positions);
+            let _ = analyze::hydra::geometry::check(&read, &read.positions);
             panic!("a flipped spring endpoint was accepted");
         }
     }
     // the same edit written with a valid checksum is refused by the validation
     let err =
         network::hydra::file::from_bytes(&network::hydra::file::to_bytes(&edited), "edited.net")
-            .map(|n| analyze::geometry::check(&n, &n.positions))
+            .map(|n| analyze::hydra::geometry::check(&n, &n.positions))
             .expect_err("an axial spring out of the last ring");
     assert!(err.to_string().contains(&format!("springs[{k}]")), "{err}");
 }
@@ -512,7 +512,7 @@ fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let original = record::reader::read_bytes(&bytes, "run.mcap").expect("read");
     assert!(original.finished);
     let result = |rec: &record::reader::Recording| {
-        analyze::run::analyze(rec, "run.mcap")
+        analyze::hydra::run::analyze(rec, "run.mcap")
             .ok()
             .and_then(|r| serde_json::to_string(&r).ok())
     };

@@ -79,7 +79,7 @@ fn stored_energy_is_equal_for_every_alpha() {
 #[test]
 fn pose_has_the_specified_angle_strain_and_floor_contacts() {
     let net = default_network(&[]);
-    let c = analyze::geometry::ring_centres(&net, &net.positions);
+    let c = analyze::hydra::geometry::ring_centres(&net, &net.positions);
     let d = [c[1][0] - c[0][0], c[1][2] - c[0][2]];
     let angle = d[1].atan2(d[0]).to_degrees();
     assert!((angle - 45.0).abs() < 1e-9, "shoulder angle {angle}");
@@ -101,7 +101,7 @@ fn pose_has_the_specified_angle_strain_and_floor_contacts() {
     };
     assert!((lowest(0) - contact).abs() < 1e-9 && (lowest(49) - contact).abs() < 1e-9);
     // The released pose starts clean.
-    assert!(analyze::geometry::check(&net, &net.positions).is_clean());
+    assert!(analyze::hydra::geometry::check(&net, &net.positions).is_clean());
 }
 
 #[test]
@@ -250,8 +250,8 @@ fn default_run_contracts_then_rises_to_stand_inverted_without_defects() {
         h_end > h_at_contraction + 5.0,
         "tip height {h_at_contraction} after contraction, {h_end} at the end"
     );
-    let shape = analyze::geometry::check(&net, &outcome.state.x);
+    let shape = analyze::hydra::geometry::check(&net, &outcome.state.x);
     assert!(shape.is_clean(), "final shape: {shape:?}");
-    let verdict = analyze::stand::verdict(&net, s);
+    let verdict = analyze::hydra::stand::verdict(&net, s);
     assert!(verdict.stands, "{verdict:?}");
 }

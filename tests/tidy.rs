@@ -33,7 +33,10 @@ fn sources(sub: &str) -> Vec<PathBuf> {
 fn schemas_are_current() {
     let dir = workspace_tests::root().join("schemas");
     let mut all = spec::schema::all();
-    all.push((analyze::result::SCHEMA_FILE, analyze::result::schema_json()));
+    all.push((
+        analyze::hydra::result::SCHEMA_FILE,
+        analyze::hydra::result::schema_json(),
+    ));
     for (name, text) in all {
         let path = dir.join(name);
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
@@ -121,7 +124,7 @@ fn the_runners_root_names_no_model() {
 fn the_roots_of_the_staged_crates_hold_only_their_modules() {
     // each model's part of a stage (and each engine) is a module of its own, so that no
     // submodule imports from a root that also holds one model's types
-    for krate in ["integrate", "network", "trajectory"] {
+    for krate in ["analyze", "integrate", "network", "trajectory"] {
         let path = workspace_tests::root().join(format!("crates/{krate}/src/lib.rs"));
         let text = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(!text.is_empty(), "{} is missing", path.display());

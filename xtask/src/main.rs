@@ -80,7 +80,10 @@ fn write_schemas() -> Result<(), String> {
     let dir = root().join("schemas");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut all = spec::schema::all();
-    all.push((analyze::result::SCHEMA_FILE, analyze::result::schema_json()));
+    all.push((
+        analyze::hydra::result::SCHEMA_FILE,
+        analyze::hydra::result::schema_json(),
+    ));
     for (name, text) in all {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;

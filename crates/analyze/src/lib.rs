@@ -1,9 +1,7 @@
-//! Measurements on recorded runs.
-//!
-//! Everything here takes recorded data — a [`record::reader::Recording`] or its
-//! [`trajectory::hydra::Observables`] series and [`trajectory::hydra::StateFrame`]s — plus the network
-//! recorded with it, and returns numbers. [`run::analyze`] does all of them and returns an
-//! [`result::AnalysisResult`], the versioned JSON of `somersault analyze`.
+//! Measurements on recorded runs, one module per model: [`hydra`] (phases, power, energies,
+//! junction force, bending, standing, geometric sanity; the versioned result and its CSV
+//! series) and [`micelle`] (profiles, stress, chains); the fits both use ([`fit`]: faer least
+//! squares for circles and exponentials) and the JSON spelling of infinities ([`serde_inf`]).
 //!
 //! Architecture invariant: analyze reads recorded data and never calls the integrator.
 
@@ -11,14 +9,7 @@
 // JSON Schema descriptions, so they are not escaped for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links)]
 
-pub mod bending;
-pub mod csv;
 pub mod fit;
-pub mod geometry;
+pub mod hydra;
 pub mod micelle;
-pub mod phases;
-pub mod result;
-pub mod run;
 pub mod serde_inf;
-pub mod stand;
-pub mod threshold;

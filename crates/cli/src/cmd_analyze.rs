@@ -174,7 +174,8 @@ pub fn dispatch(file: &Path, args: &AnalyzeArgs, only: Option<Model>) -> Result<
 fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
     let outputs = open_outputs(file, args, &["observables.csv", "bending.csv"])?;
     let analysed = read_and_analyse(file, args.readable_prefix, |rec, source| {
-        analyze::run::analyze(rec, source).map_err(|e| format!("{e}{}", recorded_status(rec)))
+        analyze::hydra::run::analyze(rec, source)
+            .map_err(|e| format!("{e}{}", recorded_status(rec)))
     });
     let (rec, result, json) = match analysed {
         Ok(a) => a,
@@ -185,8 +186,8 @@ fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
         }
     };
     let series = [
-        analyze::csv::observables(&rec.observables),
-        analyze::csv::bending(&result.bending.samples),
+        analyze::hydra::csv::observables(&rec.observables),
+        analyze::hydra::csv::bending(&result.bending.samples),
     ];
     if !args.json {
         print_summary(&result);
@@ -195,7 +196,7 @@ fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
 }
 
 /// The human-readable headline numbers of a Hydra result.
-fn print_summary(r: &analyze::result::AnalysisResult) {
+fn print_summary(r: &analyze::hydra::result::AnalysisResult) {
     if !r.recording.finished {
         say(&format!(
             "note: the recording was not finished ({}); numbers cover what was recovered",

@@ -123,7 +123,7 @@ fn write_frames(
         Ok(())
     };
     let (particles, unit) = if !rec.states.is_empty() {
-        let net = analyze::run::network_of(&rec, &shown).map_err(|e| e.to_string())?;
+        let net = analyze::hydra::run::network_of(&rec, &shown).map_err(|e| e.to_string())?;
         let (layout, labels) = hydra_layout(&net);
         let ms_per_su = net.units.time_s * 1e3;
         for (i, s) in rec.states.iter().enumerate() {

@@ -133,13 +133,13 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
     let is_hydra = value.get("format_version").is_some() && value.get("contraction").is_some();
     let is_micelle = value.get("monomers").is_some() && value.get("profile").is_some();
     if is_hydra {
-        let result: analyze::result::AnalysisResult = serde_json::from_value(value)
+        let result: analyze::hydra::result::AnalysisResult = serde_json::from_value(value)
             .map_err(|e| format!("{shown}: not a Hydra analysis result: {e}"))?;
-        if result.format_version != analyze::result::RESULT_VERSION {
+        if result.format_version != analyze::hydra::result::RESULT_VERSION {
             return Err(format!(
                 "{shown}: format_version = {}: this build reads {}",
                 result.format_version,
-                analyze::result::RESULT_VERSION
+                analyze::hydra::result::RESULT_VERSION
             ));
         }
         Ok(hydra_result(&result))
@@ -198,7 +198,7 @@ fn vertical(name: String, x: f64, (y0, y1): (f64, f64)) -> Series {
     Series::new(name, vec![(x, y0), (x, y1)]).dashed()
 }
 
-fn hydra_result(r: &analyze::result::AnalysisResult) -> Vec<Panel> {
+fn hydra_result(r: &analyze::hydra::result::AnalysisResult) -> Vec<Panel> {
     let bending: Vec<(f64, f64)> = r
         .bending
         .samples

@@ -47,7 +47,7 @@ fn columns() -> Columns<Observables> {
     Columns {
         step: |s| s.step,
         cells: Box::new(thermo_cells),
-        csv_row: analyze::csv::observables_row,
+        csv_row: analyze::hydra::csv::observables_row,
     }
 }
 
@@ -117,7 +117,7 @@ fn open_outputs(
         }
     };
     if let Some(c) = &mut csv
-        && let Err(e) = c.write(analyze::csv::OBSERVABLES_HEADER)
+        && let Err(e) = c.write(analyze::hydra::csv::OBSERVABLES_HEADER)
     {
         let shown = c.shown();
         if let Some(c) = csv {

@@ -1,6 +1,6 @@
 //! Runs: requests, the cache keyed by the resolved spec and code version, parallel execution.
 
-use analyze::result::AnalysisResult;
+use analyze::hydra::result::AnalysisResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -189,7 +189,7 @@ fn run_one(r: &Resolved) -> Output {
         network::hydra::file::to_bytes(&net),
     );
     rec.finished = out.error.is_none();
-    match analyze::run::analyze(&rec, &r.key) {
+    match analyze::hydra::run::analyze(&rec, &r.key) {
         Ok(mut result) => {
             if !r.request.series {
                 result.bending.samples.clear();

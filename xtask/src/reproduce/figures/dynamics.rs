@@ -478,8 +478,9 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         curves.iter().find(|c| c.0 == "alpha 1"),
         curves.iter().find(|c| c.0 == "alpha 3"),
     ) {
-        let peak =
-            |s: &[analyze::bending::BendingSample]| s.iter().map(|b| b.energy).fold(0.0, f64::max);
+        let peak = |s: &[analyze::hydra::bending::BendingSample]| {
+            s.iter().map(|b| b.energy).fold(0.0, f64::max)
+        };
         ctx.fact(
             "bending_peak_alpha3_gt_alpha1",
             Fact::Flag(peak(&a3.1) > peak(&a1.1)),
@@ -521,7 +522,7 @@ struct DecayScales {
 }
 
 /// Why one exponential may not fit a decay: how fast it falls first, and how slowly at the end.
-fn decay_time_scales(tail: &[&analyze::bending::BendingSample]) -> Option<DecayScales> {
+fn decay_time_scales(tail: &[&analyze::hydra::bending::BendingSample]) -> Option<DecayScales> {
     let (first, last) = (tail.first()?, tail.last()?);
     let early = tail
         .iter()

@@ -28,7 +28,7 @@ pub struct StandVerdict {
 
 /// Height the basal tip would have if the tube were straight along the clamped head's axis.
 pub fn straight_height(net: &Network) -> f64 {
-    let c0 = crate::geometry::ring_centres(net, &net.positions);
+    let c0 = super::geometry::ring_centres(net, &net.positions);
     let axis = [
         c0[1][0] - c0[0][0],
         c0[1][1] - c0[0][1],

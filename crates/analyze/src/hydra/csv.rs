@@ -2,7 +2,7 @@
 //! (`_su` simulation units, `_ms` milliseconds, `_per_su` an inverse length), so that a header
 //! read by pandas or numpy (`names=True`) says what the numbers are.
 
-use crate::bending::BendingSample;
+use super::bending::BendingSample;
 use std::fmt::Write;
 use trajectory::hydra::Observables;
 

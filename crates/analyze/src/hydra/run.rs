@@ -1,8 +1,8 @@
 //! All measurements of one recorded run (`somersault analyze`).
 
+use super::result::*;
+use super::{bending, geometry, phases, stand, threshold};
 use crate::fit::exponential::{Acceptance, fit_rise};
-use crate::result::*;
-use crate::{bending, geometry, phases, stand, threshold};
 use network::hydra::Network;
 use record::reader::Recording;
 

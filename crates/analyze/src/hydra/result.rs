@@ -1,10 +1,10 @@
 //! The versioned result of `somersault analyze` (JSON; schema in `schemas/analysis-result.schema.json`).
 
-use crate::bending::BendingSample;
+use super::bending::BendingSample;
+use super::geometry::GeometryCheck;
+use super::stand::StandVerdict;
+use super::threshold::Threshold;
 use crate::fit::exponential::ExpFit;
-use crate::geometry::GeometryCheck;
-use crate::stand::StandVerdict;
-use crate::threshold::Threshold;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
