@@ -32,8 +32,8 @@ pub enum Start<'a> {
 /// The thermo columns of a micelle run (step, rate and ETA are added by [`Thermo`]).
 const THERMO_COLUMNS: &[&str] = &["Time_tau", "Phase", "T_kT", "PE_kT", "ChainLen", "Vwall"];
 
-/// The micelle thermo columns: the wall moves only under shear, at `top_wall_velocity`. A
-/// micelle run writes no CSV (its observables carry layer profiles; `analyze` writes them).
+/// The micelle thermo columns: the wall moves only under shear, at `top_wall_velocity`. (A
+/// micelle run writes no CSV: its observables carry layer profiles; `analyze` writes them.)
 fn columns(top_wall_velocity: f64) -> Columns<MicelleObservables> {
     Columns {
         step: |o| o.step,
@@ -52,7 +52,6 @@ fn columns(top_wall_velocity: f64) -> Columns<MicelleObservables> {
                 format!("{wall:.4}"),
             ]
         }),
-        csv_row: |_| String::new(),
     }
 }
 

@@ -47,7 +47,6 @@ fn columns() -> Columns<Observables> {
     Columns {
         step: |s| s.step,
         cells: Box::new(thermo_cells),
-        csv_row: analyze::hydra::csv::observables_row,
     }
 }
 
@@ -308,7 +307,18 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     if let Some((_, sentence)) = &resumed {
         thermo.note(sentence);
     }
-    let mut tee = Tee::new(opened.recorder, opened.csv, thermo, columns(), Keep::All);
+    let mut tee = Tee::new(
+        opened.recorder,
+        opened.csv.map(|c| {
+            (
+                c,
+                analyze::hydra::csv::observables_row as fn(&Observables) -> String,
+            )
+        }),
+        thermo,
+        columns(),
+        Keep::All,
+    );
     let checkpoint_fn: Option<(
         u64,
         std::sync::Arc<runner::CheckpointFn<runner::hydra::Checkpoint>>,
@@ -358,7 +368,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let written = tee.recorder.take().map(|r| r.finish(&status));
     let csv_written =
         tee.csv.take().map(
-            |mut c| match c.write(&format!("# status: {}\n", ending.line())) {
+            |(mut c, _)| match c.write(&format!("# status: {}\n", ending.line())) {
                 Ok(()) => c.finish(),
                 Err(e) => Err(format!(
                     "{}: {e} (what was written before is kept there)",

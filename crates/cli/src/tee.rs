@@ -19,23 +19,24 @@ pub enum Keep {
 /// The cells of a thermo line of a sample.
 pub type Cells<O> = Box<dyn Fn(&O) -> Vec<String>>;
 
-/// One model's way of printing its observables: the step of a sample, the cells of its
-/// thermo line (in the order of the thermo columns) and, with `--csv`, its CSV row.
+/// One model's way of printing its observables: the step of a sample and the cells of its
+/// thermo line (in the order of the thermo columns).
 pub struct Columns<O> {
     /// The step a sample was taken at.
     pub step: fn(&O) -> u64,
     /// The cells of a thermo line.
     pub cells: Cells<O>,
-    /// A CSV row (with its newline).
-    pub csv_row: fn(&O) -> String,
 }
+
+/// The observables CSV (`--csv`) and how a sample becomes one of its rows (with its newline).
+pub type Csv<O> = (TextOut, fn(&O) -> String);
 
 /// A recorder (if any), a CSV (if any) and the thermo output, fed together.
 pub struct Tee<R, O> {
     /// The trajectory's recorder; `None` for a summary-only run.
     pub recorder: Option<R>,
     /// The observables CSV (`--csv`).
-    pub csv: Option<TextOut>,
+    pub csv: Option<Csv<O>>,
     /// Thermo lines, progress bar and `--log`.
     pub thermo: Thermo,
     columns: Columns<O>,
@@ -50,7 +51,7 @@ impl<R, O> Tee<R, O> {
     /// A tee that keeps `keep` of the samples.
     pub fn new(
         recorder: Option<R>,
-        csv: Option<TextOut>,
+        csv: Option<Csv<O>>,
         thermo: Thermo,
         columns: Columns<O>,
         keep: Keep,
@@ -95,12 +96,11 @@ impl<F, O: Clone, R: Sink<F, O, Error = RecordError>> Sink<F, O> for Tee<R, O> {
             let cells = (self.columns.cells)(sample);
             self.thermo.line(step, &cells);
         }
-        if let Some(csv) = &mut self.csv {
-            csv.write(&(self.columns.csv_row)(sample))
-                .map_err(|source| RecordError::Io {
-                    path: csv.shown(),
-                    source,
-                })?;
+        if let Some((csv, row)) = &mut self.csv {
+            csv.write(&row(sample)).map_err(|source| RecordError::Io {
+                path: csv.shown(),
+                source,
+            })?;
         }
         if self.keep == Keep::Last {
             self.kept.clear();
