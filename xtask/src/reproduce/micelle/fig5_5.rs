@@ -16,12 +16,12 @@ pub(super) fn figure(ctx: &mut Ctx, m: &Manifest, base: &Path) -> Result<FigureD
     let mut pictures = Vec::new();
     let mut csvs = Vec::new();
     let fresh = m.fig5_5.runs(ctx);
-    if !fresh {
+    if !fresh && let Some(first) = m.fig5_5.case.first() {
         let _ = writeln!(
             text,
             "Drawn from the stored thesis-length runs (`cargo xtask reproduce --long`, committed under `{}/`): runs of fig. 5.5's length cost hours per case, far more than a reproduction's 30 min, so a full reproduction reads their stored results; `--fresh-micelle` adds runs of {} shear steps beside them, and `--quick` runs short ones.\n",
             super::super::long::RESULTS_DIR,
-            MicelleSpec::load(base, &sets_for(ctx, &m.fig5_5, &m.fig5_5.case[0]))
+            MicelleSpec::load(base, &sets_for(ctx, &m.fig5_5, first))
                 .map_err(|e| e.to_string())?
                 .shear
                 .steps
