@@ -122,7 +122,7 @@ fn main() -> Result<(), String> {
         .map_err(|e| e.to_string())?;
 
     // 4. analyse the recording like any other run
-    let rec = record::reader::read(&written).map_err(|e| e.to_string())?;
+    let rec = record::hydra::read(&written).map_err(|e| e.to_string())?;
     let last = rec.observables.last().ok_or("no observables")?;
     let result = analyze::hydra::run::analyze(&rec, &written.display().to_string())
         .map_err(|e| e.to_string())?;

@@ -41,15 +41,15 @@ fn hydra_steps_do_not_allocate() {
 #[test]
 fn micelle_steps_allocate_only_when_the_neighbour_list_is_rebuilt() {
     let spec = workspace_tests::small_micelle_spec(&["analysis.discard_steps=0"]);
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .expect("pool");
     pool.install(|| {
-        let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
+        let mut sim = micelle::run::assemble(&sys, micelle::run::initial_state(&sys), None);
         sim.advance(sys.plan.warmup_steps).expect("warm-up");
-        runner::micelle::end_warmup(&mut sim, &sys);
+        micelle::run::end_warmup(&mut sim, &sys);
         sim.advance(2_000).expect("settle");
         // step by step: a step that rebuilds the list may grow its buffers; any other may not
         let mut other = 0;

@@ -198,7 +198,7 @@ fn default_run_analysis_reports_every_measurement() {
     std::fs::create_dir_all(&dir).expect("tmp");
     let path = dir.join("run.mcap");
     workspace_tests::record_run(&workspace_tests::default_network(&[]), &path);
-    let rec = record::reader::read(&path).expect("read");
+    let rec = record::hydra::read(&path).expect("read");
     let r = analyze::hydra::run::analyze(&rec, "run.mcap").expect("analyze");
     let tc = r.contraction.t_c.expect("t_c");
     assert!(tc > 0.0 && tc < 20.0, "t_c = {tc}");
@@ -222,7 +222,7 @@ fn default_run_analysis_reports_every_measurement() {
     assert!(r.energy_bookkeeping_error < 1e-9 * r.energy.total_initial);
     // a run cut before it rises has a defined answer: "did not rise", no tau
     let short = analyze::hydra::run::analyze(
-        &record::reader::Recording {
+        &record::hydra::HydraRecording {
             observables: rec.observables[..400].to_vec(),
             ..rec.clone()
         },

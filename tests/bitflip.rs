@@ -16,9 +16,9 @@
 
 use network::hydra::Network;
 
+use micelle::trajectory::MicelleCheckpoint;
 use std::path::PathBuf;
 use trajectory::hydra::Checkpoint;
-use trajectory::micelle::MicelleCheckpoint;
 
 #[path = "bitflip/campaign.rs"]
 mod campaign;
@@ -50,17 +50,17 @@ fn hydra_checkpoint(net: &Network) -> Checkpoint {
     }
 }
 
-fn micelle_checkpoint() -> (spec::micelle::MicelleSpec, MicelleCheckpoint) {
+fn micelle_checkpoint() -> (micelle::spec::MicelleSpec, MicelleCheckpoint) {
     let spec = workspace_tests::small_micelle_spec(&[
         "equilibration.steps=40",
         "equilibration.warmup_steps=10",
         "shear.steps=40",
         "analysis.discard_steps=0",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
-    let start = runner::micelle::initial_state(&sys);
+    let sys = micelle::build::build(&spec).expect("build");
+    let start = micelle::run::initial_state(&sys);
     let cp = MicelleCheckpoint {
-        frame: trajectory::micelle::MicelleFrame {
+        frame: micelle::trajectory::MicelleFrame {
             step: 0,
             time: 0.0,
             x: start.x.clone(),
@@ -134,15 +134,13 @@ fn checkpoint_outcome<T: PartialEq>(
 
 /// What the reader returns, as text, for comparing a flipped file's reading with the
 /// original's (floats print exactly).
-fn digest(rec: &record::reader::Recording) -> String {
+fn digest(rec: &record::hydra::HydraRecording) -> String {
     format!(
-        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}|{:?}",
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{}|{:?}",
         rec.metadata,
         rec.attachments,
         rec.states,
         rec.observables,
-        rec.micelle_states,
-        rec.micelle_observables,
         rec.channels,
         rec.finished,
         rec.damage
@@ -150,7 +148,7 @@ fn digest(rec: &record::reader::Recording) -> String {
 }
 
 fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
-    match record::reader::read_bytes(bytes, "flipped.mcap") {
+    match record::hydra::read_bytes(bytes, "flipped.mcap") {
         Ok(rec) if rec.damaged.is_some() => {
             assert!(!rec.finished, "a damaged file reads as finished");
             Outcome::Damaged
@@ -174,7 +172,7 @@ fn exercise_network(net: &Network) {
     };
     let _ = runner::hydra::run(net, &mut sink, &options, &mut |_, _| {});
     let _ = analyze::hydra::geometry::check(net, &net.positions);
-    let mut rec = record::reader::Recording {
+    let mut rec = record::hydra::HydraRecording {
         observables: sink.observables,
         states: sink.states,
         ..Default::default()
@@ -198,12 +196,12 @@ fn exercise_checkpoint(cp: &Checkpoint) {
 
 fn exercise_micelle(cp: &MicelleCheckpoint) {
     // `resume` runs what the checkpoint's system carries (validated when it was read)
-    let mut sink = trajectory::micelle::MicelleMemory::default();
-    let options = runner::micelle::MicelleRunOptions {
+    let mut sink = micelle::trajectory::MicelleMemory::default();
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(cp.frame.step.saturating_add(3)),
         ..Default::default()
     };
-    let _ = runner::micelle::resume(cp, &mut sink, &options, &mut |_, _| {});
+    let _ = micelle::run::resume(cp, &mut sink, &options, &mut |_, _| {});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -225,12 +223,12 @@ fn files() -> Files {
     let cp = hydra_checkpoint(&net);
     let (_, mcp) = micelle_checkpoint();
     let mcap = finished_recording(&net, "campaign.mcap");
-    let rec = record::reader::read_bytes(&mcap, "run.mcap").expect("read");
+    let rec = record::hydra::read_bytes(&mcap, "run.mcap").expect("read");
     assert!(rec.finished && rec.damaged.is_none());
     Files {
         net_bytes: network::hydra::file::to_bytes(&net),
         cp_bytes: record::checkpoint::to_bytes(&cp),
-        mcp_bytes: record::checkpoint::micelle_to_bytes(&mcp),
+        mcp_bytes: micelle::record::checkpoint::to_bytes(&mcp),
         mcap_digest: digest(&rec),
         net,
         cp,
@@ -266,7 +264,7 @@ fn run_campaigns(n: usize, edits: usize) {
             "micelle checkpoint",
             campaign(&f.mcp_bytes, n, 3, &|b| {
                 checkpoint_outcome(
-                    record::checkpoint::micelle_from_bytes(b, "flipped.ckpt"),
+                    micelle::record::checkpoint::from_bytes(b, "flipped.ckpt"),
                     &f.mcp,
                 )
                 .0
@@ -337,13 +335,13 @@ fn run_campaigns(n: usize, edits: usize) {
             "micelle checkpoint",
             edited_campaign(
                 &f.mcp_bytes,
-                &record::checkpoint::MICELLE_MAGIC,
-                record::checkpoint::MICELLE_VERSION,
+                &micelle::record::checkpoint::MAGIC,
+                micelle::record::checkpoint::VERSION,
                 edits,
                 7,
                 &|b| {
                     let (o, cp) = checkpoint_outcome(
-                        record::checkpoint::micelle_from_bytes(b, "edited"),
+                        micelle::record::checkpoint::from_bytes(b, "edited"),
                         &f.mcp,
                     );
                     if let Some(cp) = cp {
@@ -452,8 +450,8 @@ fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
     let (_, cp) = micelle_checkpoint();
     let encode = |cp: &MicelleCheckpoint| {
         network::frame::encode(
-            &record::checkpoint::MICELLE_MAGIC,
-            record::checkpoint::MICELLE_VERSION,
+            &micelle::record::checkpoint::MAGIC,
+            micelle::record::checkpoint::VERSION,
             cp,
         )
     };
@@ -467,7 +465,7 @@ fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
     let resume = |bytes: &[u8], name: &str| {
         let path = tmp(name);
         std::fs::write(&path, bytes).expect("write");
-        record::checkpoint::read_micelle(&path).map(|cp| {
+        micelle::record::checkpoint::read(&path).map(|cp| {
             // main: accepted, and building the neighbour list panics
             let state = integrate::langevin::MicelleState {
                 x: cp.frame.x.clone(),
@@ -476,7 +474,7 @@ fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
                 step: cp.frame.step,
                 time: cp.frame.time,
             };
-            let _ = runner::micelle::assemble(
+            let _ = micelle::run::assemble(
                 &cp.system,
                 state,
                 Some((&cp.list_reference, cp.list_builds)),
@@ -509,9 +507,9 @@ fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
 fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let net = small_network();
     let bytes = finished_recording(&net, "chunks.mcap");
-    let original = record::reader::read_bytes(&bytes, "run.mcap").expect("read");
+    let original = record::hydra::read_bytes(&bytes, "run.mcap").expect("read");
     assert!(original.finished);
-    let result = |rec: &record::reader::Recording| {
+    let result = |rec: &record::hydra::HydraRecording| {
         analyze::hydra::run::analyze(rec, "run.mcap")
             .ok()
             .and_then(|r| serde_json::to_string(&r).ok())
@@ -523,7 +521,7 @@ fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let mut flipped = bytes.clone();
     for at in chunk {
         flipped[at] ^= 0x10;
-        let rec = record::reader::read_bytes(&flipped, "flipped.mcap");
+        let rec = record::hydra::read_bytes(&flipped, "flipped.mcap");
         flipped[at] ^= 0x10;
         let Ok(rec) = rec else { continue };
         // main: no damage reported, the file reads as finished, and the analysis differs
@@ -600,34 +598,34 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
     let err = record::checkpoint::read(&path).expect_err("a version 2 checkpoint");
     assert!(err.to_string().contains("cannot resume"), "{err}");
     let (_, mcp) = micelle_checkpoint();
-    let mut rec = record::reader::Recording::default();
+    let mut rec = micelle::record::MicelleRecording::default();
     rec.attachments.insert(
         "system.bin".into(),
         unsealed(
             &network::frame::seal(
-                &network::micelle::MAGIC,
-                network::micelle::UNSEALED_VERSION,
+                &micelle::system::MAGIC,
+                micelle::system::UNSEALED_VERSION,
                 &workspace_tests::legacy_micelle_system(&mcp.system),
             ),
-            network::micelle::UNSEALED_VERSION,
+            micelle::system::UNSEALED_VERSION,
         ),
     );
     assert_eq!(
-        analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),
+        micelle::analyze::result::system_of(&rec, "old.mcap").expect("attached"),
         mcp.system
     );
     // and a sealed format-2 system, as recordings of the builds just before the sampling
-    let sealed_v2 = |sys: &network::micelle::MicelleSystem| {
+    let sealed_v2 = |sys: &micelle::system::MicelleSystem| {
         network::frame::seal(
-            &network::micelle::MAGIC,
-            network::micelle::PRE_SAMPLING_VERSION,
+            &micelle::system::MAGIC,
+            micelle::system::PRE_SAMPLING_VERSION,
             &workspace_tests::legacy_micelle_system(sys),
         )
     };
     rec.attachments
         .insert("system.bin".into(), sealed_v2(&mcp.system));
     assert_eq!(
-        analyze::micelle::result::system_of(&rec, "old.mcap").expect("attached"),
+        micelle::analyze::result::system_of(&rec, "old.mcap").expect("attached"),
         mcp.system
     );
 }
@@ -640,11 +638,11 @@ fn an_older_file_whose_embedded_spec_lacks_what_the_upgrade_needs_is_refused_nam
     let mut sys = mcp.system.clone();
     sys.spec_toml = sys.spec_toml.replace("[shear]", "[shear_renamed]");
     let old = network::frame::seal(
-        &network::micelle::MAGIC,
-        network::micelle::PRE_SAMPLING_VERSION,
+        &micelle::system::MAGIC,
+        micelle::system::PRE_SAMPLING_VERSION,
         &workspace_tests::legacy_micelle_system(&sys),
     );
-    let err = network::micelle::from_bytes(&old, "old.system").expect_err("no [shear] table");
+    let err = micelle::system::from_bytes(&old, "old.system").expect_err("no [shear] table");
     assert!(
         err.to_string().contains("old.system") && err.to_string().contains("shear"),
         "{err}"

@@ -60,7 +60,7 @@ fn independent_reader_validates_every_file_kind() {
     );
 
     // The analysis of the default run validates against its JSON Schema.
-    let rec = record::reader::read(&run).expect("read");
+    let rec = record::hydra::read(&run).expect("read");
     let result = analyze::hydra::run::analyze(&rec, "run.mcap").expect("analyze");
     let json = dir.join("result.json");
     std::fs::write(&json, serde_json::to_string_pretty(&result).expect("json")).expect("write");
@@ -98,11 +98,10 @@ fn independent_reader_validates_a_micelle_recording() {
         "output.state_every=100",
         "output.scene_every=100",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let path = dir.join("micelle.mcap");
-    let mut rec = record::micelle::MicelleRecorder::create(&path, &sys, "test").expect("create");
-    let out =
-        runner::micelle::run(&sys, &mut rec, &Default::default(), &mut |_, _| {}).expect("run");
+    let mut rec = micelle::record::MicelleRecorder::create(&path, &sys, "test").expect("create");
+    let out = micelle::run::run(&sys, &mut rec, &Default::default(), &mut |_, _| {}).expect("run");
     rec.finish("completed", out.state.step, "").expect("finish");
     let lines = check(std::slice::from_ref(&path), &[]);
     assert!(

@@ -37,9 +37,9 @@ fn micelle_energy_and_forces_agree_with_lammps() {
         "output.state_every=0",
         "output.scene_every=0",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
-    let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("equilibrate");
+    let sys = micelle::build::build(&spec).expect("build");
+    let mut mem = micelle::trajectory::MicelleMemory::default();
+    micelle::run::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("equilibrate");
     let frame = mem.states.last().expect("state");
     // fold into the box exactly as the data file does, then evaluate analytically
     let bx = SimBox {
@@ -201,13 +201,13 @@ fn exported_micelle_shear_phase_runs_in_lammps_with_the_walls_moving() {
         "equilibration.warmup_steps=1000",
         "output.state_every=500",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
-    let mut mem = trajectory::micelle::MicelleMemory::default();
-    let options = runner::micelle::MicelleRunOptions {
+    let sys = micelle::build::build(&spec).expect("build");
+    let mut mem = micelle::trajectory::MicelleMemory::default();
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(3000),
         ..Default::default()
     };
-    runner::micelle::run(&sys, &mut mem, &options, &mut |_, _| {}).expect("run");
+    micelle::run::run(&sys, &mut mem, &options, &mut |_, _| {}).expect("run");
     let last = mem.states.last().expect("a state");
     let dir = std::env::temp_dir().join(format!("somersault-shear-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
@@ -337,7 +337,7 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
         "output.state_every=0",
         "output.scene_every=0",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let equilibration = sys.plan.equilibration_steps;
     // our run up to the start of the shear, kept as a checkpoint
     let start = workspace_tests::micelle_checkpoint_at(&sys, equilibration);
@@ -345,11 +345,11 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
     let ours = |seed: u64| {
         let mut cp = start.clone();
         cp.system.seed = seed;
-        let mut mem = trajectory::micelle::MicelleMemory::default();
-        runner::micelle::resume(
+        let mut mem = micelle::trajectory::MicelleMemory::default();
+        micelle::run::resume(
             &cp,
             &mut mem,
-            &runner::micelle::MicelleRunOptions::default(),
+            &micelle::run::MicelleRunOptions::default(),
             &mut |_, _| {},
         )
         .expect("shear");
@@ -401,8 +401,8 @@ fn exported_shear_on_two_ranks_gives_our_layer_profiles_within_their_run_to_run_
             .collect()
     };
     let ours_vx =
-        |o: &[trajectory::micelle::MicelleObservables]| mean(&|j: usize| o[j].layer_vx.clone());
-    let ours_rho = |o: &[trajectory::micelle::MicelleObservables]| {
+        |o: &[micelle::trajectory::MicelleObservables]| mean(&|j: usize| o[j].layer_vx.clone());
+    let ours_rho = |o: &[micelle::trajectory::MicelleObservables]| {
         mean(&|j: usize| o[j].layer_density.clone())
     };
     let lmp_col = |c: usize| mean(&|j: usize| chunks[j].iter().map(|r| r[c]).collect());

@@ -8,7 +8,7 @@ use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{CutoffShift, PairParams, PairPotential};
 use integrate::simbox::SimBox;
-use workspace_tests::micelle::{
+use workspace_tests::micelles::{
     cross, default_spec, like, no_interactions, periodic_cube, run_small, small_spec,
     uniform_positions,
 };
@@ -284,14 +284,14 @@ fn a_sheared_run_records_the_layer_stress_and_the_bond_measurements() {
 #[ignore = "a measurement, not a check"]
 fn stress_sample_cost() {
     let spec = default_spec(&[]);
-    let sys = model_build::micelle::build(&spec).expect("build");
-    let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
+    let sys = micelle::build::build(&spec).expect("build");
+    let mut sim = micelle::run::assemble(&sys, micelle::run::initial_state(&sys), None);
     sim.advance(500).expect("warm-up");
     sim.start_walls(integrate::langevin::Walls {
         thickness: sys.plan.wall_thickness,
         top_velocity: sys.plan.top_wall_velocity,
     });
-    let layers = runner::micelle::layers(&sys);
+    let layers = micelle::run::layers(&sys);
     let mut stress = integrate::stress::LayerStress::default();
     let (mut t_step, mut t_stress, mut steps, mut samples) = (0.0, 0.0, 0, 0);
     for _ in 0..5 {

@@ -74,7 +74,7 @@ fn states_read_back_bit_for_bit() {
         !Recorder::partial_path(&path).exists(),
         "the .part file is renamed on finish"
     );
-    let rec = record::reader::read(&path).expect("read");
+    let rec = record::hydra::read(&path).expect("read");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()
@@ -97,7 +97,7 @@ fn states_read_back_bit_for_bit() {
     // Cut the file in the middle: what was in complete chunks is recovered, and it says so.
     let bytes = std::fs::read(&path).expect("bytes");
     let cut = &bytes[..bytes.len() / 2];
-    let partial = record::reader::read_bytes(cut, "cut.mcap").expect("recover");
+    let partial = record::hydra::read_bytes(cut, "cut.mcap").expect("recover");
     assert!(!partial.finished && partial.damage.is_some());
     assert!(!partial.states.is_empty() && partial.states.len() < rec.states.len());
     for (a, b) in partial.states.iter().zip(&rec.states) {
@@ -164,10 +164,10 @@ fn shipped_foxglove_layouts_name_recorded_topics_and_fields() {
     assert!(hydra >= 5, "energies and tip plots");
     let micelle = check_layout(
         "data/foxglove/micelle-layout.json",
-        &[record::micelle::TOPIC_POINTS, record::micelle::TOPIC_BOX],
-        record::micelle::TOPIC_OBSERVABLES,
+        &[micelle::record::TOPIC_POINTS, micelle::record::TOPIC_BOX],
+        micelle::record::TOPIC_OBSERVABLES,
         serde_json::to_value(schemars::schema_for!(
-            trajectory::micelle::MicelleObservables
+            micelle::trajectory::MicelleObservables
         ))
         .expect("schema"),
     );
@@ -182,7 +182,7 @@ fn fuzz_findings_stay_fixed() {
     for entry in std::fs::read_dir(&dir).expect("fuzz fixtures").flatten() {
         let bytes = std::fs::read(entry.path()).expect("fixture");
         let name = entry.path().display().to_string();
-        let _ = record::reader::read_bytes(&bytes, &name);
+        let _ = record::hydra::read_bytes(&bytes, &name);
         let _ = network::hydra::file::from_bytes(&bytes, &name);
         if let Ok(text) = std::str::from_utf8(&bytes) {
             let _ = spec::hydra::HydraSpec::from_toml(text, &name, &[]);

@@ -140,7 +140,7 @@ fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
         "output.scene_every=0",
         "output.checkpoint_every=150",
     ]);
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let cp = workspace_tests::micelle_checkpoint_at(&sys, 350);
     assert!(
         cp.block.samples > 0,
@@ -150,7 +150,7 @@ fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
     let legacy = |rest: Vec<u8>, version: u32| {
         let mut payload = workspace_tests::legacy_micelle_system(&cp.system);
         payload.extend(rest);
-        network::frame::seal(&record::checkpoint::MICELLE_MAGIC, version, &payload)
+        network::frame::seal(&micelle::record::checkpoint::MAGIC, version, &payload)
     };
     let rest2 = postcard::to_allocvec(&(
         &cp.frame,
@@ -161,15 +161,15 @@ fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
     .expect("postcard");
     let rest3 = postcard::to_allocvec(&(&cp.frame, &cp.block, &cp.list_reference, cp.list_builds))
         .expect("postcard");
-    let v3 = record::checkpoint::micelle_from_bytes(&legacy(rest3, 3), "old3.ckpt")
+    let v3 = micelle::record::checkpoint::from_bytes(&legacy(rest3, 3), "old3.ckpt")
         .expect("format 3 reads");
     assert_eq!(v3, cp, "format 3 upgrades to the same checkpoint");
     let rest4 = postcard::to_allocvec(&(&cp.frame, &cp.block, &cp.list_reference, cp.list_builds))
         .expect("postcard");
     let mut payload4 = workspace_tests::micelle_system_v4(&cp.system);
     payload4.extend(rest4);
-    let v4 = record::checkpoint::micelle_from_bytes(
-        &network::frame::seal(&record::checkpoint::MICELLE_MAGIC, 4, &payload4),
+    let v4 = micelle::record::checkpoint::from_bytes(
+        &network::frame::seal(&micelle::record::checkpoint::MAGIC, 4, &payload4),
         "old4.ckpt",
     )
     .expect("format 4 reads");
@@ -179,26 +179,26 @@ fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
         "the cadence came from the embedded spec, not a default"
     );
     let old4 = network::frame::seal(
-        &network::micelle::MAGIC,
-        network::micelle::PRE_CHECKPOINT_VERSION,
+        &micelle::system::MAGIC,
+        micelle::system::PRE_CHECKPOINT_VERSION,
         &workspace_tests::micelle_system_v4(&sys),
     );
     assert_eq!(
-        network::micelle::from_bytes(&old4, "old4.system").expect("format 4 reads"),
+        micelle::system::from_bytes(&old4, "old4.system").expect("format 4 reads"),
         sys
     );
     // a system file of format 2, as `somersault build` of an older build wrote it
     let old_file = network::frame::seal(
-        &network::micelle::MAGIC,
-        network::micelle::PRE_SAMPLING_VERSION,
+        &micelle::system::MAGIC,
+        micelle::system::PRE_SAMPLING_VERSION,
         &workspace_tests::legacy_micelle_system(&sys),
     );
     assert_eq!(
-        network::micelle::from_bytes(&old_file, "old.system").expect("format 2 reads"),
+        micelle::system::from_bytes(&old_file, "old.system").expect("format 2 reads"),
         sys
     );
     let bytes = legacy(rest2, 2);
-    let read = record::checkpoint::micelle_from_bytes(&bytes, "old.ckpt").expect("format 2 reads");
+    let read = micelle::record::checkpoint::from_bytes(&bytes, "old.ckpt").expect("format 2 reads");
     assert_eq!(read.frame, cp.frame);
     assert_eq!(read.system, cp.system);
     assert_eq!(
@@ -212,9 +212,9 @@ fn micelle_checkpoints_of_formats_2_3_and_4_still_resume() {
     );
     assert_eq!(read.block.stress_samples, 0, "no stress sums in format 2");
     // and it resumes to the same trajectory as the current format's checkpoint
-    let finish = |cp: &trajectory::micelle::MicelleCheckpoint| {
-        let mut mem = trajectory::micelle::MicelleMemory::default();
-        runner::micelle::resume(cp, &mut mem, &Default::default(), &mut |_, _| {})
+    let finish = |cp: &micelle::trajectory::MicelleCheckpoint| {
+        let mut mem = micelle::trajectory::MicelleMemory::default();
+        micelle::run::resume(cp, &mut mem, &Default::default(), &mut |_, _| {})
             .expect("resume")
             .state
     };

@@ -1,8 +1,8 @@
 //! Spec fixtures: every good spec loads and builds; every bad spec fails with an error that names
 //! the file, the field and what is allowed (stated in the fixture's `# expect-…` header).
 
+use micelle::spec::MicelleSpec;
 use spec::hydra::HydraSpec;
-use spec::micelle::MicelleSpec;
 use std::path::{Path, PathBuf};
 
 fn fixtures(kind: &str) -> Vec<PathBuf> {
@@ -39,8 +39,7 @@ fn good_specs_load_and_build() {
     for path in fixtures("good") {
         if is_micelle(&path) {
             let spec = MicelleSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-            model_build::micelle::build(&spec)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            micelle::build::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             continue;
         }
         let spec = HydraSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));

@@ -255,20 +255,20 @@ fn micelle_run(sets: &[&str]) -> Result<(), String> {
     let mut all = vec!["analysis.discard_steps=0"];
     all.extend_from_slice(sets);
     let spec = workspace_tests::small_micelle_spec(&all);
-    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
-    let options = runner::micelle::MicelleRunOptions {
+    let sys = micelle::build::build(&spec).map_err(|e| e.to_string())?;
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(6_000),
         ..Default::default()
     };
-    let mut sink = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(&sys, &mut sink, &options, &mut |_, _| {})
+    let mut sink = micelle::trajectory::MicelleMemory::default();
+    micelle::run::run(&sys, &mut sink, &options, &mut |_, _| {})
         .map(|_| ())
         .map_err(|e| format!("{sets:?}: {e}"))
 }
 
 #[test]
 fn the_largest_micelle_step_validation_accepts_is_stable_and_a_larger_one_blows_up() {
-    let dt = format!("dynamics.dt={}", spec::micelle::MAX_DT);
+    let dt = format!("dynamics.dt={}", micelle::spec::MAX_DT);
     // a part of the measured sweep (docs/model.md, micelles): the softest and stiffest like
     // repulsion of the thesis, and the default, on different seeds
     for sets in [
@@ -280,19 +280,19 @@ fn the_largest_micelle_step_validation_accepts_is_stable_and_a_larger_one_blows_
     }
     // the bound is not vacuous: 0.01 (which validation once accepted) is refused, and blows up
     let path = workspace_tests::root().join("data/micelle/default.toml");
-    let err = spec::micelle::MicelleSpec::load(&path, &["dynamics.dt=0.01".into()])
+    let err = micelle::spec::MicelleSpec::load(&path, &["dynamics.dt=0.01".into()])
         .expect_err("above the measured bound");
     assert_eq!(err.field(), Some("dynamics.dt"));
     assert!(err.to_string().contains("measured sweep"), "{err}");
     let mut spec = workspace_tests::small_micelle_spec(&["analysis.discard_steps=0"]);
     spec.dynamics.dt = 0.01;
-    let sys = model_build::micelle::build(&spec).expect("builds");
-    let options = runner::micelle::MicelleRunOptions {
+    let sys = micelle::build::build(&spec).expect("builds");
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(6_000),
         ..Default::default()
     };
-    let mut sink = trajectory::micelle::MicelleMemory::default();
+    let mut sink = micelle::trajectory::MicelleMemory::default();
     let err =
-        runner::micelle::run(&sys, &mut sink, &options, &mut |_, _| {}).expect_err("0.01 blows up");
+        micelle::run::run(&sys, &mut sink, &options, &mut |_, _| {}).expect_err("0.01 blows up");
     assert!(err.to_string().contains("blow-up"), "{err}");
 }

@@ -69,32 +69,32 @@ pub fn run_in_memory(net: &network::hydra::Network) -> trajectory::hydra::Memory
 
 /// A micelle run of `sys` from its start to step `until`, and the checkpoint it leaves there.
 pub fn micelle_checkpoint_at(
-    sys: &network::micelle::MicelleSystem,
+    sys: &micelle::system::MicelleSystem,
     until: u64,
-) -> trajectory::micelle::MicelleCheckpoint {
+) -> micelle::trajectory::MicelleCheckpoint {
     let kept = std::sync::Arc::new(std::sync::Mutex::new(None));
     let keep = kept.clone();
-    let save: std::sync::Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+    let save: std::sync::Arc<runner::CheckpointFn<micelle::trajectory::MicelleCheckpoint>> =
         std::sync::Arc::new(move |cp| {
             *keep.lock().expect("lock") = Some(cp.clone());
             Ok(())
         });
-    let options = runner::micelle::MicelleRunOptions {
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(until),
         stop: None,
         checkpoint: Some((until, save)),
     };
-    let mut mem = trajectory::micelle::MicelleMemory::default();
-    runner::micelle::run(sys, &mut mem, &options, &mut |_, _| {}).expect("run");
+    let mut mem = micelle::trajectory::MicelleMemory::default();
+    micelle::run::run(sys, &mut mem, &options, &mut |_, _| {}).expect("run");
     let cp = kept.lock().expect("lock").clone();
     cp.expect("a checkpoint at the last step")
 }
 
 /// The default micelle spec on a 16³ box with these overrides (a few seconds to run).
-pub fn small_micelle_spec(sets: &[&str]) -> spec::micelle::MicelleSpec {
+pub fn small_micelle_spec(sets: &[&str]) -> micelle::spec::MicelleSpec {
     let mut all: Vec<String> = vec!["system.box_lengths=[16.0, 16.0, 16.0]".into()];
     all.extend(sets.iter().map(|s| s.to_string()));
-    spec::micelle::MicelleSpec::load(&root().join("data/micelle/default.toml"), &all)
+    micelle::spec::MicelleSpec::load(&root().join("data/micelle/default.toml"), &all)
         .expect("default micelle spec")
 }
 
@@ -112,10 +112,10 @@ pub fn assert_second_order(errors: &[f64]) {
 
 /// Micelle fixtures shared by the micelle test files: specs, the chapter's pair parameters,
 /// test random numbers, an in-memory run.
-pub mod micelle {
+pub mod micelles {
     use integrate::pair::potential::{CutoffShift, PairParams};
-    use spec::micelle::MicelleSpec;
-    use trajectory::micelle::MicelleMemory;
+    use micelle::spec::MicelleSpec;
+    use micelle::trajectory::MicelleMemory;
 
     /// The default micelle spec with these overrides.
     pub fn default_spec(sets: &[&str]) -> MicelleSpec {
@@ -203,16 +203,16 @@ pub mod micelle {
 
     /// A whole micelle run of `spec` in memory.
     pub fn run_small(spec: &MicelleSpec) -> MicelleMemory {
-        let sys = model_build::micelle::build(spec).expect("build");
+        let sys = micelle::build::build(spec).expect("build");
         let mut mem = MicelleMemory::default();
-        runner::micelle::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("run");
+        micelle::run::run(&sys, &mut mem, &Default::default(), &mut |_, _| {}).expect("run");
         mem
     }
 }
 
 /// The fields every micelle system layout starts with (postcard writes nested tuples as their
 /// fields in order).
-fn system_head(sys: &network::micelle::MicelleSystem) -> impl serde::Serialize + '_ {
+fn system_head(sys: &micelle::system::MicelleSystem) -> impl serde::Serialize + '_ {
     (
         (
             sys.box_lengths,
@@ -228,7 +228,7 @@ fn system_head(sys: &network::micelle::MicelleSystem) -> impl serde::Serialize +
 
 /// The postcard layout of `sys` in micelle system formats 1 and 2 (before the system carried
 /// its sampling and its thermostat and friction modes), to write the files of older builds.
-pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
+pub fn legacy_micelle_system(sys: &micelle::system::MicelleSystem) -> Vec<u8> {
     let p = &sys.plan;
     let plan = (
         (
@@ -252,7 +252,7 @@ pub fn legacy_micelle_system(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
 
 /// The postcard layout of `sys` in micelle system format 4 (before the sampling carried the
 /// checkpoint cadence), to write the files of older builds.
-pub fn micelle_system_v4(sys: &network::micelle::MicelleSystem) -> Vec<u8> {
+pub fn micelle_system_v4(sys: &micelle::system::MicelleSystem) -> Vec<u8> {
     let s = &sys.sampling;
     let sampling = (
         s.observables_every,

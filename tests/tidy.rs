@@ -32,11 +32,17 @@ fn sources(sub: &str) -> Vec<PathBuf> {
 #[test]
 fn schemas_are_current() {
     let dir = workspace_tests::root().join("schemas");
-    let mut all = spec::schema::all();
-    all.push((
-        analyze::hydra::result::SCHEMA_FILE,
-        analyze::hydra::result::schema_json(),
-    ));
+    let mut all = vec![
+        (
+            "hydra-spec.schema.json",
+            spec::schema::pretty::<spec::hydra::HydraSpec>(),
+        ),
+        (
+            analyze::hydra::result::SCHEMA_FILE,
+            analyze::hydra::result::schema_json(),
+        ),
+    ];
+    all.extend(micelle::schemas());
     for (name, text) in all {
         let path = dir.join(name);
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
@@ -231,19 +237,13 @@ fn crate_boundaries_hold() {
         ],
     );
     // the runner runs; measuring a recording is analyze's, writing files record's: the runner
-    // samples the model's own measurements (micelle-model) and stays off the MCAP stack.
+    // runs any model given to it and stays off the MCAP stack.
     forbid(
         "runner",
         &["analyze", "record", "mcap", "plot", "lammps", "spec"],
     );
     // the LAMMPS exporter writes text and runs nothing.
     forbid("lammps", &["runner", "record", "analyze", "spec"]);
-    // the micelle model's physics and measurements compute on a built system: no specs, no
-    // files, no running.
-    forbid(
-        "micelle-model",
-        &["spec", "runner", "record", "analyze", "trajectory", "mcap"],
-    );
     // record knows file layout, not physics.
     forbid("record", &["integrate", "runner", "model-build"]);
     // the model interface knows no model, no stage and no file format: no crate of the
@@ -254,6 +254,60 @@ fn crate_boundaries_hold() {
         "model",
         &outside.iter().map(String::as_str).collect::<Vec<_>>(),
     );
+}
+
+/// The crates of the models, each whole in one crate on top of the generic stages.
+const MODEL_CRATES: [&str; 1] = ["micelle"];
+/// The generic stages: they know no model.
+const STAGE_CRATES: [&str; 8] = [
+    "spec",
+    "network",
+    "model-build",
+    "integrate",
+    "trajectory",
+    "record",
+    "runner",
+    "analyze",
+];
+
+#[test]
+fn the_stages_know_no_model_crate() {
+    // a model is one crate on top of the stages; a stage that depended on one, or held a
+    // module of its name, would be that model's room again
+    for krate in STAGE_CRATES {
+        forbid(krate, &MODEL_CRATES);
+        for path in sources(&format!("crates/{krate}/src")) {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            for model in MODEL_CRATES {
+                let file = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+                assert!(
+                    file != model && !text.contains(&format!("mod {model}")),
+                    "{}: a module of model `{model}` in the stage crate `{krate}` (it belongs to crates/{model})",
+                    path.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_models_measurements_of_one_configuration_do_no_io() {
+    // chains, orientation, persistence and the pair potentials compute on positions and a
+    // built system, for the run, the analysis and the LAMMPS exporter alike
+    for file in ["chains", "orientation", "persistence", "potential"] {
+        let path = workspace_tests::root().join(format!("crates/micelle/src/{file}.rs"));
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(!text.is_empty(), "{} is missing", path.display());
+        for word in [
+            "std::fs", "std::io", "record::", "runner::", "spec::", "mcap",
+        ] {
+            assert!(
+                !text.contains(word),
+                "{} uses `{word}`: a measurement of one configuration does no I/O and runs nothing",
+                path.display()
+            );
+        }
+    }
 }
 
 #[test]

@@ -5,5 +5,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = record::reader::read_bytes(data, "fuzz.mcap");
+    let _ = record::hydra::read_bytes(data, "fuzz.mcap");
 });

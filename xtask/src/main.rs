@@ -79,11 +79,17 @@ pub fn root() -> PathBuf {
 fn write_schemas() -> Result<(), String> {
     let dir = root().join("schemas");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut all = spec::schema::all();
-    all.push((
-        analyze::hydra::result::SCHEMA_FILE,
-        analyze::hydra::result::schema_json(),
-    ));
+    let mut all = vec![
+        (
+            "hydra-spec.schema.json",
+            spec::schema::pretty::<spec::hydra::HydraSpec>(),
+        ),
+        (
+            analyze::hydra::result::SCHEMA_FILE,
+            analyze::hydra::result::schema_json(),
+        ),
+    ];
+    all.extend(micelle::schemas());
     for (name, text) in all {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;

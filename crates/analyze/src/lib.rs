@@ -1,6 +1,6 @@
 //! Measurements on recorded runs, one module per model: [`hydra`] (phases, power, energies,
 //! junction force, bending, standing, geometric sanity; the versioned result and its CSV
-//! series) and [`micelle`] (profiles, stress, chains); the fits both use ([`fit`]: faer least
+//! series; the micelles' is `micelle::analyze`); the fits every model uses ([`fit`]: faer least
 //! squares for circles and exponentials) and the JSON spelling of infinities ([`serde_inf`]).
 //!
 //! Architecture invariant: analyze reads recorded data and never calls the integrator.
@@ -11,5 +11,4 @@
 
 pub mod fit;
 pub mod hydra;
-pub mod micelle;
 pub mod serde_inf;

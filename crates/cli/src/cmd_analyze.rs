@@ -98,7 +98,7 @@ pub fn write_outputs(
 
 /// The run's recorded status when it did not complete, to explain why there is little to
 /// analyse (a run that blew up at step 0 recorded no observables).
-fn recorded_status(rec: &record::reader::Recording) -> String {
+fn recorded_status<F, O>(rec: &record::reader::Recording<F, O>) -> String {
     match rec.status() {
         Some(s) if s.get("outcome").is_some_and(|o| o != "completed") => format!(
             " (the run's recorded status: {} after {} steps: {})",
@@ -116,8 +116,8 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 
 /// Refuses a damaged recording unless `readable_prefix` is `Some(true)` (then says what is
 /// analysed); `None`: the command has no such opt-in.
-pub fn refuse_damaged(
-    rec: &record::reader::Recording,
+pub fn refuse_damaged<F, O>(
+    rec: &record::reader::Recording<F, O>,
     file: &Path,
     readable_prefix: Option<bool>,
 ) -> Result<(), String> {
@@ -146,12 +146,13 @@ pub fn refuse_damaged(
 
 /// Reads `file` (refusing damage unless `readable_prefix`), analyses it with `analyse` (given
 /// the recording and its name) and serialises the result: what both models' `analyze` share.
-pub fn read_and_analyse<R: serde::Serialize>(
+pub fn read_and_analyse<F, O, R: serde::Serialize>(
     file: &Path,
     readable_prefix: bool,
-    analyse: impl FnOnce(&record::reader::Recording, &str) -> Result<R, String>,
-) -> Result<(record::reader::Recording, R, String), String> {
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    read: fn(&Path) -> Result<record::reader::Recording<F, O>, record::RecordError>,
+    analyse: impl FnOnce(&record::reader::Recording<F, O>, &str) -> Result<R, String>,
+) -> Result<(record::reader::Recording<F, O>, R, String), String> {
+    let rec = read(file).map_err(|e| e.to_string())?;
     refuse_damaged(&rec, file, Some(readable_prefix))?;
     let result = analyse(&rec, &file.display().to_string())?;
     let json = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
@@ -173,10 +174,15 @@ pub fn dispatch(file: &Path, args: &AnalyzeArgs, only: Option<Model>) -> Result<
 /// refused unless `readable_prefix`.
 fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
     let outputs = open_outputs(file, args, &["observables.csv", "bending.csv"])?;
-    let analysed = read_and_analyse(file, args.readable_prefix, |rec, source| {
-        analyze::hydra::run::analyze(rec, source)
-            .map_err(|e| format!("{e}{}", recorded_status(rec)))
-    });
+    let analysed = read_and_analyse(
+        file,
+        args.readable_prefix,
+        record::hydra::read,
+        |rec, source| {
+            analyze::hydra::run::analyze(rec, source)
+                .map_err(|e| format!("{e}{}", recorded_status(rec)))
+        },
+    );
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {

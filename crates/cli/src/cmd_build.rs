@@ -70,11 +70,11 @@ fn built_name(model: Model) -> &'static str {
 /// The micelle half of `build`: spec → micelle system file.
 fn build_micelle(spec: &Path, out: &Path, sets: &[String]) -> Result<(), Failure> {
     let (_, sys) = crate::cmd_micelle::build_spec(spec, sets)?;
-    network::micelle::write(&sys, out).map_err(|e| Failure::new(Exit::Io, e.to_string()))?;
+    micelle::system::write(&sys, out).map_err(|e| Failure::new(Exit::Io, e.to_string()))?;
     let b = sys
         .types
         .iter()
-        .filter(|t| **t == network::micelle::TYPE_B)
+        .filter(|t| **t == micelle::system::TYPE_B)
         .count();
     let [lx, ly, lz] = sys.box_lengths;
     let p = &sys.plan;
@@ -106,7 +106,7 @@ pub fn validate(spec: &Path, sets: &[String]) -> Result<(), String> {
         }
         (Stage::Built, Model::Micelle) => {
             source::refuse_sets(spec, sets, "micelle system")?;
-            let sys = network::micelle::read(spec).map_err(|e| e.to_string())?;
+            let sys = micelle::system::read(spec).map_err(|e| e.to_string())?;
             let estimate = crate::limits::start_micelle(&sys, None, 0)?;
             // the resolved spec it was built from, as built (provenance; nothing reads it)
             (sys.spec_toml, estimate)

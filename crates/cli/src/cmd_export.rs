@@ -84,17 +84,17 @@ pub fn lammps(
     let steps = if steps == 0 { 10_000 } else { steps };
     let sys = if input.stage == Stage::Built {
         crate::source::refuse_sets(spec_path, sets, "micelle system")?;
-        network::micelle::read(spec_path).map_err(|e| e.to_string())?
+        micelle::system::read(spec_path).map_err(|e| e.to_string())?
     } else {
         crate::cmd_micelle::build_spec(spec_path, sets)?.1
     };
     let (x, v) = match state {
         None => (sys.x.clone(), sys.v.clone()),
         Some(p) => {
-            let rec = record::reader::read(p).map_err(|e| e.to_string())?;
+            let rec = micelle::record::read(p).map_err(|e| e.to_string())?;
             // the last state before a damage is not the run's last state
             crate::cmd_analyze::refuse_damaged(&rec, p, None)?;
-            let f = rec.micelle_states.last().ok_or_else(|| {
+            let f = rec.states.last().ok_or_else(|| {
                 format!(
                     "--state {}: no micelle state recorded (--state takes a micelle recording with at least one state)",
                     p.display()

@@ -102,15 +102,7 @@ fn write_frames(
     select: &Selection,
     sink: &mut Sink,
 ) -> Result<(usize, usize, String), String> {
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
-    // frames up to a damage are not the run's frames: refuse, as `export lammps --state` does
-    crate::cmd_analyze::refuse_damaged(&rec, file, None)?;
-    if !rec.finished {
-        eprintln!(
-            "note: {} is not finished; exporting the states it holds",
-            file.display()
-        );
-    }
+    let micelle = crate::kind::Input::detect(file)?.model == crate::kind::Model::Micelle;
     let shown = file.display().to_string();
     let mut text = String::new();
     let mut count = 0;
@@ -122,8 +114,18 @@ fn write_frames(
         span = Some(span.map_or((time, time), |(a, _)| (a, time)));
         Ok(())
     };
-    let (particles, unit) = if !rec.states.is_empty() {
-        let net = analyze::hydra::run::network_of(&rec, &shown).map_err(|e| e.to_string())?;
+    let hydra_rec = if micelle {
+        None
+    } else {
+        Some(opened(record::hydra::read(file), file)?)
+    };
+    let micelle_rec = if micelle {
+        Some(opened(micelle::record::read(file), file)?)
+    } else {
+        None
+    };
+    let (particles, unit) = if let Some(rec) = hydra_rec.as_ref().filter(|r| !r.states.is_empty()) {
+        let net = analyze::hydra::run::network_of(rec, &shown).map_err(|e| e.to_string())?;
         let (layout, labels) = hydra_layout(&net);
         let ms_per_su = net.units.time_s * 1e3;
         for (i, s) in rec.states.iter().enumerate() {
@@ -146,10 +148,10 @@ fn write_frames(
             emit(&mut text, s.time, sink)?;
         }
         (layout.species.len(), "su")
-    } else if !rec.micelle_states.is_empty() {
-        let sys = analyze::micelle::result::system_of(&rec, &shown).map_err(|e| e.to_string())?;
+    } else if let Some(rec) = micelle_rec.as_ref().filter(|r| !r.states.is_empty()) {
+        let sys = micelle::analyze::result::system_of(rec, &shown).map_err(|e| e.to_string())?;
         let layout = micelle_layout(&sys.types);
-        for (i, s) in rec.micelle_states.iter().enumerate() {
+        for (i, s) in rec.states.iter().enumerate() {
             if !select.keeps(i, s.time) {
                 continue;
             }
@@ -185,6 +187,23 @@ fn write_frames(
         format!(" (t = {} .. {} {unit})", real(a), real(b))
     });
     Ok((count, particles, span))
+}
+
+/// A recording as read, refused when damaged (frames up to a damage are not the run's frames,
+/// as `export lammps --state` says too), with a note when it is not finished.
+fn opened<F, O>(
+    read: Result<record::reader::Recording<F, O>, record::RecordError>,
+    file: &Path,
+) -> Result<record::reader::Recording<F, O>, String> {
+    let rec = read.map_err(|e| e.to_string())?;
+    crate::cmd_analyze::refuse_damaged(&rec, file, None)?;
+    if !rec.finished {
+        eprintln!(
+            "note: {} is not finished; exporting the states it holds",
+            file.display()
+        );
+    }
+    Ok(rec)
 }
 
 /// Hydra: `C` body, `O` shoulder; columns region, ring, anchored.

@@ -6,22 +6,22 @@ use crate::exit::Failure;
 use std::path::Path;
 
 /// How the channel time spans are shown: a Hydra file logs physical time (ms), a micelle file
-/// logs τ (`record::micelle::TIME_UNIT_S` seconds of log time per τ).
-fn time_unit(rec: &record::reader::Recording) -> (&'static str, f64) {
+/// logs τ (`micelle::record::TIME_UNIT_S` seconds of log time per τ).
+fn time_unit(rec: &record::reader::Listing) -> (&'static str, f64) {
     let micelle = rec
         .metadata
         .get("run")
         .and_then(|r| r.get("kind"))
         .is_some_and(|k| k == "micelle");
     if micelle {
-        ("tau", 1e-9 / record::micelle::TIME_UNIT_S)
+        ("tau", 1e-9 / micelle::record::TIME_UNIT_S)
     } else {
         ("ms", 1e-6)
     }
 }
 
 /// The file's state in one phrase: finished, recovered or damaged.
-fn state_of(rec: &record::reader::Recording) -> String {
+fn state_of(rec: &record::reader::Listing) -> String {
     match (&rec.damage, rec.finished) {
         _ if rec.damaged.is_some() => {
             let d = rec.damaged.as_ref().map_or("", |d| d.detail.as_str());
@@ -37,7 +37,7 @@ fn state_of(rec: &record::reader::Recording) -> String {
 /// file is listed up to its damage, then reported as an error (non-zero exit).
 pub fn inspect(file: &Path, json: bool) -> Result<(), Failure> {
     crate::kind::Input::recording(file, "inspect")?;
-    let rec = record::reader::read(file).map_err(|e| e.to_string())?;
+    let rec = record::reader::list(file).map_err(|e| e.to_string())?;
     if json {
         print_json(file, &rec)?;
     } else {
@@ -54,7 +54,7 @@ fn say(text: &str) {
     println!("{text}");
 }
 
-fn print_text(file: &Path, rec: &record::reader::Recording) {
+fn print_text(file: &Path, rec: &record::reader::Listing) {
     let (unit, per_ns) = time_unit(rec);
     say(&format!("file: {}", file.display()));
     say(&format!("state: {}", state_of(rec)));
@@ -106,7 +106,7 @@ fn print_text(file: &Path, rec: &record::reader::Recording) {
     }
 }
 
-fn print_json(file: &Path, rec: &record::reader::Recording) -> Result<(), String> {
+fn print_json(file: &Path, rec: &record::reader::Listing) -> Result<(), String> {
     let (unit, per_ns) = time_unit(rec);
     let channels: Vec<serde_json::Value> = rec
         .channels

@@ -12,12 +12,12 @@ use crate::outputs::{self, Output};
 use crate::tee::{Columns, Keep, Tee};
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
-use network::micelle::MicelleSystem;
-use record::micelle::MicelleRecorder;
-use spec::micelle::MicelleSpec;
+use micelle::record::MicelleRecorder;
+use micelle::spec::MicelleSpec;
+use micelle::system::MicelleSystem;
+use micelle::trajectory::MicelleObservables;
 use std::path::Path;
 use std::sync::Arc;
-use trajectory::micelle::MicelleObservables;
 
 /// Where a micelle run starts.
 pub enum Start<'a> {
@@ -86,12 +86,12 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
         Start::System(path, sets) => {
             crate::source::refuse_sets(path, sets, "micelle system")?;
             (
-                network::micelle::read(path).map_err(|e| e.to_string())?,
+                micelle::system::read(path).map_err(|e| e.to_string())?,
                 None,
             )
         }
         Start::Checkpoint(path) => {
-            let cp = record::checkpoint::read_micelle(path).map_err(|e| e.to_string())?;
+            let cp = micelle::record::checkpoint::read(path).map_err(|e| e.to_string())?;
             (cp.system.clone(), Some(cp))
         }
     };
@@ -170,16 +170,16 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     let stop = crate::signals::Stop::install().map_err(|e| Failure::new(Exit::Other, e))?;
     let checkpoint_fn: Option<(
         u64,
-        Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>>,
+        Arc<runner::CheckpointFn<micelle::trajectory::MicelleCheckpoint>>,
     )> = every_checkpoint.map(|n| {
         let path = out.with_extension("ckpt");
-        let save: Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+        let save: Arc<runner::CheckpointFn<micelle::trajectory::MicelleCheckpoint>> =
             Arc::new(move |cp| {
-                record::checkpoint::write_micelle(cp, &path).map_err(|e| Box::new(e) as _)
+                micelle::record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
             });
         (n, save)
     });
-    let options = runner::micelle::MicelleRunOptions {
+    let options = micelle::run::MicelleRunOptions {
         steps: Some(until),
         stop: Some(stop.requested.clone()),
         checkpoint: checkpoint_fn,
@@ -188,8 +188,8 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
     let bar = tee.thermo.bar();
     let mut progress = |k: u64, _: u64| bar.set_position(k);
     let outcome = match &cp {
-        Some(c) => runner::micelle::resume(c, &mut tee, &options, &mut progress),
-        None => runner::micelle::run(&sys, &mut tee, &options, &mut progress),
+        Some(c) => micelle::run::resume(c, &mut tee, &options, &mut progress),
+        None => micelle::run::run(&sys, &mut tee, &options, &mut progress),
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {
@@ -360,7 +360,7 @@ impl Summary<'_> {
 /// Loads a micelle spec with overrides and builds its system.
 pub fn build_spec(path: &Path, sets: &[String]) -> Result<(MicelleSpec, MicelleSystem), String> {
     let spec = MicelleSpec::load(path, sets).map_err(|e| e.to_string())?;
-    let sys = model_build::micelle::build(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
+    let sys = micelle::build::build(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((spec, sys))
 }
 
@@ -369,10 +369,14 @@ pub fn build_spec(path: &Path, sets: &[String]) -> Result<(MicelleSpec, MicelleS
 pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
     let outputs =
         crate::cmd_analyze::open_outputs(file, args, &["profile.csv", "observables.csv"])?;
-    let analysed =
-        crate::cmd_analyze::read_and_analyse(file, args.readable_prefix, |rec, source| {
-            analyze::micelle::result::analyse_recording(rec, source).map_err(|e| e.to_string())
-        });
+    let analysed = crate::cmd_analyze::read_and_analyse(
+        file,
+        args.readable_prefix,
+        micelle::record::read,
+        |rec, source| {
+            micelle::analyze::result::analyse_recording(rec, source).map_err(|e| e.to_string())
+        },
+    );
     let (rec, result, json) = match analysed {
         Ok(a) => a,
         Err(e) => {
@@ -382,12 +386,12 @@ pub fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
         }
     };
     let series = [
-        analyze::micelle::csv::profile(
+        micelle::analyze::csv::profile(
             result.profile.as_ref(),
             result.stress.as_ref(),
             result.bonds.as_ref(),
         ),
-        analyze::micelle::csv::observables(&rec.micelle_observables),
+        micelle::analyze::csv::observables(&rec.observables),
     ];
     if !args.json {
         say(&result.summary());

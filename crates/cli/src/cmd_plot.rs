@@ -107,16 +107,21 @@ fn panels(input: &Path, readable_prefix: bool) -> Result<Vec<Panel>, String> {
         return result_panels(input);
     }
     crate::kind::refuse_other_model(input, "plot")?;
-    let rec = record::reader::read(input).map_err(|e| e.to_string())?;
-    refuse_damaged(&rec, input, Some(readable_prefix))?;
-    if !rec.observables.is_empty() {
-        return Ok(hydra_recording(&rec.observables));
-    }
-    if !rec.micelle_observables.is_empty() {
-        let shown = input.display().to_string();
-        let result =
-            analyze::micelle::result::analyse_recording(&rec, &shown).map_err(|e| e.to_string())?;
-        return micelle_profiles(&result, &shown);
+    if crate::kind::Input::detect(input)?.model == crate::kind::Model::Micelle {
+        let rec = micelle::record::read(input).map_err(|e| e.to_string())?;
+        refuse_damaged(&rec, input, Some(readable_prefix))?;
+        if !rec.observables.is_empty() {
+            let shown = input.display().to_string();
+            let result = micelle::analyze::result::analyse_recording(&rec, &shown)
+                .map_err(|e| e.to_string())?;
+            return micelle_profiles(&result, &shown);
+        }
+    } else {
+        let rec = record::hydra::read(input).map_err(|e| e.to_string())?;
+        refuse_damaged(&rec, input, Some(readable_prefix))?;
+        if !rec.observables.is_empty() {
+            return Ok(hydra_recording(&rec.observables));
+        }
     }
     Err(format!(
         "{}: no observables recorded (neither /hydra nor /micelle): nothing to plot",
@@ -144,15 +149,15 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
         }
         Ok(hydra_result(&result))
     } else if is_micelle {
-        let result: analyze::micelle::result::MicelleResult = serde_json::from_value(value)
+        let result: micelle::analyze::result::MicelleResult = serde_json::from_value(value)
             .map_err(|e| format!("{shown}: not a micelle analysis result: {e}"))?;
         // version 1 results read with the stress, bond and persistence summaries absent
-        if !(1..=analyze::micelle::result::MICELLE_RESULT_VERSION).contains(&result.format_version)
+        if !(1..=micelle::analyze::result::MICELLE_RESULT_VERSION).contains(&result.format_version)
         {
             return Err(format!(
                 "{shown}: version = {}: this build reads {}",
                 result.format_version,
-                analyze::micelle::result::MICELLE_RESULT_VERSION
+                micelle::analyze::result::MICELLE_RESULT_VERSION
             ));
         }
         micelle_profiles(&result, &shown)
@@ -234,7 +239,7 @@ fn hydra_result(r: &analyze::hydra::result::AnalysisResult) -> Vec<Panel> {
 }
 
 fn micelle_profiles(
-    r: &analyze::micelle::result::MicelleResult,
+    r: &micelle::analyze::result::MicelleResult,
     shown: &str,
 ) -> Result<Vec<Panel>, String> {
     let p = r.profile.as_ref().ok_or_else(|| {

@@ -121,10 +121,10 @@ impl Input {
         file.read_to_end(&mut bytes).map_err(cannot)?;
         let binary = [
             (network::hydra::file::MAGIC, Stage::Built, Model::Hydra),
-            (network::micelle::MAGIC, Stage::Built, Model::Micelle),
+            (micelle::system::MAGIC, Stage::Built, Model::Micelle),
             (record::checkpoint::MAGIC, Stage::Checkpoint, Model::Hydra),
             (
-                record::checkpoint::MICELLE_MAGIC,
+                micelle::record::checkpoint::MAGIC,
                 Stage::Checkpoint,
                 Model::Micelle,
             ),

@@ -109,7 +109,7 @@ pub fn start_hydra(
 /// `sys` is expected to need (wall time, memory), to be printed before its first step; `from`
 /// is the step it starts at. Everything comes from the system (no spec is read).
 pub fn start_micelle(
-    sys: &network::micelle::MicelleSystem,
+    sys: &micelle::system::MicelleSystem,
     steps: Option<u64>,
     from: u64,
 ) -> Result<String, String> {
@@ -118,9 +118,9 @@ pub fn start_micelle(
     let steps = until.saturating_sub(from);
     let threads = rayon::current_num_threads();
     let n = sys.x.len() as f64;
-    let rate = spec::estimate::micelle_rate(threads);
+    let rate = micelle::estimate::micelle_rate(threads);
     let seconds = spec::estimate::wall_time(steps as f64, n, rate);
-    let size = spec::estimate::MicelleSize {
+    let size = micelle::estimate::MicelleSize {
         monomers: n,
         box_lengths: sys.box_lengths,
         list_radius: sys.like.cutoff.max(sys.cross.cutoff) + sys.plan.skin,
@@ -132,7 +132,7 @@ pub fn start_micelle(
     };
     Ok(format!(
         "estimate: {steps} steps of {n:.0} monomers, memory ~{}, wall time ~{} on {threads} thread(s) (at {rate:.2e} monomer-steps/s, docs/performance.md)",
-        budget::bytes(spec::estimate::micelle_memory_of(&size).total()),
+        budget::bytes(micelle::estimate::micelle_memory_of(&size).total()),
         budget::duration(seconds)
     ))
 }

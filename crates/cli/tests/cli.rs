@@ -75,7 +75,7 @@ fn sigkill_leaves_every_finished_chunk_readable() {
     let summary = inspect(&partial);
     assert!(summary.contains("state: recovered"), "{summary}");
     assert!(summary.contains("status: none recorded"), "{summary}");
-    let rec = record::reader::read(&partial).expect("reader recovers");
+    let rec = record::hydra::read(&partial).expect("reader recovers");
     assert!(!rec.finished && !rec.states.is_empty() && !rec.observables.is_empty());
     // what was recovered is a prefix of the run: states in order, from step 0
     assert_eq!(rec.states[0].step, 0);
@@ -287,10 +287,10 @@ fn micelle_run_resume_and_analyze_end_to_end() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let a = record::reader::read(&whole).expect("whole");
-    let b = record::reader::read(&rest).expect("rest");
+    let a = micelle::record::read(&whole).expect("whole");
+    let b = micelle::record::read(&rest).expect("rest");
     assert!(a.finished && b.finished);
-    assert_eq!(a.micelle_states.last(), b.micelle_states.last());
+    assert_eq!(a.states.last(), b.states.last());
     let result = dir.join("result.json");
     let out = Command::new(exe())
         .args(["micelle", "analyze"])

@@ -116,7 +116,7 @@ fn thermo_lines_and_the_log_leave_the_trajectory_bit_identical() {
                 .is_some_and(|w| w.parse::<u64>().is_ok())
         })
         .count();
-    let rec = record::reader::read(&dir.join("watched.mcap")).expect("read");
+    let rec = record::hydra::read(&dir.join("watched.mcap")).expect("read");
     assert!(
         rows > 20 && rows <= rec.observables.len(),
         "{rows} thermo lines for {} samples",
@@ -213,9 +213,9 @@ fn micelle_thermo_lines_leave_the_trajectory_bit_identical_and_resume_records_it
         "the rate is over the steps resume ran"
     );
     assert_eq!(summary["first_step"], 300);
-    let a = record::reader::read(&dir.join("a.mcap")).expect("a");
-    let c = record::reader::read(&dir.join("c.mcap")).expect("c");
-    assert_eq!(a.micelle_states.last(), c.micelle_states.last());
+    let a = micelle::record::read(&dir.join("a.mcap")).expect("a");
+    let c = micelle::record::read(&dir.join("c.mcap")).expect("c");
+    assert_eq!(a.states.last(), c.states.last());
     let message = c
         .status()
         .and_then(|s| s.get("message").cloned())
@@ -343,7 +343,7 @@ fn a_hydra_resume_reports_the_steps_it_ran_and_records_its_checkpoint() {
     assert_eq!(summary["first_step"], 2000);
     assert_eq!(summary["steps_run"], 1000);
     assert_eq!(summary["outcome"], "truncated");
-    let rec = record::reader::read(&dir.join("b.mcap")).expect("b.mcap");
+    let rec = record::hydra::read(&dir.join("b.mcap")).expect("b.mcap");
     let from = &rec.metadata["resumed_from"];
     assert_eq!(from["from_step"], "2000");
     assert_eq!(from["checkpoint"], "a.ckpt");
@@ -354,7 +354,7 @@ fn a_hydra_resume_reports_the_steps_it_ran_and_records_its_checkpoint() {
         &["run", &spec, "--steps", "3000", "-q", "-o", "c.mcap"],
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let whole = record::reader::read(&dir.join("c.mcap")).expect("c.mcap");
+    let whole = record::hydra::read(&dir.join("c.mcap")).expect("c.mcap");
     assert_eq!(whole.states.last(), rec.states.last());
     assert_eq!(whole.states.last().map(|s| s.step), Some(3000));
     let _ = std::fs::remove_dir_all(&dir);

@@ -230,9 +230,9 @@ fn every_verb_takes_a_micelle_file() {
             &"--quiet",
         ],
     );
-    let a = record::reader::read(&dir.join("sys.mcap")).expect("whole");
-    let b = record::reader::read(&dir.join("rest.mcap")).expect("rest");
-    assert!(b.finished && a.micelle_states.last() == b.micelle_states.last());
+    let a = micelle::record::read(&dir.join("sys.mcap")).expect("whole");
+    let b = micelle::record::read(&dir.join("rest.mcap")).expect("rest");
+    assert!(b.finished && a.states.last() == b.states.last());
     let listing = ok(&dir, &[&"inspect", &"sys.mcap"]);
     assert!(
         listing.contains("kind = micelle") && listing.contains("tau"),
@@ -469,7 +469,7 @@ fn outputs_of_earlier_builds_still_read() {
     hydra_run(&dir);
     // a Hydra recording of the first builds had no run.kind: analysed as Hydra
     let net = network::hydra::file::read(&dir.join("h.net")).expect("network");
-    let rec = record::reader::read(&dir.join("h.mcap")).expect("recording");
+    let rec = record::hydra::read(&dir.join("h.mcap")).expect("recording");
     let mut header = record::hydra::header(&net, None);
     for (name, map) in &mut header.metadata {
         if name == "run" {
@@ -518,7 +518,7 @@ fn outputs_of_earlier_builds_still_read() {
             &SMALL_MICELLE,
         ),
     );
-    let rec = record::reader::read(&dir.join("m.mcap")).expect("micelle recording");
+    let rec = micelle::record::read(&dir.join("m.mcap")).expect("micelle recording");
     std::fs::write(dir.join("attached.sys"), &rec.attachments["system.bin"]).expect("write");
     ok(
         &dir,
@@ -562,7 +562,7 @@ fn a_damaged_or_foreign_system_file_is_refused_with_what_is_wrong() {
         &["newer.sys", "damaged", "format version 9"],
     );
     // an intact payload whose contents are wrong: the field is named
-    let mut sys = network::micelle::read(&dir.join("m.sys")).expect("system");
+    let mut sys = micelle::system::read(&dir.join("m.sys")).expect("system");
     sys.types[3] = 7;
     std::fs::write(dir.join("bad.sys"), sys.to_bytes()).expect("write");
     refused(

@@ -308,7 +308,7 @@ fn two_runs_on_one_out_never_share_a_file() {
         "{}",
         stderr(&won)
     );
-    let rec = record::reader::read(&out).expect("the winner's file reads");
+    let rec = record::hydra::read(&out).expect("the winner's file reads");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()
@@ -352,7 +352,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         !out.exists(),
         "a failed run must not appear under the final name"
     );
-    let rec = record::reader::read(&part(&out)).expect("the .part reads");
+    let rec = record::hydra::read(&part(&out)).expect("the .part reads");
     assert!(!rec.finished);
     assert!(rec.metadata.contains_key("run") && !rec.states.is_empty());
     assert_eq!(rec.states[0].step, 0);
@@ -566,7 +566,7 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
     // every bead is finite: the message blames the observable, not a bead
     assert!(!stderr(&o).contains(", bead "), "{}", stderr(&o));
     assert_eq!(o.status.code(), Some(4), "a blow-up exits 4");
-    let rec = record::reader::read(&out).expect("our reader reads what we wrote");
+    let rec = record::hydra::read(&out).expect("our reader reads what we wrote");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()

@@ -132,7 +132,7 @@ fn a_hydra_run_loads_in_python_and_ase_as_the_rust_reader_reads_it() {
     // `-o -` writes the same text to standard output, and the summary to stderr
     let piped = somersault(&[&"export", &"xyz", &run, &"-o", &"-"]);
     assert_eq!(piped.stdout, std::fs::read(&xyz).expect("xyz"));
-    let rec = record::reader::read(&run).expect("read");
+    let rec = record::hydra::read(&run).expect("read");
     assert!(rec.states.len() > 5, "{} states", rec.states.len());
     let r = python_report(&run, &xyz);
     let last = rec.states.last().expect("a state");
@@ -175,11 +175,11 @@ fn a_micelle_run_loads_in_python_and_ase_as_the_rust_reader_reads_it() {
     args.extend([&"--quiet" as &dyn AsRef<_>, &"--out", &run]);
     somersault(&args);
     somersault(&[&"export", &"xyz", &run, &"--out", &xyz]);
-    let rec = record::reader::read(&run).expect("read");
+    let rec = micelle::record::read(&run).expect("read");
     let r = python_report(&run, &xyz);
-    let last = rec.micelle_states.last().expect("a state");
-    let times: Vec<f64> = rec.micelle_states.iter().map(|s| s.time).collect();
-    let steps: Vec<u64> = rec.micelle_states.iter().map(|s| s.step).collect();
+    let last = rec.states.last().expect("a state");
+    let times: Vec<f64> = rec.states.iter().map(|s| s.time).collect();
+    let steps: Vec<u64> = rec.states.iter().map(|s| s.step).collect();
     assert_agrees(&r, &times, &steps, (&last.x, &last.v));
     assert_eq!(r["kind"], "micelle");
     assert_eq!(r["ase_symbols"], serde_json::json!(["C", "N"]));

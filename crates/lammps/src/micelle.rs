@@ -25,7 +25,7 @@
 //! its profile samples.
 
 use integrate::pair::potential::PairPotential;
-use network::micelle::{CutoffShift, MicelleSystem, PairTerms};
+use micelle::system::{CutoffShift, MicelleSystem, PairTerms};
 use std::fmt::Write;
 
 /// Points per table section.
@@ -35,7 +35,7 @@ pub const TABLE_INNER: f64 = 0.5;
 
 /// The analytic potential of a pair type, as somersault evaluates it without tables.
 pub fn potential(t: &PairTerms, shift: CutoffShift) -> PairPotential {
-    micelle_model::potential::pair_potential(t, shift, None)
+    micelle::potential::pair_potential(t, shift, None)
 }
 
 /// `micelle.data` for positions `x` (default: the built system's).
@@ -165,7 +165,7 @@ pub struct ShearExport {
 impl ShearExport {
     /// The settings `sys` carries.
     pub fn of(sys: &MicelleSystem) -> Self {
-        use network::micelle::{FrictionReference, ThermostatMode};
+        use micelle::system::{FrictionReference, ThermostatMode};
         let (p, s) = (&sys.plan, &sys.sampling);
         let every = s.profile_every.max(1);
         Self {

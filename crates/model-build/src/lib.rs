@@ -1,14 +1,12 @@
 //! Spec → built system, one module per model: [`hydra`] (a [`network::hydra::Network`] from a
 //! [`spec::hydra::HydraSpec`]: topology, pose, equal-energy normalisation, environment, the
-//! step trial) and [`micelle`] (a [`network::micelle::MicelleSystem`] from a micelle spec:
-//! seeded non-overlapping placement, Maxwell velocities), and the [`CODE_VERSION`] every built
+//! step trial; the micelles build in `micelle::build`), and the [`CODE_VERSION`] every built
 //! file and run records.
 //!
 //! Architecture invariant: model-build produces data. It does not integrate (the optional
 //! pre-release relaxation is done by the runner) and does no file I/O.
 
 pub mod hydra;
-pub mod micelle;
 
 /// The code version recorded in built networks and runs.
 pub const CODE_VERSION: &str = concat!(

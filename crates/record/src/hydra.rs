@@ -1,8 +1,12 @@
 //! What a Hydra run records besides its frames: its topics and schema names, metadata,
 //! attachments and the scene style.
 
+use crate::RecordError;
+use crate::reader::{Recording, Topics};
 use crate::writer::RunHeader;
 use std::collections::BTreeMap;
+use std::path::Path;
+use trajectory::hydra::{Observables, StateFrame};
 
 /// Topic of Hydra's full-precision states.
 pub const TOPIC_STATE: &str = "/hydra/state";
@@ -17,6 +21,27 @@ pub const OBSERVABLES_SCHEMA: &str = "somersault.Observables";
 /// Name of the attachment that holds the built network (network file format), so analysis
 /// needs nothing but the recording.
 pub const NETWORK_ATTACHMENT: &str = "network.bin";
+
+/// The topics [`read`] decodes.
+pub const TOPICS: Topics<StateFrame> = Topics {
+    state: TOPIC_STATE,
+    observables: TOPIC_OBSERVABLES,
+    decode_state: crate::state::decode_hydra,
+};
+
+/// A Hydra recording as read back.
+pub type HydraRecording = Recording<StateFrame, Observables>;
+
+/// Reads a Hydra recording, recovering every complete chunk of a cut-off file
+/// ([`crate::reader::read`]).
+pub fn read(path: &Path) -> Result<HydraRecording, RecordError> {
+    crate::reader::read(path, &TOPICS)
+}
+
+/// [`read`] on bytes; `shown` names the source in errors.
+pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<HydraRecording, RecordError> {
+    crate::reader::read_bytes(bytes, shown, &TOPICS)
+}
 
 pub use network::hydra::scene::{ANCHORED, BASAL, BODY, SHOULDER, scene_style};
 

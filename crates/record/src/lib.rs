@@ -24,7 +24,6 @@ pub mod checkpoint;
 pub mod file;
 pub mod guard;
 pub mod hydra;
-pub mod micelle;
 pub mod model;
 pub mod reader;
 pub mod scene;
@@ -118,7 +117,7 @@ pub enum RecordError {
 /// The runners stop a run as a blow-up before a non-finite observable gets here; this is the
 /// recorder's own guarantee. Observables hold numbers and fixed phase names only, so the
 /// token `null` cannot occur inside a string.
-pub(crate) fn finite_json(json: &[u8]) -> Result<(), String> {
+pub fn finite_json(json: &[u8]) -> Result<(), String> {
     let Some(at) = json.windows(4).position(|w| w == b"null") else {
         return Ok(());
     };

@@ -286,7 +286,7 @@ pub fn read<M: Model>(path: &Path) -> Result<ModelRecording<M::System>, RecordEr
         path: shown.clone(),
         source,
     })?;
-    let rec = crate::reader::read_bytes(&bytes, &shown)?;
+    let rec = crate::reader::list_bytes(&bytes, &shown)?;
     let bad = |detail: String| RecordError::Checkpoint {
         path: shown.clone(),
         detail,

@@ -5,14 +5,12 @@
 //! or length that does not match) is read up to its first damage, reported with
 //! [`Recording::damaged`], and never counts as finished.
 
-use crate::hydra::{TOPIC_OBSERVABLES, TOPIC_STATE};
 use crate::{
     LEGACY_STATE_ENCODING, RECORDING_FORMAT_KEY, RECORDING_FORMAT_VERSION, RecordError,
     STATUS_METADATA, state,
 };
 use std::collections::BTreeMap;
 use std::path::Path;
-use trajectory::hydra::{Observables, StateFrame};
 
 /// Messages seen on one channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,21 +27,34 @@ pub struct ChannelSummary {
     pub span_ns: Option<(u64, u64)>,
 }
 
-/// A recorded run as read back.
-#[derive(Debug, Clone, Default)]
-pub struct Recording {
+/// What a model's reader decodes: the topics of its states and observables, and how a state
+/// message of the protobuf encoding decodes (the postcard states of format 1 files decode
+/// through serde). Each model crate has one (e.g. `micelle::record::TOPICS`).
+#[derive(Debug, Clone, Copy)]
+pub struct Topics<F> {
+    /// Topic of the state frames.
+    pub state: &'static str,
+    /// Topic of the observables (JSON).
+    pub observables: &'static str,
+    /// Decodes one protobuf state message.
+    pub decode_state: fn(&[u8]) -> Result<F, String>,
+}
+
+/// A recording read for its channels and metadata only, whatever its model (no message
+/// decoded): what `inspect` lists.
+pub type Listing = Recording<(), ()>;
+
+/// A recorded run as read back: a model's state frames `F` and observables `O`.
+#[derive(Debug, Clone)]
+pub struct Recording<F, O> {
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// Attachments by name.
     pub attachments: BTreeMap<String, Vec<u8>>,
     /// States in order.
-    pub states: Vec<StateFrame>,
+    pub states: Vec<F>,
     /// Observables in order.
-    pub observables: Vec<Observables>,
-    /// Micelle states in order.
-    pub micelle_states: Vec<trajectory::micelle::MicelleFrame>,
-    /// Micelle observables in order.
-    pub micelle_observables: Vec<trajectory::micelle::MicelleObservables>,
+    pub observables: Vec<O>,
     /// Channels with message counts.
     pub channels: Vec<ChannelSummary>,
     /// True when the file has its summary and end magic (it was finished).
@@ -67,7 +78,22 @@ pub struct Damage {
     pub detail: String,
 }
 
-impl Recording {
+impl<F, O> Default for Recording<F, O> {
+    fn default() -> Self {
+        Self {
+            metadata: BTreeMap::new(),
+            attachments: BTreeMap::new(),
+            states: Vec::new(),
+            observables: Vec::new(),
+            channels: Vec::new(),
+            finished: false,
+            damage: None,
+            damaged: None,
+        }
+    }
+}
+
+impl<F, O> Recording<F, O> {
     /// True when the file is damaged (see [`Recording::damaged`]).
     pub fn is_damaged(&self) -> bool {
         self.damaged.is_some()
@@ -79,18 +105,58 @@ impl Recording {
     }
 }
 
-/// Reads a run from `path`, recovering every complete chunk of a cut-off file.
-pub fn read(path: &Path) -> Result<Recording, RecordError> {
+/// Reads a run of the model whose `topics` are given from `path`, recovering every complete
+/// chunk of a cut-off file. Messages on other topics are counted, not decoded.
+pub fn read<F, O>(path: &Path, topics: &Topics<F>) -> Result<Recording<F, O>, RecordError>
+where
+    F: serde::de::DeserializeOwned,
+    O: serde::de::DeserializeOwned,
+{
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-        path: shown.clone(),
-        source,
-    })?;
-    read_bytes(&bytes, &shown)
+    read_any(&file_bytes(path)?, &shown, Some(topics))
 }
 
-/// Reads a run from bytes; `shown` names the source in errors.
-pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
+/// The channels and metadata of a recording of any model, with its state as [`read`] finds
+/// it; no message is decoded.
+pub fn list(path: &Path) -> Result<Listing, RecordError> {
+    let shown = path.display().to_string();
+    read_any(&file_bytes(path)?, &shown, None)
+}
+
+/// [`list`] on bytes; `shown` names the source in errors.
+pub fn list_bytes(bytes: &[u8], shown: &str) -> Result<Listing, RecordError> {
+    read_any(bytes, shown, None)
+}
+
+fn file_bytes(path: &Path) -> Result<Vec<u8>, RecordError> {
+    std::fs::read(path).map_err(|source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// [`read`] on bytes; `shown` names the source in errors.
+pub fn read_bytes<F, O>(
+    bytes: &[u8],
+    shown: &str,
+    topics: &Topics<F>,
+) -> Result<Recording<F, O>, RecordError>
+where
+    F: serde::de::DeserializeOwned,
+    O: serde::de::DeserializeOwned,
+{
+    read_any(bytes, shown, Some(topics))
+}
+
+fn read_any<F, O>(
+    bytes: &[u8],
+    shown: &str,
+    topics: Option<&Topics<F>>,
+) -> Result<Recording<F, O>, RecordError>
+where
+    F: serde::de::DeserializeOwned,
+    O: serde::de::DeserializeOwned,
+{
     if !bytes.starts_with(mcap::MAGIC) {
         // one or two flipped bits in the magic of an otherwise MCAP file: damage, not another
         // kind of file
@@ -198,20 +264,15 @@ pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<Recording, RecordError> {
             detail,
         };
         let encoding = message.channel.message_encoding.as_str();
-        match topic.as_str() {
-            TOPIC_STATE => rec.states.push(
-                decode_state(encoding, &message.data, state::decode_hydra).map_err(decode_err)?,
-            ),
-            TOPIC_OBSERVABLES => rec.observables.push(
+        let Some(topics) = topics else { continue };
+        if topic == topics.state {
+            rec.states.push(
+                decode_state(encoding, &message.data, topics.decode_state).map_err(decode_err)?,
+            );
+        } else if topic == topics.observables {
+            rec.observables.push(
                 serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
-            ),
-            crate::micelle::TOPIC_STATE => rec.micelle_states.push(
-                decode_state(encoding, &message.data, state::decode_micelle).map_err(decode_err)?,
-            ),
-            crate::micelle::TOPIC_OBSERVABLES => rec.micelle_observables.push(
-                serde_json::from_slice(&message.data).map_err(|e| decode_err(e.to_string()))?,
-            ),
-            _ => {}
+            );
         }
     }
     rec.channels = channels.into_values().collect();

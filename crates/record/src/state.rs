@@ -25,7 +25,6 @@ use prost::Message;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
 use trajectory::hydra::StateFrame;
-use trajectory::micelle::MicelleFrame;
 
 /// Message encoding of the state channels (format 2 on).
 pub const ENCODING: &str = "protobuf";
@@ -144,10 +143,10 @@ fn join(cols: [(&str, &[f64]); 3], n: usize) -> Result<Vec<[f64; 3]>, String> {
 }
 
 /// Positions and velocities as rows of \[x, y, z\].
-type Rows = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+pub type Rows = (Vec<[f64; 3]>, Vec<[f64; 3]>);
 
 /// Decodes the positions and velocities of a state message.
-fn rows(m: &StateMessage) -> Result<Rows, String> {
+pub fn rows(m: &StateMessage) -> Result<Rows, String> {
     let n = m.x.len();
     let x = join([("x", &m.x), ("y", &m.y), ("z", &m.z)], n)?;
     let v = join([("vx", &m.vx), ("vy", &m.vy), ("vz", &m.vz)], n)?;
@@ -166,36 +165,6 @@ pub fn decode_hydra(data: &[u8]) -> Result<StateFrame, String> {
         time: m.time,
         x,
         v,
-    })
-}
-
-/// Decodes a `somersault.MicelleState` message.
-pub fn decode_micelle(data: &[u8]) -> Result<MicelleFrame, String> {
-    let m = StateMessage::decode(data).map_err(|e| e.to_string())?;
-    let (x, v) = rows(&m)?;
-    if m.zone.len() != x.len() {
-        return Err(format!(
-            "field `zone` holds {} values for {} monomers",
-            m.zone.len(),
-            x.len()
-        ));
-    }
-    let zone = m
-        .zone
-        .iter()
-        .map(|&z| match z {
-            0..=2 => Ok(z as u8),
-            _ => Err(format!(
-                "field `zone` holds {z}; allowed: 0 (bulk), 1 (bottom wall), 2 (top wall)"
-            )),
-        })
-        .collect::<Result<_, _>>()?;
-    Ok(MicelleFrame {
-        step: m.step,
-        time: m.time,
-        x,
-        v,
-        zone,
     })
 }
 
@@ -265,22 +234,6 @@ mod tests {
         let bits = |a: &[[f64; 3]]| a.iter().flatten().map(|f| f.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&back.x), bits(&frame.x));
         assert_eq!(bits(&back.v), bits(&frame.v));
-    }
-
-    #[test]
-    fn a_micelle_state_keeps_its_zones_and_bad_zones_are_refused() {
-        let mut buf = Vec::new();
-        let x = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
-        let mut m = StateMessage::default();
-        m.encode_state(3, 1.5, &x, &x, &[0, 2], &mut buf)
-            .expect("encode");
-        assert_eq!(decode_micelle(&buf).expect("decode").zone, vec![0, 2]);
-        assert!(decode_hydra(&buf).is_err(), "zones in a Hydra state");
-        m.zone[1] = 7;
-        buf.clear();
-        m.encode(&mut buf).expect("encode");
-        let err = decode_micelle(&buf).expect_err("zone 7");
-        assert!(err.contains("`zone` holds 7"), "{err}");
     }
 
     #[test]

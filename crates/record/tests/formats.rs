@@ -65,7 +65,7 @@ fn a_format_1_recording_with_postcard_states_still_reads() {
     let path = tmp("format1.mcap");
     let run = BTreeMap::from([("kind".to_string(), "hydra".to_string())]);
     write(&path, run, true, &frames());
-    let rec = record::reader::read(&path).expect("read");
+    let rec = record::hydra::read(&path).expect("read");
     assert!(rec.finished);
     assert_eq!(rec.states, frames());
     assert_eq!(rec.channels[0].encoding, "postcard");
@@ -79,7 +79,7 @@ fn a_format_2_recording_reads_the_same_states_bit_for_bit() {
         record::RECORDING_FORMAT_VERSION.to_string(),
     )]);
     write(&path, run, false, &frames());
-    let rec = record::reader::read(&path).expect("read");
+    let rec = record::hydra::read(&path).expect("read");
     assert_eq!(rec.states, frames());
     assert_eq!(rec.channels[0].schema, "somersault.HydraState");
 }
@@ -89,7 +89,7 @@ fn a_recording_of_a_newer_format_is_refused_naming_the_versions() {
     let path = tmp("format99.mcap");
     let run = BTreeMap::from([(record::RECORDING_FORMAT_KEY.to_string(), "99".to_string())]);
     write(&path, run, false, &frames());
-    let err = record::reader::read(&path)
+    let err = record::hydra::read(&path)
         .expect_err("newer format")
         .to_string();
     assert!(

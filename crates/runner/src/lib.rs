@@ -1,20 +1,19 @@
 //! Runs a built model: the glue between a built system, the engine and the writers. Each model
 //! is an instance of [`model::Model`] driven by the one generic runner ([`model::run::run`]):
 //! Hydra in [`hydra`] (its network assembled into an [`integrate::Simulation`], [`hydra::run()`],
-//! [`hydra::resume`], the stretch experiment, the step trial), the micelles in [`micelle`].
+//! [`hydra::resume`], the stretch experiment, the step trial; the micelles' is `micelle::run`).
 //! What is common to both is here: the [`RunOptions`] of a run, its [`RunError`], and the way
 //! through the generic runner with a stop flag.
 //!
 //! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
 
 pub mod hydra;
-pub mod micelle;
 
 use integrate::BlowUp;
 use model::run::{Outcome, Start};
 
 /// Options of one run of either model; `C` is the model's checkpoint ([`trajectory::hydra::Checkpoint`]
-/// for Hydra, [`trajectory::micelle::MicelleCheckpoint`] for micelles).
+/// for Hydra, `micelle::trajectory::MicelleCheckpoint` for micelles).
 pub struct RunOptions<C> {
     /// Stop at this step instead of the plan's end.
     pub steps: Option<u64>,
@@ -76,7 +75,7 @@ pub enum RunError {
 
 /// `sim` of model `M` through the generic runner on `schedule` into `writers`, stopping when the
 /// options' stop flag is set; its errors in this crate's terms.
-pub(crate) fn through_runner<M, K, C>(
+pub fn through_runner<M, K, C>(
     system: &M::System,
     sim: &mut M::Sim,
     schedule: &model::schedule::Schedule,

@@ -25,10 +25,6 @@ pub const DEFAULT_STEPS: u64 = 1_000_000_000;
 /// `somersault run data/hydra/default.toml --out …` (recording and observables included),
 /// 397 064 steps of 500 beads in 4.1 s on the 2-core development machine, under load.
 pub const HYDRA_BEAD_STEPS_PER_S: f64 = 4.8e7;
-/// Micelle throughput per thread used for wall-time estimates [monomer-steps/s]: the default
-/// system on one thread in `docs/performance.md` (3.13·10⁶; 5.36·10⁶ on two: each extra
-/// thread adds 0.71 of one, which the estimate applies).
-pub const MICELLE_MONOMER_STEPS_PER_S: f64 = 3.13e6;
 
 static MEMORY: AtomicU64 = AtomicU64::new(DEFAULT_MEMORY_BYTES);
 static STEPS: AtomicU64 = AtomicU64::new(DEFAULT_STEPS);

@@ -4,13 +4,11 @@
 //!
 //! The per-item sizes are upper estimates of what the code holds (measured by reading the
 //! structs: a Hydra bead is held in ~20 arrays of 8-24 bytes across the network, the
-//! integrator, its column copies and the recorder's frames; a monomer in ~16). The placement
-//! grid of the micelle build is sized here ([`placement_cells`]) and model-build uses the same
-//! function, so the estimate is the allocation.
+//! integrator, its column copies and the recorder's frames; a monomer in ~16). Each model's own estimate
+//! (e.g. `micelle::estimate`) adds its parts to an [`Estimate`] with these shared pieces.
 
 use crate::budget::Estimate;
 use crate::hydra::HydraSpec;
-use crate::micelle::MicelleSpec;
 
 /// Bytes per Hydra bead: positions, velocities, three force arrays, masses, drag, anchors,
 /// external forces, column copies of x, v and F, the anisotropic drag and the recorded frames.
@@ -20,16 +18,8 @@ const BYTES_PER_SPRING: f64 = 192.0;
 /// Bytes per observables sample the command line keeps for its summary and CSV
 /// (`trajectory::hydra::Observables` is 24 numbers).
 const BYTES_PER_SAMPLE: f64 = 256.0;
-/// Bytes per monomer: x, v, F, the list's reference positions and slot copies, types, zones,
-/// the cluster analysis and the recorded frames.
-const BYTES_PER_MONOMER: f64 = 512.0;
-/// Bytes per cell of the neighbour search: cell-to-slab maps and the bins of each type.
-const BYTES_PER_CELL: f64 = 16.0;
 /// The recorder's chunk buffers and the compressor's window, whatever the spec.
-const RECORDER_BYTES: f64 = 16.0 * 1024.0 * 1024.0;
-/// The longest neighbour row relative to the mean at uniform density: micelles cluster, and the
-/// list's scratch rows are sized by the longest row.
-const ROW_CLUSTERING: f64 = 3.0;
+pub const RECORDER_BYTES: f64 = 16.0 * 1024.0 * 1024.0;
 
 /// Number of beads of a Hydra spec.
 pub fn hydra_beads(spec: &HydraSpec) -> f64 {
@@ -84,140 +74,8 @@ pub fn hydra_memory_of(beads: f64, springs: f64, samples: f64) -> Estimate {
     e
 }
 
-/// Number of monomers of a micelle spec, round(ρV) made even (as `model_build::micelle`), as
-/// a float since a spec can ask for more than memory holds.
-pub fn micelle_monomers(spec: &MicelleSpec) -> f64 {
-    let [lx, ly, lz] = spec.system.box_lengths;
-    let n = (spec.system.density * lx * ly * lz).round();
-    n - n % 2.0
-}
-
-/// Cells per axis of the placement grid: edges of at least the minimum separation (so that the
-/// 27 cells around a trial point hold every monomer that could be too close) and at least the
-/// mean spacing (V/N)^(1/3), so that there are never more cells than monomers, however small
-/// the separation.
-pub fn placement_cells(spec: &MicelleSpec) -> [usize; 3] {
-    let l = spec.system.box_lengths;
-    let n = micelle_monomers(spec).max(1.0);
-    let spacing = (l[0] * l[1] * l[2] / n).cbrt();
-    let edge = spec.system.min_separation.max(spacing);
-    l.map(|lk| ((lk / edge).floor() as usize).max(1))
-}
-
-/// What a micelle run's memory depends on: of a spec ([`micelle_size`]) or of a built system
-/// (which knows its monomers, and whose placement is done).
-#[derive(Debug, Clone, PartialEq)]
-pub struct MicelleSize {
-    /// Monomers.
-    pub monomers: f64,
-    /// Box edge lengths \[σ\].
-    pub box_lengths: [f64; 3],
-    /// Neighbour-list radius: the largest cut-off plus the skin \[σ\].
-    pub list_radius: f64,
-    /// Whether the cross cut-off sets the list radius (which field to name).
-    pub cross_sets_radius: bool,
-    /// Table intervals per type pair, when tabulated.
-    pub table_intervals: Option<f64>,
-    /// Layers of the profiles and the thermostat.
-    pub layers: f64,
-    /// Cells of the placement grid, when the run still places its monomers (a spec).
-    pub placement_cells: Option<f64>,
-}
-
-/// The size of the run a micelle spec asks for.
-pub fn micelle_size(spec: &MicelleSpec) -> MicelleSize {
-    let bulk = spec.system.box_lengths[2] - 2.0 * spec.shear.wall_thickness;
-    MicelleSize {
-        monomers: micelle_monomers(spec),
-        box_lengths: spec.system.box_lengths,
-        list_radius: spec.max_cutoff() + spec.dynamics.skin,
-        cross_sets_radius: spec.potentials.cross.cutoff >= spec.potentials.like.cutoff,
-        table_intervals: spec
-            .potentials
-            .table
-            .as_ref()
-            .map(|t| (t.intervals_inner + t.intervals_outer) as f64),
-        layers: (bulk / spec.shear.layer_thickness).max(1.0),
-        placement_cells: Some(placement_cells(spec).iter().map(|&c| c as f64).product()),
-    }
-}
-
-/// The memory of a micelle run, placement included.
-pub fn micelle_memory(spec: &MicelleSpec) -> Estimate {
-    micelle_memory_of(&micelle_size(spec))
-}
-
-/// The memory of a micelle run of this size (each entry names the spec field that sets it).
-pub fn micelle_memory_of(size: &MicelleSize) -> Estimate {
-    let mut e = Estimate::default();
-    let n = size.monomers;
-    e.add(
-        format!("{n:.3e} monomers"),
-        n * BYTES_PER_MONOMER,
-        "system.density",
-    );
-    let [lx, ly, lz] = size.box_lengths;
-    let density = n / (lx * ly * lz);
-    let radius = size.list_radius;
-    let half = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / 2.0;
-    // entries, the strided scratch rows (1.25 x the longest row + 8), the segment starts
-    let per_monomer = 4.0 * (half + 1.25 * ROW_CLUSTERING * half + 8.0 + 2.0 * 2.0 * 2.0);
-    let cutoff_field = if size.cross_sets_radius {
-        "potentials.cross.cutoff"
-    } else {
-        "potentials.like.cutoff"
-    };
-    e.add("neighbour lists", n * per_monomer, cutoff_field);
-    let cells: f64 = size
-        .box_lengths
-        .iter()
-        .map(|l| (l / radius).floor().max(1.0))
-        .product();
-    e.add(
-        format!("{cells:.3e} list cells"),
-        cells * BYTES_PER_CELL,
-        "system.box_lengths",
-    );
-    if let Some(grid) = size.placement_cells {
-        // a Vec header per cell and a u32 per placed monomer
-        e.add(
-            "placement grid",
-            grid * 24.0 + n * 4.0,
-            "system.min_separation",
-        );
-    }
-    if let Some(intervals) = size.table_intervals {
-        // force and energy Hermite cubics (4 f64) per interval, for each of the 4 type pairs
-        e.add(
-            "pair tables",
-            intervals * 2.0 * 32.0 * 4.0,
-            "potentials.table.intervals_inner",
-        );
-    }
-    // per layer: counts, momenta, v², the profile sums and their recorded copies
-    e.add(
-        format!("{:.0} layers", size.layers),
-        size.layers * 256.0,
-        "shear.layer_thickness",
-    );
-    e.add("recorder buffers", RECORDER_BYTES, "-");
-    e
-}
-
-/// Steps a micelle run plans (equilibration, then shear).
-pub fn micelle_steps(spec: &MicelleSpec) -> f64 {
-    spec.equilibration.steps as f64 + spec.shear.steps as f64
-}
-
 /// The wall time a run of `steps` steps of `items` beads or monomers is expected to take at
 /// `rate` item-steps per second [s].
 pub fn wall_time(steps: f64, items: f64, rate: f64) -> f64 {
     steps * items / rate
-}
-
-/// Micelle item-steps per second on `threads` threads: the measured one-thread rate, 0.71 of
-/// it for every further thread (`docs/performance.md`: 3.13·10⁶ on 1, 5.36·10⁶ on 2).
-pub fn micelle_rate(threads: usize) -> f64 {
-    let extra = threads.saturating_sub(1) as f64;
-    crate::budget::MICELLE_MONOMER_STEPS_PER_S * (1.0 + 0.71 * extra)
 }

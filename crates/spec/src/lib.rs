@@ -15,7 +15,6 @@
 pub mod budget;
 pub mod estimate;
 pub mod hydra;
-pub mod micelle;
 pub mod overrides;
 pub mod schema;
 

@@ -1,20 +1,12 @@
-//! JSON Schemas of every spec kind, generated from the Rust types.
+//! JSON Schemas of spec kinds, generated from the Rust types of each model's spec.
 //!
-//! `schemas/*.schema.json` are written by `cargo xtask schemas` and a test in `tests/`
-//! fails when they are out of date.
+//! `schemas/*.schema.json` are written by `cargo xtask schemas` from every model's list, and a
+//! test in `tests/` fails when they are out of date.
 
-/// (file name, schema JSON) for every spec kind.
-pub fn all() -> Vec<(&'static str, String)> {
-    let hydra = schemars::schema_for!(crate::hydra::HydraSpec);
-    let micelle = schemars::schema_for!(crate::micelle::MicelleSpec);
-    vec![
-        ("hydra-spec.schema.json", pretty(&hydra)),
-        ("micelle-spec.schema.json", pretty(&micelle)),
-    ]
-}
-
-fn pretty(schema: &schemars::Schema) -> String {
-    let mut s = serde_json::to_string_pretty(schema).unwrap_or_default();
+/// The schema of a spec type as the pretty JSON `schemas/` holds (newline-terminated).
+pub fn pretty<T: schemars::JsonSchema>() -> String {
+    let schema = schemars::schema_for!(T);
+    let mut s = serde_json::to_string_pretty(&schema).unwrap_or_default();
     s.push('\n');
     s
 }

@@ -1,6 +1,6 @@
 //! What a run produces, as plain data, one module per model: [`hydra`] (state frames,
-//! observables, checkpoints of the bead network) and [`micelle`] (the same for the micelles,
-//! with layer profiles), and the one [`Sink`] trait that every model's writers implement and its
+//! observables, checkpoints of the bead network; the micelles' are `micelle::trajectory`), and
+//! the one [`Sink`] trait that every model's writers implement and its
 //! runner feeds, with [`Memory`], the sink that keeps everything (`sink.rs`).
 //!
 //! Architecture invariant: data types only. No integration, no file formats.
@@ -10,7 +10,6 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod hydra;
-pub mod micelle;
 mod sink;
 
 pub use sink::{Memory, Sink};

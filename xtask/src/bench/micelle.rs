@@ -19,7 +19,7 @@ pub(super) struct Ratios {
 /// The default system equilibrated (our capped warm-up plus 1000 steps, untimed) and, unless
 /// `--no-lammps`, a LAMMPS input of `steps` steps from the same state in a temporary folder.
 struct Prepared {
-    sys: network::micelle::MicelleSystem,
+    sys: micelle::system::MicelleSystem,
     start: integrate::langevin::MicelleState,
     dir: std::path::PathBuf,
     lammps_note: String,
@@ -27,12 +27,12 @@ struct Prepared {
 
 fn prepare(o: &Options) -> Result<Prepared, String> {
     let path = crate::root().join("data/micelle/default.toml");
-    let spec = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
-    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
-    let mut sim = runner::micelle::assemble(&sys, runner::micelle::initial_state(&sys), None);
+    let spec = micelle::spec::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let sys = micelle::build::build(&spec).map_err(|e| e.to_string())?;
+    let mut sim = micelle::run::assemble(&sys, micelle::run::initial_state(&sys), None);
     sim.advance(sys.plan.warmup_steps)
         .map_err(|e| e.to_string())?;
-    runner::micelle::end_warmup(&mut sim, &sys);
+    micelle::run::end_warmup(&mut sim, &sys);
     sim.advance(1000).map_err(|e| e.to_string())?;
     let start = sim.state.clone();
     let steps = o.micelle_steps;
@@ -117,7 +117,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
     let n = sys.x.len();
     let steps = o.micelle_steps;
     let ours = || {
-        let mut s = runner::micelle::assemble(&sys, start.clone(), None);
+        let mut s = micelle::run::assemble(&sys, start.clone(), None);
         let t0 = Instant::now();
         let builds = s.forces.list.builds();
         s.advance(steps).map_err(|e| e.to_string())?;
@@ -199,7 +199,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
 /// `[potentials.table]`: the vector-lane loop). Returns LAMMPS's (2 ranks) over ours
 /// (2 threads, the system's potentials), medians.
 fn pair_alone(
-    sys: &network::micelle::MicelleSystem,
+    sys: &micelle::system::MicelleSystem,
     start: &integrate::langevin::MicelleState,
     steps: u64,
     reps: usize,
@@ -210,7 +210,7 @@ fn pair_alone(
     use integrate::pair::potential::PairPotential;
     let evaluations = steps.div_ceil(5);
     let n = start.x.len();
-    let mut sim = runner::micelle::assemble(sys, start.clone(), None);
+    let mut sim = micelle::run::assemble(sys, start.clone(), None);
     sim.forces.rebuild(&start.x, &sim.bx);
     let entries = sim.forces.list.entries().len();
     let tabulated = sim.forces.table.iter().any(PairPotential::is_tabulated);
@@ -324,10 +324,10 @@ static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(
 /// recorded to an MCAP file with a checkpoint half way, as `somersault micelle run` records.
 /// Returns the production run's share of the bare loop's speed (medians).
 pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
-    use runner::micelle::{MicelleRunOptions, assemble, end_warmup, initial_state, start_shear};
+    use micelle::run::{MicelleRunOptions, assemble, end_warmup, initial_state, start_shear};
     let steps = o.micelle_steps;
     let path = crate::root().join("data/micelle/default.toml");
-    let base = spec::micelle::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let base = micelle::spec::MicelleSpec::load(&path, &[]).map_err(|e| e.to_string())?;
     // equilibrate for the warm-up plus 1000 steps (untimed), then shear for `steps`
     let equilibration = base.equilibration.warmup_steps + 1000;
     let sets = [
@@ -335,8 +335,8 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
         format!("shear.steps={steps}"),
         "analysis.discard_steps=0".to_string(),
     ];
-    let spec = spec::micelle::MicelleSpec::load(&path, &sets).map_err(|e| e.to_string())?;
-    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let spec = micelle::spec::MicelleSpec::load(&path, &sets).map_err(|e| e.to_string())?;
+    let sys = micelle::build::build(&spec).map_err(|e| e.to_string())?;
     let n = sys.x.len();
     let two = pool(2)?;
     let (start, reference, builds) = two.install(|| -> Result<_, String> {
@@ -366,9 +366,9 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
     let checkpoint = dir.join("production.ckpt");
     let mut production = || {
         two.install(|| {
-            let cp = trajectory::micelle::MicelleCheckpoint {
+            let cp = micelle::trajectory::MicelleCheckpoint {
                 system: sys.clone(),
-                frame: trajectory::micelle::MicelleFrame {
+                frame: micelle::trajectory::MicelleFrame {
                     step: start.step,
                     time: start.time,
                     x: start.x.clone(),
@@ -382,9 +382,9 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
             let out = dir.join("production.mcap");
             let _ = std::fs::remove_file(&out);
             let at = checkpoint.clone();
-            let save: std::sync::Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+            let save: std::sync::Arc<runner::CheckpointFn<micelle::trajectory::MicelleCheckpoint>> =
                 std::sync::Arc::new(move |cp| {
-                    record::checkpoint::write_micelle(cp, &at).map_err(|e| Box::new(e) as _)
+                    micelle::record::checkpoint::write(cp, &at).map_err(|e| Box::new(e) as _)
                 });
             let options = MicelleRunOptions {
                 checkpoint: Some(((equilibration + steps / 2).max(1), save)),
@@ -392,9 +392,9 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
             };
             let t0 = Instant::now();
             let mut rec =
-                record::micelle::MicelleRecorder::create(&out, &sys, model_build::CODE_VERSION)
+                micelle::record::MicelleRecorder::create(&out, &sys, model_build::CODE_VERSION)
                     .map_err(|e| e.to_string())?;
-            let done = runner::micelle::resume(&cp, &mut rec, &options, &mut |_, _| {})
+            let done = micelle::run::resume(&cp, &mut rec, &options, &mut |_, _| {})
                 .map_err(|e| e.to_string())?;
             rec.finish("finished", done.state.step, "")
                 .map_err(|e| e.to_string())?;

@@ -22,9 +22,9 @@
 //! profiles, drift, chains, valence fractions), `profile.csv`, and `provenance.json` (the
 //! resolved spec, seed, code versions, every leg's steps and wall time, and the command).
 
-use analyze::micelle::result::MicelleResult;
+use micelle::analyze::result::MicelleResult;
+use micelle::spec::MicelleSpec;
 use serde::{Deserialize, Serialize};
-use spec::micelle::MicelleSpec;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -236,11 +236,11 @@ fn first_leg(
     if window.exists() {
         return Ok(Some(window));
     }
-    let sys = model_build::micelle::build(spec).map_err(|e| e.to_string())?;
+    let sys = micelle::build::build(spec).map_err(|e| e.to_string())?;
     let until = sys.plan.equilibration_steps + spec.analysis.discard_steps;
     let checkpoint = dir.join("run.ckpt");
     let resumed = if checkpoint.exists() {
-        let cp = record::checkpoint::read_micelle(&checkpoint).map_err(|e| e.to_string())?;
+        let cp = micelle::record::checkpoint::read(&checkpoint).map_err(|e| e.to_string())?;
         if cp.system.spec_toml != sys.spec_toml {
             return Err(format!(
                 "{}: the checkpoint was made from another spec than case {name}'s; delete the folder to start over",
@@ -257,7 +257,7 @@ fn first_leg(
         let recording = format!("leg1-{from}.mcap");
         let path = dirs.recordings.join(&recording);
         let mut recorder =
-            record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
+            micelle::record::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
         let mut legs = read_legs(dir);
         let started = std::time::Instant::now();
@@ -272,9 +272,9 @@ fn first_leg(
         // killed command loses neither the state nor the wall time up to its last checkpoint
         let shared = Arc::new(std::sync::Mutex::new((legs, started)));
         let (at, legs_dir, record) = (checkpoint.clone(), dir.to_path_buf(), shared.clone());
-        let save: Arc<runner::CheckpointFn<trajectory::micelle::MicelleCheckpoint>> =
+        let save: Arc<runner::CheckpointFn<micelle::trajectory::MicelleCheckpoint>> =
             Arc::new(move |cp| {
-                record::checkpoint::write_micelle(cp, &at)?;
+                micelle::record::checkpoint::write(cp, &at)?;
                 let mut guard = record.lock().map_err(|e| e.to_string())?;
                 let elapsed = guard.1.elapsed().as_secs_f64();
                 if let Some(last) = guard.0.last_mut() {
@@ -284,7 +284,7 @@ fn first_leg(
                 write_legs(&legs_dir, &guard.0)?;
                 Ok(())
             });
-        let options = runner::micelle::MicelleRunOptions {
+        let options = micelle::run::MicelleRunOptions {
             steps: Some(stop),
             stop: None,
             checkpoint: Some((limits.checkpoint_every.max(1), save)),
@@ -301,8 +301,8 @@ fn first_leg(
             }
         };
         let outcome = match &resumed {
-            Some(cp) => runner::micelle::resume(cp, &mut recorder, &options, &mut report),
-            None => runner::micelle::run(&sys, &mut recorder, &options, &mut report),
+            Some(cp) => micelle::run::resume(cp, &mut recorder, &options, &mut report),
+            None => micelle::run::run(&sys, &mut recorder, &options, &mut report),
         };
         let (status, step, message) = match &outcome {
             Ok(o) => ("truncated", o.state.step, String::new()),
@@ -317,7 +317,7 @@ fn first_leg(
         return Ok(None);
     }
     // the run stopped at the window's first step leaves its checkpoint there
-    let cp = record::checkpoint::read_micelle(&checkpoint).map_err(|e| e.to_string())?;
+    let cp = micelle::record::checkpoint::read(&checkpoint).map_err(|e| e.to_string())?;
     if cp.frame.step != until {
         return Err(format!(
             "{}: at step {}, not at the averaging window's start {until}",
@@ -336,7 +336,7 @@ fn second_leg(name: &str, dirs: &Dirs, window: &Path) -> Result<(MicelleResult, 
     let path = dirs.recordings.join("window.mcap");
     let mut legs = read_legs(dir);
     if !path.exists() {
-        let cp = record::checkpoint::read_micelle(window).map_err(|e| e.to_string())?;
+        let cp = micelle::record::checkpoint::read(window).map_err(|e| e.to_string())?;
         let sys = &cp.system;
         let end = sys.plan.equilibration_steps + sys.plan.shear_steps;
         let partial = record::writer::Recorder::partial_path(&path);
@@ -344,15 +344,14 @@ fn second_leg(name: &str, dirs: &Dirs, window: &Path) -> Result<(MicelleResult, 
             std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
         }
         let mut recorder =
-            record::micelle::MicelleRecorder::create(&path, sys, model_build::CODE_VERSION)
+            micelle::record::MicelleRecorder::create(&path, sys, model_build::CODE_VERSION)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!(
             "  long {name}: the averaging window, steps {}–{end}",
             cp.frame.step
         );
         let started = std::time::Instant::now();
-        let outcome =
-            runner::micelle::resume(&cp, &mut recorder, &Default::default(), &mut |_, _| {});
+        let outcome = micelle::run::resume(&cp, &mut recorder, &Default::default(), &mut |_, _| {});
         let (status, step, message) = match &outcome {
             Ok(o) => ("completed", o.state.step, String::new()),
             Err(e) => ("failed", cp.frame.step, e.to_string()),
@@ -370,8 +369,8 @@ fn second_leg(name: &str, dirs: &Dirs, window: &Path) -> Result<(MicelleResult, 
         });
         write_legs(dir, &legs)?;
     }
-    let rec = record::reader::read(&path).map_err(|e| e.to_string())?;
-    let result = analyze::micelle::result::analyse_recording(&rec, &path.display().to_string())
+    let rec = micelle::record::read(&path).map_err(|e| e.to_string())?;
+    let result = micelle::analyze::result::analyse_recording(&rec, &path.display().to_string())
         .map_err(|e| e.to_string())?;
     Ok((result, legs))
 }
@@ -386,7 +385,7 @@ fn store(
     to: &Path,
 ) -> Result<(), String> {
     std::fs::create_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
-    let sys = model_build::micelle::build(spec).map_err(|e| e.to_string())?;
+    let sys = micelle::build::build(spec).map_err(|e| e.to_string())?;
     let mut command = String::from("cargo xtask reproduce --long");
     if !sets.is_empty() {
         command.push_str(&format!(" (case {name}: --set {})", sets.join(" --set ")));

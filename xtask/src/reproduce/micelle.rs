@@ -11,10 +11,10 @@ mod measurements;
 
 use super::context::{Ctx, FigureDoc, write_csv};
 use super::plot::{self, Axes, Series};
-use analyze::micelle::result::MicelleResult;
 use integrate::pair::potential::PairPotential;
+use micelle::analyze::result::MicelleResult;
+use micelle::spec::MicelleSpec;
 use serde::{Deserialize, Serialize};
-use spec::micelle::MicelleSpec;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -44,7 +44,7 @@ struct Verdict {
 impl Verdict {
     /// Banded or not, judged only for a developed flow (the two halves of the averaging
     /// window agree).
-    fn judge(&self, p: &analyze::micelle::result::ProfileSummary) -> &'static str {
+    fn judge(&self, p: &micelle::analyze::result::ProfileSummary) -> &'static str {
         let steady = p.drift < self.steady_drift;
         let banded = p.deviation_from_linear > self.deviation || p.fastest_relative > self.fastest;
         match (steady, banded) {
@@ -222,7 +222,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     let runs = ctx.out.join("runs");
     std::fs::create_dir_all(&runs).map_err(|e| format!("{}: {e}", runs.display()))?;
     let path = runs.join(format!("{name}.mcap"));
-    let sys = model_build::micelle::build(&spec).map_err(|e| e.to_string())?;
+    let sys = micelle::build::build(&spec).map_err(|e| e.to_string())?;
     // runs/ is this tool's cache: a `.part` a killed reproduction left is redone from the
     // start, so it is deleted here (the recorder never overwrites one); one that another
     // reproduction is writing now is left alone and the recorder's exclusive create refuses
@@ -234,14 +234,14 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     let started = std::time::Instant::now();
     let cpu_started = super::cpu::process_seconds();
     let mut recorder =
-        record::micelle::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
+        micelle::record::MicelleRecorder::create(&path, &sys, model_build::CODE_VERSION)
             .map_err(|e| e.to_string())?;
     let total = sys.plan.equilibration_steps + sys.plan.shear_steps;
     eprintln!(
         "  micelle run {name}: {} monomers, {total} steps",
         sys.x.len()
     );
-    let outcome = runner::micelle::run(&sys, &mut recorder, &Default::default(), &mut |k, n| {
+    let outcome = micelle::run::run(&sys, &mut recorder, &Default::default(), &mut |k, n| {
         if k % (n / 10).max(1) == 0 {
             eprintln!("    {name}: step {k}/{n}");
         }
@@ -259,11 +259,11 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     let written = recorder
         .finish(status, steps, &message)
         .map_err(|e| e.to_string())?;
-    let rec = record::reader::read(&written).map_err(|e| e.to_string())?;
+    let rec = micelle::record::read(&written).map_err(|e| e.to_string())?;
     let shown = written.display().to_string();
-    let result = analyze::micelle::result::analyse_recording(&rec, &shown).ok();
+    let result = micelle::analyze::result::analyse_recording(&rec, &shown).ok();
     let series = rec
-        .micelle_observables
+        .observables
         .iter()
         .map(|o| {
             [
@@ -294,8 +294,8 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
 
 /// The analytic pair potential of a spec (like or cross), as `runner` builds it.
 fn potential(spec: &MicelleSpec, like: bool) -> PairPotential {
-    let (l, c, shift) = model_build::micelle::terms(spec);
-    micelle_model::potential::pair_potential(if like { &l } else { &c }, shift, None)
+    let (l, c, shift) = micelle::build::terms(spec);
+    micelle::potential::pair_potential(if like { &l } else { &c }, shift, None)
 }
 
 fn curve(p: &PairPotential, from: f64, to: f64) -> Vec<(f64, f64)> {

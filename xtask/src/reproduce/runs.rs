@@ -179,7 +179,7 @@ fn run_one(r: &Resolved) -> Output {
     ) {
         out.error = Some(e.to_string());
     }
-    let mut rec = record::reader::Recording {
+    let mut rec = record::hydra::HydraRecording {
         observables: sink.observables,
         states: sink.states,
         ..Default::default()

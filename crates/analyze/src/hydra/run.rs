@@ -4,7 +4,7 @@ use super::result::*;
 use super::{bending, geometry, phases, stand, threshold};
 use crate::fit::exponential::{Acceptance, fit_rise};
 use network::hydra::Network;
-use record::reader::Recording;
+use record::hydra::HydraRecording as Recording;
 
 /// Why a recording cannot be analysed.
 #[derive(Debug, thiserror::Error)]

@@ -16,7 +16,7 @@
 //! round once on every instruction set; the pair loops are compiled for several).
 //! Below the table's inner radius the analytic form is used. The interpolation error is
 //! ≤ h⁴ max|f⁗|/384 for knot spacing h, so the spacing is fine where the (σ/r)²⁴ core is steep
-//! and coarse beyond (two segments); `tests/micelle.rs` bounds it against the analytic form.
+//! and coarse beyond (two segments); `tests/micelle_runs.rs` bounds it against the analytic form.
 
 pub use choices::CutoffShift;
 

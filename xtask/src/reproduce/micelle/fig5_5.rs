@@ -5,7 +5,7 @@
 use super::super::context::{Ctx, FigureDoc, write_csv};
 use super::super::plot::{self, Axes, Series};
 use super::{Manifest, Verdict, measurements, run, sets_for};
-use spec::micelle::MicelleSpec;
+use micelle::spec::MicelleSpec;
 use std::fmt::Write;
 use std::path::Path;
 

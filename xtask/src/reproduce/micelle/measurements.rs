@@ -6,7 +6,7 @@
 
 use super::super::context::{Ctx, write_csv};
 use super::super::plot::{self, Axes, Series};
-use analyze::micelle::result::MicelleResult;
+use micelle::analyze::result::MicelleResult;
 use std::fmt::Write;
 
 /// A run to draw: its label in legends and text, and its analysis.

@@ -5,8 +5,8 @@
 //! `_per_tau`, `_kT_per_sigma3`, `_deg`), as Hydra's do.
 
 use super::result::{BondSummary, ProfileSummary, StressSummary};
+use crate::trajectory::MicelleObservables;
 use std::fmt::Write;
-use trajectory::micelle::MicelleObservables;
 
 /// Header and rows of the averaged layer profiles (one row per layer; the header alone when
 /// the run never reached the averaging window). The stress and bond columns are empty when the

@@ -2,7 +2,7 @@
 //!
 //! Channels:
 //! - [`TOPIC_STATE`]: full-precision [`MicelleFrame`]s as `somersault.MicelleState` (protobuf,
-//!   its descriptor stored in the file; see [`crate::state`]);
+//!   its descriptor stored in the file; see [`record::state`]);
 //! - [`TOPIC_OBSERVABLES`]: [`MicelleObservables`] as JSON with its JSON Schema (temperature,
 //!   pair energy, chain statistics, and the layer profiles as arrays, for the Plot panel);
 //! - [`TOPIC_POINTS`]: `foxglove.PointCloud` of every monomer (x, y, z as float32, colour by
@@ -12,19 +12,22 @@
 //! Log time is simulation time with 1 τ shown as 1 s. Metadata: `run` (resolved spec, seed,
 //! code version, monomer count), `units`; attachment `system.bin` (the built system).
 
-use crate::RecordError;
-use crate::file::McapFile;
-use crate::state::StateMessage;
+pub mod checkpoint;
+
+use crate::system::MicelleSystem;
+use crate::trajectory::{MicelleFrame, MicelleObservables};
 use foxglove::Encode;
 use foxglove::schemas::{
     Color, CubePrimitive, PackedElementField, PointCloud, Pose, Quaternion, SceneEntity,
     SceneUpdate, Timestamp, Vector3, packed_element_field::NumericType,
 };
-use network::micelle::MicelleSystem;
+use record::RecordError;
+use record::file::McapFile;
+use record::reader::{Recording, Topics};
+use record::state::StateMessage;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use trajectory::Sink;
-use trajectory::micelle::{MicelleFrame, MicelleObservables};
 
 /// Topic of full-precision states.
 pub const TOPIC_STATE: &str = "/micelle/state";
@@ -35,7 +38,58 @@ pub const TOPIC_POINTS: &str = "/micelle/monomers";
 /// Topic of the box and walls.
 pub const TOPIC_BOX: &str = "/micelle/box";
 /// Schema name of states.
-pub const STATE_SCHEMA: &str = crate::state::MICELLE_SCHEMA;
+pub const STATE_SCHEMA: &str = record::state::MICELLE_SCHEMA;
+/// The topics [`read`] decodes.
+pub const TOPICS: Topics<MicelleFrame> = Topics {
+    state: TOPIC_STATE,
+    observables: TOPIC_OBSERVABLES,
+    decode_state,
+};
+
+/// A micelle recording as read back.
+pub type MicelleRecording = Recording<MicelleFrame, MicelleObservables>;
+
+/// Reads a micelle recording, recovering every complete chunk of a cut-off file
+/// ([`record::reader::read`]).
+pub fn read(path: &Path) -> Result<MicelleRecording, RecordError> {
+    record::reader::read(path, &TOPICS)
+}
+
+/// [`read`] on bytes; `shown` names the source in errors.
+pub fn read_bytes(bytes: &[u8], shown: &str) -> Result<MicelleRecording, RecordError> {
+    record::reader::read_bytes(bytes, shown, &TOPICS)
+}
+
+/// Decodes a `somersault.MicelleState` message.
+pub fn decode_state(data: &[u8]) -> Result<MicelleFrame, String> {
+    let m = <StateMessage as prost::Message>::decode(data).map_err(|e| e.to_string())?;
+    let (x, v) = record::state::rows(&m)?;
+    if m.zone.len() != x.len() {
+        return Err(format!(
+            "field `zone` holds {} values for {} monomers",
+            m.zone.len(),
+            x.len()
+        ));
+    }
+    let zone = m
+        .zone
+        .iter()
+        .map(|&z| match z {
+            0..=2 => Ok(z as u8),
+            _ => Err(format!(
+                "field `zone` holds {z}; allowed: 0 (bulk), 1 (bottom wall), 2 (top wall)"
+            )),
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(MicelleFrame {
+        step: m.step,
+        time: m.time,
+        x,
+        v,
+        zone,
+    })
+}
+
 /// Seconds of log time per τ.
 pub const TIME_UNIT_S: f64 = 1.0;
 
@@ -76,8 +130,8 @@ impl MicelleRecorder {
                     ("seed".to_string(), sys.seed.to_string()),
                     ("code_version".to_string(), code_version.to_string()),
                     (
-                        crate::RECORDING_FORMAT_KEY.to_string(),
-                        crate::RECORDING_FORMAT_VERSION.to_string(),
+                        record::RECORDING_FORMAT_KEY.to_string(),
+                        record::RECORDING_FORMAT_VERSION.to_string(),
                     ),
                     ("monomers".to_string(), sys.x.len().to_string()),
                 ]),
@@ -110,11 +164,11 @@ impl MicelleRecorder {
             file.channel(
                 (
                     STATE_SCHEMA,
-                    crate::state::ENCODING,
-                    &crate::state::file_descriptor_set(),
+                    record::state::ENCODING,
+                    &record::state::file_descriptor_set(),
                 ),
                 TOPIC_STATE,
-                crate::state::ENCODING,
+                record::state::ENCODING,
             )?,
             file.channel(
                 ("somersault.MicelleObservables", "jsonschema", &obs_schema),
@@ -241,7 +295,7 @@ impl Sink<MicelleFrame, MicelleObservables> for MicelleRecorder {
         self.scratch.clear();
         serde_json::to_writer(&mut self.scratch, sample)
             .map_err(|e| self.decode_err(TOPIC_OBSERVABLES, 1, e.to_string()))?;
-        crate::finite_json(&self.scratch)
+        record::finite_json(&self.scratch)
             .map_err(|detail| self.decode_err(TOPIC_OBSERVABLES, 1, detail))?;
         self.emit(1, sample.time)
     }
@@ -286,5 +340,26 @@ impl Sink<MicelleFrame, MicelleObservables> for MicelleRecorder {
             .encode(&mut self.scratch)
             .map_err(|e| self.decode_err(TOPIC_POINTS, 2, e.to_string()))?;
         self.emit(2, time)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use prost::Message;
+
+    #[test]
+    fn a_micelle_state_keeps_its_zones_and_bad_zones_are_refused() {
+        let mut buf = Vec::new();
+        let x = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
+        let mut m = StateMessage::default();
+        m.encode_state(3, 1.5, &x, &x, &[0, 2], &mut buf)
+            .expect("encode");
+        assert_eq!(decode_state(&buf).expect("decode").zone, vec![0, 2]);
+        m.zone[1] = 7;
+        buf.clear();
+        m.encode(&mut buf).expect("encode");
+        let err = decode_state(&buf).expect_err("zone 7");
+        assert!(err.contains("`zone` holds 7"), "{err}");
     }
 }

@@ -1,9 +1,9 @@
 //! What a micelle run produces: states, observables with layer profiles, checkpoints, and the
 //! sink that receives them.
 
-use crate::Memory;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use trajectory::Memory;
 
 /// A full-precision micelle state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -184,7 +184,7 @@ impl MicelleObservables {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MicelleCheckpoint {
     /// The system as built.
-    pub system: network::micelle::MicelleSystem,
+    pub system: crate::system::MicelleSystem,
     /// The state at the checkpoint.
     pub frame: MicelleFrame,
     /// Profile sums of the block in progress (samples, then per layer Σ n, Σ v̄_x, Σ T, and

@@ -6,12 +6,12 @@
 //! system on every machine. Types alternate with the placement order (A, B, A, …), so both are
 //! spread homogeneously, as section 5.4.1 asks.
 
-use network::micelle::{
+use crate::spec::MicelleSpec;
+use crate::system::{
     CutoffShift, MicellePlan, MicelleSampling, MicelleSystem, PairTerms, TYPE_A, TYPE_B,
 };
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
-use spec::micelle::MicelleSpec;
 
 /// Why a micelle system could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -142,7 +142,7 @@ fn place(spec: &MicelleSpec, n: usize) -> Result<Vec<[f64; 3]>, MicelleBuildErro
     let d = spec.system.min_separation;
     let mut r = rng(spec.seed, 1);
     // sized with the spec's memory estimate: never more cells than monomers, however small d
-    let cells = spec::estimate::placement_cells(spec);
+    let cells = crate::estimate::placement_cells(spec);
     let ncell = cells[0] * cells[1] * cells[2];
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); ncell];
     let mut x: Vec<[f64; 3]> = Vec::with_capacity(n);

@@ -4,9 +4,9 @@
 //! states.
 
 use super::{profile, stress};
-use micelle_model::{chains, persistence};
-use network::micelle::MicelleSystem;
-use record::reader::Recording;
+use crate::record::MicelleRecording as Recording;
+use crate::system::MicelleSystem;
+use crate::{chains, persistence};
 use serde::{Deserialize, Serialize};
 
 /// Result format version (2: the stress, bond and persistence summaries; version 1 results
@@ -233,12 +233,12 @@ pub fn system_of(rec: &Recording, file: &str) -> Result<MicelleSystem, MicelleAn
         .get("system.bin")
         .ok_or_else(|| err("no system.bin attachment: not a micelle recording".into()))?;
     // recordings of older builds: the attachment's CRC covers an unsealed system
-    let sys: MicelleSystem = network::micelle::decode_any(bytes, true).map_err(|e| {
+    let sys: MicelleSystem = crate::system::decode_any(bytes, true).map_err(|e| {
         err(match e {
             network::frame::FrameError::Damaged(d) => format!("system.bin is damaged ({d})"),
             network::frame::FrameError::Version(v) => format!(
                 "system.bin has format version {v}; this build reads {} (analyse the recording with the build that wrote it)",
-                network::micelle::FORMAT_VERSION
+                crate::system::FORMAT_VERSION
             ),
             other => format!("system.bin: {other:?}"),
         })
@@ -250,7 +250,7 @@ pub fn system_of(rec: &Recording, file: &str) -> Result<MicelleSystem, MicelleAn
 
 fn chain_summary(
     sys: &MicelleSystem,
-    frame: &trajectory::micelle::MicelleFrame,
+    frame: &crate::trajectory::MicelleFrame,
     cutoff: f64,
 ) -> ChainSummary {
     let walls = frame.zone.iter().any(|z| *z != 0);
@@ -286,8 +286,8 @@ pub fn analyse_recording(
     let z_bottom = plan.wall_thickness;
     let z_top = sys.box_lengths[2] - plan.wall_thickness;
     let v_top = plan.top_wall_velocity;
-    let profile = profile::average(&rec.micelle_observables, discard_until).map(|p| {
-        let drift = drift(&rec.micelle_observables, discard_until, &p, v_top);
+    let profile = profile::average(&rec.observables, discard_until).map(|p| {
+        let drift = drift(&rec.observables, discard_until, &p, v_top);
         ProfileSummary {
             drift,
             vx_linear: profile::linear(&p.z, z_bottom, z_top, v_top),
@@ -301,7 +301,7 @@ pub fn analyse_recording(
             steps: p.steps,
         }
     });
-    let stress = stress::average(&rec.micelle_observables, discard_until).map(|st| {
+    let stress = stress::average(&rec.observables, discard_until).map(|st| {
         let z = profile
             .as_ref()
             .map_or_else(Vec::new, |p: &ProfileSummary| p.z.clone());
@@ -324,8 +324,8 @@ pub fn analyse_recording(
             steps: st.steps,
         }
     });
-    let bonds = bond_summary(&rec.micelle_observables, discard_until);
-    let persistence = persistence_summary(&rec.micelle_observables, discard_until);
+    let bonds = bond_summary(&rec.observables, discard_until);
+    let persistence = persistence_summary(&rec.observables, discard_until);
     let cutoff = sys.sampling.bond_cutoff;
     let outcome = rec
         .status()
@@ -339,14 +339,8 @@ pub fn analyse_recording(
         top_wall_velocity: v_top,
         discard_steps: sys.sampling.discard_steps,
         profile,
-        chains_first: rec
-            .micelle_states
-            .first()
-            .map(|f| chain_summary(&sys, f, cutoff)),
-        chains_last: rec
-            .micelle_states
-            .last()
-            .map(|f| chain_summary(&sys, f, cutoff)),
+        chains_first: rec.states.first().map(|f| chain_summary(&sys, f, cutoff)),
+        chains_last: rec.states.last().map(|f| chain_summary(&sys, f, cutoff)),
         stress,
         bonds,
         persistence,
@@ -355,9 +349,9 @@ pub fn analyse_recording(
 
 /// The observables samples after `discard_until`, or the last one when none is.
 fn window(
-    observables: &[trajectory::micelle::MicelleObservables],
+    observables: &[crate::trajectory::MicelleObservables],
     discard_until: u64,
-) -> Vec<&trajectory::micelle::MicelleObservables> {
+) -> Vec<&crate::trajectory::MicelleObservables> {
     let after: Vec<_> = observables
         .iter()
         .filter(|o| o.step > discard_until)
@@ -372,7 +366,7 @@ fn window(
 /// Bond measurements averaged over the averaging window (recordings of builds without them:
 /// `None`).
 fn bond_summary(
-    observables: &[trajectory::micelle::MicelleObservables],
+    observables: &[crate::trajectory::MicelleObservables],
     discard_until: u64,
 ) -> Option<BondSummary> {
     let w = window(observables, discard_until);
@@ -434,7 +428,7 @@ fn bond_summary(
 
 /// The bond-angle correlation summed over the averaging window and its persistence length.
 fn persistence_summary(
-    observables: &[trajectory::micelle::MicelleObservables],
+    observables: &[crate::trajectory::MicelleObservables],
     discard_until: u64,
 ) -> Option<PersistenceSummary> {
     let mut sum = persistence::BondCorrelation::default();
@@ -475,7 +469,7 @@ fn persistence_summary(
 /// RMS difference between the v_x profiles of the two halves of the averaging window of `p`,
 /// relative to the wall speed (NaN when a half has no sample).
 fn drift(
-    observables: &[trajectory::micelle::MicelleObservables],
+    observables: &[crate::trajectory::MicelleObservables],
     discard_until: u64,
     p: &profile::Profile,
     v_top: f64,

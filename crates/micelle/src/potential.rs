@@ -2,8 +2,8 @@
 //! term with a cut-off treatment) as the engine's pair potentials, analytic or tabulated; the
 //! runner's forces and the LAMMPS exporter's tables are made from the same.
 
+use crate::system::{CutoffShift, PairTerms};
 use integrate::pair::potential::{PairParams, PairPotential};
-use network::micelle::{CutoffShift, PairTerms};
 
 /// The pair potential of `t` with the cut-off treatment, tabulated when `table` is given as
 /// (inner radius, split radius, inner intervals, outer intervals), analytic otherwise.

@@ -7,17 +7,17 @@ use super::{
     Cadence, MicelleOutcome, MicelleRunOptions, assemble, cadence, configure_shear, end_warmup,
     finite, frame, initial_state, layers, observe, sample_profile, sample_stress,
 };
-use crate::{CheckpointFn, RunError, through_runner};
+use crate::system::MicelleSystem;
+use crate::trajectory::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 use integrate::langevin::{MicelleSim, MicelleState};
 use integrate::layers::{LayerMoments, Layers};
 use integrate::stress::LayerStress;
 use model::Clock;
 use model::run::{Outcome, Start};
 use model::schedule::{Operation, Schedule, Trigger};
-use network::micelle::MicelleSystem;
+use runner::{CheckpointFn, RunError, through_runner};
 use serde::{Deserialize, Serialize};
 use trajectory::Sink;
-use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 
 /// The micelle model (chapter 5) as an instance of [`model::Model`], run by the generic
 /// runner on [`schedule`].

@@ -3,7 +3,7 @@
 //! each block), compared with the linear profile v_x(z) = v_top (z − z_bottom)/(z_top − z_bottom)
 //! that a fluid without shear bands would show.
 
-use trajectory::micelle::MicelleObservables;
+use crate::trajectory::MicelleObservables;
 
 /// Time-averaged layer profiles.
 #[derive(Debug, Clone, Default, PartialEq)]

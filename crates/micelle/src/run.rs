@@ -18,7 +18,9 @@ mod instance;
 
 pub use instance::{MicelleResume, MicelleRun, Micelles, schedule};
 
-use crate::{RunError, RunOptions};
+use crate::potential::pair_potential;
+use crate::system::MicelleSystem;
+use crate::trajectory::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 use instance::drive;
 use integrate::langevin::{
     FrictionReference, LangevinParams, MicelleSim, MicelleState, Walls, zone,
@@ -28,11 +30,9 @@ use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::simbox::SimBox;
 use integrate::stress::LayerStress;
-use micelle_model::potential::pair_potential;
 use model::run::Start;
-use network::micelle::MicelleSystem;
+use runner::{RunError, RunOptions};
 use trajectory::Sink;
-use trajectory::micelle::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 
 /// Noise purpose tag of the Langevin noise.
 const NOISE_LANGEVIN: u64 = 1;
@@ -308,14 +308,14 @@ fn observe(
         sys.mass * rel / (3.0 * m)
     };
     let potential = sim.potential_energy() / n.max(1) as f64;
-    let bonds = micelle_model::chains::bonds(
+    let bonds = crate::chains::bonds(
         &sim.state.x,
         &sys.types,
         sim.bx.lengths,
         sim.bx.periodic,
         c.bond_cutoff,
     );
-    let chains = micelle_model::chains::analyse_bonds(n, &bonds);
+    let chains = crate::chains::analyse_bonds(n, &bonds);
     let s = structure(sim, l, &bonds, shearing);
     let layer_volume = sim.bx.lengths[0] * sim.bx.lengths[1] * l.thickness;
     let (stress_samples, layer_pressure, layer_pressure_kinetic) = if block.stress_samples > 0 {
@@ -379,16 +379,16 @@ fn observe(
 
 /// The position-only measurements of one state beyond the chain statistics.
 struct Structure {
-    all: micelle_model::orientation::BondSums,
-    layers: Vec<micelle_model::orientation::BondSums>,
+    all: crate::orientation::BondSums,
+    layers: Vec<crate::orientation::BondSums>,
     branched: Vec<f64>,
-    correlation: micelle_model::persistence::BondCorrelation,
+    correlation: crate::persistence::BondCorrelation,
 }
 
 /// Bond length and alignment (whole box, and per layer under shear), the branched fraction
 /// per layer (under shear), and the bond-angle correlation along the linear chains.
 fn structure(sim: &MicelleSim, l: &Layers, bonds: &[(u32, u32)], shearing: bool) -> Structure {
-    use micelle_model::{orientation, persistence};
+    use crate::{orientation, persistence};
     let grid = orientation::LayerGrid {
         z0: l.z0,
         thickness: l.thickness,

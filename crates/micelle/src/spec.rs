@@ -4,9 +4,9 @@
 //! Every parameter the thesis prints ambiguously, or does not print, is a field here; the
 //! readings chosen and the evidence for them are in `docs/model.md` (chapter 5 section).
 
-use crate::{Checker, SpecError, parse_with_overrides, read_text};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use spec::{Checker, SpecError, parse_with_overrides, read_text};
 use std::path::Path;
 
 /// A complete micelle spec.

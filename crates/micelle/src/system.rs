@@ -4,9 +4,10 @@
 //! [`read()`]: checked like a network file, then validated by [`MicelleSystem::check`]), and
 //! attached to every micelle recording as `system.bin`.
 
+mod check;
 pub mod legacy;
 
-use crate::frame::FrameError;
+use network::frame::FrameError;
 use serde::{Deserialize, Serialize};
 
 /// File magic of a micelle system file.
@@ -36,22 +37,22 @@ pub fn decode_any(bytes: &[u8], unsealed: bool) -> Result<MicelleSystem, FrameEr
     let upgrade = |old: legacy::SystemV2| old.upgrade().map_err(FrameError::Body);
     // the version in the header picks the layout (an older sealed file passes the checksum
     // under its own version only)
-    let found = crate::frame::header_version(bytes, &MAGIC);
+    let found = network::frame::header_version(bytes, &MAGIC);
     match found {
         Some(PRE_CHECKPOINT_VERSION) => {
-            crate::frame::decode::<legacy::SystemV4>(bytes, &MAGIC, PRE_CHECKPOINT_VERSION)?
+            network::frame::decode::<legacy::SystemV4>(bytes, &MAGIC, PRE_CHECKPOINT_VERSION)?
                 .upgrade()
                 .map_err(FrameError::Body)
         }
         Some(PRE_SAMPLING_VERSION) => {
-            upgrade(crate::frame::decode(bytes, &MAGIC, PRE_SAMPLING_VERSION)?)
+            upgrade(network::frame::decode(bytes, &MAGIC, PRE_SAMPLING_VERSION)?)
         }
-        Some(UNSEALED_VERSION) if unsealed => upgrade(crate::frame::decode_unsealed(
+        Some(UNSEALED_VERSION) if unsealed => upgrade(network::frame::decode_unsealed(
             bytes,
             &MAGIC,
             UNSEALED_VERSION,
         )?),
-        _ => crate::frame::decode(bytes, &MAGIC, FORMAT_VERSION),
+        _ => network::frame::decode(bytes, &MAGIC, FORMAT_VERSION),
     }
 }
 
@@ -172,7 +173,7 @@ pub struct MicelleSystem {
 impl MicelleSystem {
     /// The system as bytes (framed postcard).
     pub fn to_bytes(&self) -> Vec<u8> {
-        crate::frame::encode(&MAGIC, FORMAT_VERSION, self)
+        network::frame::encode(&MAGIC, FORMAT_VERSION, self)
     }
 }
 
@@ -190,10 +191,10 @@ pub struct SystemFileError {
 /// True when the bytes start with the micelle system magic (or one a bit or two off it, in
 /// bytes that are not text: a damaged system file).
 pub fn looks_like_system(bytes: &[u8]) -> bool {
-    crate::frame::has_magic(bytes, &MAGIC)
+    network::frame::has_magic(bytes, &MAGIC)
 }
 
-/// Decodes a micelle system file (the [`crate::frame`]d postcard of [`MicelleSystem::to_bytes`],
+/// Decodes a micelle system file (the [`network::frame`]d postcard of [`MicelleSystem::to_bytes`],
 /// the same bytes a recording attaches as `system.bin`) and validates it
 /// ([`MicelleSystem::check`]); `path` names the source in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<MicelleSystem, SystemFileError> {
@@ -230,7 +231,7 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<MicelleSystem, SystemFileE
 
 /// Writes a micelle system file atomically (to `PATH.part`, then renamed).
 pub fn write(sys: &MicelleSystem, path: &std::path::Path) -> Result<(), SystemFileError> {
-    crate::frame::write_atomic(path, &sys.to_bytes()).map_err(|e| SystemFileError {
+    network::frame::write_atomic(path, &sys.to_bytes()).map_err(|e| SystemFileError {
         path: path.display().to_string(),
         detail: e.to_string(),
     })

@@ -9,8 +9,8 @@ use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{CutoffShift, PairParams, PairPotential};
 use integrate::simbox::SimBox;
-use trajectory::micelle::{MicelleCheckpoint, MicelleMemory};
-use workspace_tests::micelle::{
+use micelle::trajectory::{MicelleCheckpoint, MicelleMemory};
+use workspace_tests::micelles::{
     cross, default_spec, like, no_interactions, periodic_cube, run_small, small_spec, uniform,
     uniform_positions,
 };
@@ -295,15 +295,15 @@ fn same_spec_and_seed_give_identical_trajectories_with_one_and_two_threads() {
 #[test]
 fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
     let spec = small_spec();
-    let sys = model_build::micelle::build(&spec).expect("build");
-    let start = runner::micelle::initial_state(&sys);
+    let sys = micelle::build::build(&spec).expect("build");
+    let start = micelle::run::initial_state(&sys);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
         .expect("pool");
     let (single, stretch) = pool.install(|| {
-        let mut single = runner::micelle::assemble(&sys, start.clone(), None);
-        let mut stretch = runner::micelle::assemble(&sys, start.clone(), None);
+        let mut single = micelle::run::assemble(&sys, start.clone(), None);
+        let mut stretch = micelle::run::assemble(&sys, start.clone(), None);
         for sim in [&mut single, &mut stretch] {
             sim.force_cap = Some(sys.plan.warmup_force_cap);
             sim.refresh();
@@ -321,7 +321,7 @@ fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
 #[test]
 fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
     let spec = small_spec();
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let state = MicelleState {
         x: sys.x.clone(),
         v: sys.v.clone(),
@@ -330,7 +330,7 @@ fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
         time: 0.0,
     };
     // assemble at the first shear step, then freeze the walls as the runner does
-    let mut sim = runner::micelle::assemble(&sys, state, None);
+    let mut sim = micelle::run::assemble(&sys, state, None);
     sim.start_walls(integrate::langevin::Walls {
         thickness: sys.plan.wall_thickness,
         top_velocity: sys.plan.top_wall_velocity,
@@ -375,10 +375,10 @@ fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
 #[test]
 fn a_resumed_micelle_run_is_bit_identical() {
     let spec = small_spec();
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let saved: std::sync::Arc<std::sync::Mutex<Vec<MicelleCheckpoint>>> = Default::default();
     let keep = saved.clone();
-    let options = runner::micelle::MicelleRunOptions {
+    let options = micelle::run::MicelleRunOptions {
         steps: None,
         stop: None,
         checkpoint: Some((
@@ -390,7 +390,7 @@ fn a_resumed_micelle_run_is_bit_identical() {
         )),
     };
     let mut whole = MicelleMemory::default();
-    runner::micelle::run(&sys, &mut whole, &options, &mut |_, _| {}).expect("run");
+    micelle::run::run(&sys, &mut whole, &options, &mut |_, _| {}).expect("run");
     let cps = saved.lock().expect("lock").clone();
     // inside the warm-up, at the start of the shear, inside the shear
     assert_eq!(
@@ -404,11 +404,11 @@ fn a_resumed_micelle_run_is_bit_identical() {
             std::process::id(),
             cp.frame.step
         ));
-        record::checkpoint::write_micelle(cp, &path).expect("write");
-        let back = record::checkpoint::read_micelle(&path).expect("read");
+        micelle::record::checkpoint::write(cp, &path).expect("write");
+        let back = micelle::record::checkpoint::read(&path).expect("read");
         let _ = std::fs::remove_file(&path);
         let mut resumed = MicelleMemory::default();
-        runner::micelle::resume(&back, &mut resumed, &Default::default(), &mut |_, _| {})
+        micelle::run::resume(&back, &mut resumed, &Default::default(), &mut |_, _| {})
             .expect("resume");
         let from = cp.frame.step;
         let tail: Vec<_> = whole
@@ -431,12 +431,12 @@ fn a_resumed_micelle_run_is_bit_identical() {
 #[test]
 fn the_default_spec_builds_equal_numbers_of_a_and_b_without_overlaps() {
     let spec = default_spec(&[]);
-    let sys = model_build::micelle::build(&spec).expect("build");
+    let sys = micelle::build::build(&spec).expect("build");
     let n = sys.x.len();
     assert_eq!(n, 12960); // 0.160 × 90 × 30 × 30
     let a = sys.types.iter().filter(|t| **t == 0).count();
     assert_eq!(2 * a, n);
-    let stats = micelle_model::chains::bonds(
+    let stats = micelle::chains::bonds(
         &sys.x,
         &vec![0; n]
             .iter()

@@ -7,7 +7,7 @@
 //! (γ̇_L, σ_xz,L) with σ_xz = −P_xz are the flow curve, on which shear bands show as layers of
 //! one stress at very different shear rates.
 
-use trajectory::micelle::MicelleObservables;
+use crate::trajectory::MicelleObservables;
 
 /// Time-averaged layer pressure tensors.
 #[derive(Debug, Clone, Default, PartialEq)]
