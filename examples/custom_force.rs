@@ -5,17 +5,17 @@
 //!
 //! Usage: `cargo run --release -p somersault-examples --bin custom-force -- OUT.mcap [CURRENT]`
 
+use hydra::network::Network;
+use hydra::run::{Hydra, HydraSim};
 use integrate::Vec3;
 use integrate::force::Force;
 use model::run::Start;
 use model::schedule::{Operation, Schedule, Trigger};
-use network::hydra::Network;
-use runner::hydra::{Hydra, HydraSim};
 use trajectory::Sink;
 
 /// Where our schedule's operations write: the observables and states of a Hydra recording.
 struct Writers {
-    recorder: record::writer::Recorder,
+    recorder: hydra::record::writer::Recorder,
 }
 
 impl model::run::Sink<Hydra> for Writers {
@@ -25,7 +25,7 @@ impl model::run::Sink<Hydra> for Writers {
         let state = &sim.sim.state;
         let written = match op {
             Operation::Observe => self.recorder.observables(&sim.observe(net)),
-            Operation::State => self.recorder.state(&trajectory::hydra::StateFrame {
+            Operation::State => self.recorder.state(&hydra::trajectory::StateFrame {
                 step: state.step,
                 time: state.time,
                 x: state.x.clone(),
@@ -70,12 +70,12 @@ fn main() -> Result<(), String> {
 
     // 1. spec -> network (a shorter run than the default)
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let spec = spec::hydra::HydraSpec::load(
+    let spec = hydra::spec::HydraSpec::load(
         &root.join("data/hydra/default.toml"),
         &["integrator.duration=200".to_string()],
     )
     .map_err(|e| e.to_string())?;
-    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
+    let net = hydra::build::build(&spec).map_err(|e| e.to_string())?;
 
     // 2. the simulation with our force added to the network's own
     let body: Vec<usize> = (0..net.bead_count())
@@ -85,7 +85,7 @@ fn main() -> Result<(), String> {
         beads: body,
         strength,
     };
-    let sim = runner::hydra::assemble(&net, vec![Box::new(current)]);
+    let sim = hydra::run::assemble(&net, vec![Box::new(current)]);
     let steps = net.plan.steps;
     let mut sim = HydraSim::new(&net, sim, None, steps);
 
@@ -100,8 +100,9 @@ fn main() -> Result<(), String> {
             (Operation::State, Trigger::At(steps)),
         ],
     };
-    let recorder = record::writer::Recorder::create(&out, &record::hydra::header(&net, None))
-        .map_err(|e| e.to_string())?;
+    let recorder =
+        hydra::record::writer::Recorder::create(&out, &hydra::record::header(&net, None))
+            .map_err(|e| e.to_string())?;
     let mut writers = Writers { recorder };
     model::run::run::<Hydra, _>(
         &net,
@@ -114,7 +115,7 @@ fn main() -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     let written = writers
         .recorder
-        .finish(&record::writer::RunStatus {
+        .finish(&hydra::record::writer::RunStatus {
             outcome: "completed".into(),
             steps,
             message: format!("custom-force example, current {strength} su per body bead"),
@@ -122,9 +123,9 @@ fn main() -> Result<(), String> {
         .map_err(|e| e.to_string())?;
 
     // 4. analyse the recording like any other run
-    let rec = record::hydra::read(&written).map_err(|e| e.to_string())?;
+    let rec = hydra::record::read(&written).map_err(|e| e.to_string())?;
     let last = rec.observables.last().ok_or("no observables")?;
-    let result = analyze::hydra::run::analyze(&rec, &written.display().to_string())
+    let result = hydra::analyze::run::analyze(&rec, &written.display().to_string())
         .map_err(|e| e.to_string())?;
     println!(
         "current {strength}: {} steps recorded to {}; basal tip at t = {:.1} su: x = {:.3}, y = {:.3}, z = {:.3} su; contraction ends at t_c = {}",

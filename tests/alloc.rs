@@ -31,7 +31,7 @@ fn hydra_steps_do_not_allocate() {
         ],
     ] {
         let net = workspace_tests::default_network(sets);
-        let mut sim = runner::hydra::assemble(&net, Vec::new());
+        let mut sim = hydra::run::assemble(&net, Vec::new());
         sim.advance(200, 100).expect("warm-up");
         let n = allocations(|| sim.advance(2_000, 100).expect("steps"));
         assert_eq!(n, 0, "{sets:?}: {n} allocations in 2 000 steps");

@@ -4,7 +4,7 @@
 
 use analyze::fit::circle::fit_circle;
 use analyze::fit::exponential::{Acceptance, FitFailure, fit_rise};
-use trajectory::hydra::Observables;
+use hydra::trajectory::Observables;
 
 /// Deterministic standard normal deviates (xorshift + Box–Muller), so tests are reproducible.
 struct Noise(u64);
@@ -154,7 +154,7 @@ fn threshold_energy_matches_a_hand_computed_two_bead_trajectory() {
     let series = two_beads(gamma, u, w, weight, h, 10.0);
     let (c, f) = (200, 800); // t_c = 2, t_f = 8
     let (tc, tf) = (series[c].time, series[f].time);
-    let t = analyze::hydra::threshold::threshold(&series, c, f);
+    let t = hydra::analyze::threshold::threshold(&series, c, f);
     // ∫ γ(u² + w²t²) dt = γ[u²(tf − tc) + w²(tf³ − tc³)/3]; the trapezoid rule's error is at most
     // (tf − tc) h² max|f''| / 12 with f'' = 2γw².
     let drag = gamma * (u * u * (tf - tc) + w * w * (tf.powi(3) - tc.powi(3)) / 3.0);
@@ -198,8 +198,8 @@ fn default_run_analysis_reports_every_measurement() {
     std::fs::create_dir_all(&dir).expect("tmp");
     let path = dir.join("run.mcap");
     workspace_tests::record_run(&workspace_tests::default_network(&[]), &path);
-    let rec = record::hydra::read(&path).expect("read");
-    let r = analyze::hydra::run::analyze(&rec, "run.mcap").expect("analyze");
+    let rec = hydra::record::read(&path).expect("read");
+    let r = hydra::analyze::run::analyze(&rec, "run.mcap").expect("analyze");
     let tc = r.contraction.t_c.expect("t_c");
     assert!(tc > 0.0 && tc < 20.0, "t_c = {tc}");
     let fit = r.rise.fit.expect("tau");
@@ -221,8 +221,8 @@ fn default_run_analysis_reports_every_measurement() {
     assert!(r.bending.peak_energy > 0.0 && r.bending.samples.len() == rec.states.len());
     assert!(r.energy_bookkeeping_error < 1e-9 * r.energy.total_initial);
     // a run cut before it rises has a defined answer: "did not rise", no tau
-    let short = analyze::hydra::run::analyze(
-        &record::hydra::HydraRecording {
+    let short = hydra::analyze::run::analyze(
+        &hydra::record::HydraRecording {
             observables: rec.observables[..400].to_vec(),
             ..rec.clone()
         },

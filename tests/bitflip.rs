@@ -14,11 +14,11 @@
 //! recording. The counts are printed (`--nocapture`); the by-hand campaign of ≥ 10⁵ flips per
 //! format is the ignored test [`by_hand_campaign`] (`docs/reliability.md`).
 
-use network::hydra::Network;
+use hydra::network::Network;
 
+use hydra::trajectory::Checkpoint;
 use micelle::trajectory::MicelleCheckpoint;
 use std::path::PathBuf;
-use trajectory::hydra::Checkpoint;
 
 #[path = "bitflip/campaign.rs"]
 mod campaign;
@@ -92,8 +92,8 @@ fn finished_recording(net: &Network, name: &str) -> Vec<u8> {
 // readers, classified
 
 fn read_network(bytes: &[u8], original: &Network) -> Outcome {
-    use network::hydra::file::NetworkFileError as E;
-    match network::hydra::file::from_bytes(bytes, "flipped.net") {
+    use hydra::network::file::NetworkFileError as E;
+    match hydra::network::file::from_bytes(bytes, "flipped.net") {
         Ok(net) if &net == original => Outcome::Identical,
         Ok(_) => Outcome::Changed,
         Err(E::Damaged { .. }) => Outcome::Damaged,
@@ -134,7 +134,7 @@ fn checkpoint_outcome<T: PartialEq>(
 
 /// What the reader returns, as text, for comparing a flipped file's reading with the
 /// original's (floats print exactly).
-fn digest(rec: &record::hydra::HydraRecording) -> String {
+fn digest(rec: &hydra::record::HydraRecording) -> String {
     format!(
         "{:?}|{:?}|{:?}|{:?}|{:?}|{}|{:?}",
         rec.metadata,
@@ -148,7 +148,7 @@ fn digest(rec: &record::hydra::HydraRecording) -> String {
 }
 
 fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
-    match record::hydra::read_bytes(bytes, "flipped.mcap") {
+    match hydra::record::read_bytes(bytes, "flipped.mcap") {
         Ok(rec) if rec.damaged.is_some() => {
             assert!(!rec.finished, "a damaged file reads as finished");
             Outcome::Damaged
@@ -165,33 +165,33 @@ fn read_mcap(bytes: &[u8], original: &str) -> Outcome {
 // what an accepted edit must survive
 
 fn exercise_network(net: &Network) {
-    let mut sink = trajectory::hydra::MemorySink::default();
+    let mut sink = hydra::trajectory::MemorySink::default();
     let options = runner::RunOptions {
         steps: Some(30),
         ..Default::default()
     };
-    let _ = runner::hydra::run(net, &mut sink, &options, &mut |_, _| {});
-    let _ = analyze::hydra::geometry::check(net, &net.positions);
-    let mut rec = record::hydra::HydraRecording {
+    let _ = hydra::run::run(net, &mut sink, &options, &mut |_, _| {});
+    let _ = hydra::analyze::geometry::check(net, &net.positions);
+    let mut rec = hydra::record::HydraRecording {
         observables: sink.observables,
         states: sink.states,
         ..Default::default()
     };
     rec.attachments.insert(
-        record::hydra::NETWORK_ATTACHMENT.to_string(),
-        network::hydra::file::to_bytes(net),
+        hydra::record::NETWORK_ATTACHMENT.to_string(),
+        hydra::network::file::to_bytes(net),
     );
-    let _ = analyze::hydra::run::analyze(&rec, "edited");
+    let _ = hydra::analyze::run::analyze(&rec, "edited");
 }
 
 fn exercise_checkpoint(cp: &Checkpoint) {
-    let mut sink = trajectory::hydra::MemorySink::default();
+    let mut sink = hydra::trajectory::MemorySink::default();
     let options = runner::RunOptions {
         steps: Some(cp.step.saturating_add(30)),
         ..Default::default()
     };
-    let _ = runner::hydra::resume(cp, &mut sink, &options, &mut |_, _| {});
-    let _ = analyze::hydra::geometry::check(&cp.network, &cp.x);
+    let _ = hydra::run::resume(cp, &mut sink, &options, &mut |_, _| {});
+    let _ = hydra::analyze::geometry::check(&cp.network, &cp.x);
 }
 
 fn exercise_micelle(cp: &MicelleCheckpoint) {
@@ -223,11 +223,11 @@ fn files() -> Files {
     let cp = hydra_checkpoint(&net);
     let (_, mcp) = micelle_checkpoint();
     let mcap = finished_recording(&net, "campaign.mcap");
-    let rec = record::hydra::read_bytes(&mcap, "run.mcap").expect("read");
+    let rec = hydra::record::read_bytes(&mcap, "run.mcap").expect("read");
     assert!(rec.finished && rec.damaged.is_none());
     Files {
-        net_bytes: network::hydra::file::to_bytes(&net),
-        cp_bytes: record::checkpoint::to_bytes(&cp),
+        net_bytes: hydra::network::file::to_bytes(&net),
+        cp_bytes: hydra::record::checkpoint::to_bytes(&cp),
         mcp_bytes: micelle::record::checkpoint::to_bytes(&mcp),
         mcap_digest: digest(&rec),
         net,
@@ -257,7 +257,11 @@ fn run_campaigns(n: usize, edits: usize) {
         (
             "Hydra checkpoint",
             campaign(&f.cp_bytes, n, 2, &|b| {
-                checkpoint_outcome(record::checkpoint::from_bytes(b, "flipped.ckpt"), &f.cp).0
+                checkpoint_outcome(
+                    hydra::record::checkpoint::from_bytes(b, "flipped.ckpt"),
+                    &f.cp,
+                )
+                .0
             }),
         ),
         (
@@ -298,14 +302,14 @@ fn run_campaigns(n: usize, edits: usize) {
             "network",
             edited_campaign(
                 &f.net_bytes,
-                &network::hydra::file::MAGIC,
-                network::hydra::file::FORMAT_VERSION,
+                &hydra::network::file::MAGIC,
+                hydra::network::file::FORMAT_VERSION,
                 edits,
                 5,
                 &|b| {
                     let o = read_network(b, &f.net);
                     if o == Outcome::Changed
-                        && let Ok(net) = network::hydra::file::from_bytes(b, "edited")
+                        && let Ok(net) = hydra::network::file::from_bytes(b, "edited")
                     {
                         exercise_network(&net);
                     }
@@ -317,13 +321,15 @@ fn run_campaigns(n: usize, edits: usize) {
             "Hydra checkpoint",
             edited_campaign(
                 &f.cp_bytes,
-                &record::checkpoint::MAGIC,
-                record::checkpoint::VERSION,
+                &hydra::record::checkpoint::MAGIC,
+                hydra::record::checkpoint::VERSION,
                 edits,
                 6,
                 &|b| {
-                    let (o, cp) =
-                        checkpoint_outcome(record::checkpoint::from_bytes(b, "edited"), &f.cp);
+                    let (o, cp) = checkpoint_outcome(
+                        hydra::record::checkpoint::from_bytes(b, "edited"),
+                        &f.cp,
+                    );
                     if let Some(cp) = cp {
                         exercise_checkpoint(&cp);
                     }
@@ -415,7 +421,7 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         .springs
         .iter()
         .enumerate()
-        .filter(|(_, s)| s.family == network::hydra::Family::Axial && s.i < 128)
+        .filter(|(_, s)| s.family == hydra::network::Family::Axial && s.i < 128)
         .find_map(|(k, s)| {
             (0..7)
                 .map(|b| s.i ^ (1 << b))
@@ -425,22 +431,22 @@ fn a_spring_endpoint_flip_that_crashed_the_geometry_check_is_refused() {
         .expect("such a spring");
     let mut edited = net.clone();
     edited.springs[k].i = bead;
-    let bytes = network::hydra::file::to_bytes(&net);
-    let (at, bit) = payload_flip(&bytes, &network::hydra::file::to_bytes(&edited));
+    let bytes = hydra::network::file::to_bytes(&net);
+    let (at, bit) = payload_flip(&bytes, &hydra::network::file::to_bytes(&edited));
     let mut flipped = bytes.clone();
     flipped[at] ^= 1 << bit;
-    match network::hydra::file::from_bytes(&flipped, "flipped.net") {
+    match hydra::network::file::from_bytes(&flipped, "flipped.net") {
         Err(e) => assert!(e.to_string().contains("damaged"), "{e}"),
         Ok(read) => {
             // main: accepted, and the check that every run's summary makes panics
-            let _ = analyze::hydra::geometry::check(&read, &read.positions);
+            let _ = hydra::analyze::geometry::check(&read, &read.positions);
             panic!("a flipped spring endpoint was accepted");
         }
     }
     // the same edit written with a valid checksum is refused by the validation
     let err =
-        network::hydra::file::from_bytes(&network::hydra::file::to_bytes(&edited), "edited.net")
-            .map(|n| analyze::hydra::geometry::check(&n, &n.positions))
+        hydra::network::file::from_bytes(&hydra::network::file::to_bytes(&edited), "edited.net")
+            .map(|n| hydra::analyze::geometry::check(&n, &n.positions))
             .expect_err("an axial spring out of the last ring");
     assert!(err.to_string().contains(&format!("springs[{k}]")), "{err}");
 }
@@ -467,7 +473,7 @@ fn a_monomer_type_flip_that_crashed_the_neighbour_list_build_is_refused() {
         std::fs::write(&path, bytes).expect("write");
         micelle::record::checkpoint::read(&path).map(|cp| {
             // main: accepted, and building the neighbour list panics
-            let state = integrate::langevin::MicelleState {
+            let state = integrate::langevin::LangevinState {
                 x: cp.frame.x.clone(),
                 v: cp.frame.v.clone(),
                 zone: cp.frame.zone.clone(),
@@ -507,10 +513,10 @@ fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
 fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let net = small_network();
     let bytes = finished_recording(&net, "chunks.mcap");
-    let original = record::hydra::read_bytes(&bytes, "run.mcap").expect("read");
+    let original = hydra::record::read_bytes(&bytes, "run.mcap").expect("read");
     assert!(original.finished);
-    let result = |rec: &record::hydra::HydraRecording| {
-        analyze::hydra::run::analyze(rec, "run.mcap")
+    let result = |rec: &hydra::record::HydraRecording| {
+        hydra::analyze::run::analyze(rec, "run.mcap")
             .ok()
             .and_then(|r| serde_json::to_string(&r).ok())
     };
@@ -521,7 +527,7 @@ fn chunk_flips_that_changed_the_analysis_silently_are_reported_as_damage() {
     let mut flipped = bytes.clone();
     for at in chunk {
         flipped[at] ^= 0x10;
-        let rec = record::hydra::read_bytes(&flipped, "flipped.mcap");
+        let rec = hydra::record::read_bytes(&flipped, "flipped.mcap");
         flipped[at] ^= 0x10;
         let Ok(rec) = rec else { continue };
         // main: no damage reported, the file reads as finished, and the analysis differs
@@ -558,27 +564,27 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
     let net = small_network();
     let legacy = workspace_tests::legacy_network(&net);
     let old = unsealed(
-        &network::frame::seal(&network::hydra::file::MAGIC, 2, &legacy),
+        &network::frame::seal(&hydra::network::file::MAGIC, 2, &legacy),
         2,
     );
-    let err = network::hydra::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
+    let err = hydra::network::file::from_bytes(&old, "old.net").expect_err("a version 2 file");
     assert!(
         err.to_string().contains("version 2") && err.to_string().contains("rebuild"),
         "{err}"
     );
     // a recording of an older build carries such a network; its attachment CRC covers it
     assert_eq!(
-        network::hydra::file::from_attachment(&old, "old.mcap").expect("attached"),
+        hydra::network::file::from_attachment(&old, "old.mcap").expect("attached"),
         net
     );
     // a network file of format 3 (sealed, before the label) is upgraded from its spec
     let v3 = network::frame::seal(
-        &network::hydra::file::MAGIC,
-        network::hydra::file::UNLABELLED_VERSION,
+        &hydra::network::file::MAGIC,
+        hydra::network::file::UNLABELLED_VERSION,
         &legacy,
     );
     assert_eq!(
-        network::hydra::file::from_bytes(&v3, "old3.net").expect("format 3 reads"),
+        hydra::network::file::from_bytes(&v3, "old3.net").expect("format 3 reads"),
         net
     );
     let cp = hydra_checkpoint(&net);
@@ -588,14 +594,18 @@ fn older_versions_are_refused_with_what_to_do_but_recordings_of_older_builds_sti
         postcard::to_allocvec(&(cp.step, cp.time, &cp.x, &cp.v, &cp.f_prev, cp.slow_since))
             .expect("postcard"),
     );
-    let v3 = network::frame::seal(&record::checkpoint::MAGIC, 3, &payload);
+    let v3 = network::frame::seal(&hydra::record::checkpoint::MAGIC, 3, &payload);
     assert_eq!(
-        record::checkpoint::from_bytes(&v3, "old3.ckpt").expect("format 3 resumes"),
+        hydra::record::checkpoint::from_bytes(&v3, "old3.ckpt").expect("format 3 resumes"),
         cp
     );
     let path = tmp("old.ckpt");
-    std::fs::write(&path, unsealed(&record::checkpoint::to_bytes(&cp), 2)).expect("write");
-    let err = record::checkpoint::read(&path).expect_err("a version 2 checkpoint");
+    std::fs::write(
+        &path,
+        unsealed(&hydra::record::checkpoint::to_bytes(&cp), 2),
+    )
+    .expect("write");
+    let err = hydra::record::checkpoint::read(&path).expect_err("a version 2 checkpoint");
     assert!(err.to_string().contains("cannot resume"), "{err}");
     let (_, mcp) = micelle_checkpoint();
     let mut rec = micelle::record::MicelleRecording::default();
@@ -650,11 +660,11 @@ fn an_older_file_whose_embedded_spec_lacks_what_the_upgrade_needs_is_refused_nam
     let mut net = small_network();
     net.spec_toml = net.spec_toml.replace("strain = ", "strain_renamed = ");
     let old = network::frame::seal(
-        &network::hydra::file::MAGIC,
-        network::hydra::file::UNLABELLED_VERSION,
+        &hydra::network::file::MAGIC,
+        hydra::network::file::UNLABELLED_VERSION,
         &workspace_tests::legacy_network(&net),
     );
-    let err = network::hydra::file::from_bytes(&old, "old.net").expect_err("no elasticity.strain");
+    let err = hydra::network::file::from_bytes(&old, "old.net").expect_err("no elasticity.strain");
     assert!(
         err.to_string().contains("old.net") && err.to_string().contains("strain"),
         "{err}"

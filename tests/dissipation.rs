@@ -8,7 +8,7 @@ use integrate::dissipation::{AxialDrag, Dashpot, Dissipation};
 use integrate::force::{Force, ForceSet};
 use integrate::springs::HarmonicSprings;
 use integrate::verlet::{DampedVerlet, ForceIndices};
-use integrate::{Simulation, State};
+use integrate::{State, VerletSim};
 
 /// x(t) of m ẍ + c ẋ + k x = 0 with x(0) = u0, ẋ(0) = 0 (under-, critically or overdamped).
 fn oscillator(m: f64, c: f64, k: f64, u0: f64, t: f64) -> f64 {
@@ -30,7 +30,7 @@ fn oscillator(m: f64, c: f64, k: f64, u0: f64, t: f64) -> f64 {
 }
 
 /// A free bead on a spring with a dashpot to an anchored bead, along x.
-fn spring_dashpot(dt: f64, m: f64, k: f64, eta: f64) -> Simulation {
+fn spring_dashpot(dt: f64, m: f64, k: f64, eta: f64) -> VerletSim {
     let (l0, u0) = (1.0, 0.3);
     let mut springs = HarmonicSprings::new();
     springs.add(0, 1, k, l0, 0);
@@ -49,7 +49,7 @@ fn spring_dashpot(dt: f64, m: f64, k: f64, eta: f64) -> Simulation {
         &[true, false],
     ));
     let state = State::at_rest(vec![[0.0; 3], [l0 + u0, 0.0, 0.0]]);
-    Simulation::new(state, integrator, ForceSet::new(forces), 1e6)
+    VerletSim::new(state, integrator, ForceSet::new(forces), 1e6)
 }
 
 /// Largest deviation from the analytic solution over 0 ≤ t ≤ `t_end`.
@@ -118,7 +118,7 @@ fn the_dissipated_energy_closes_the_energy_balance() {
     let (m, k, eta, dt) = (1.0, 4.0, 0.4, 0.005);
     let mut sim = spring_dashpot(dt, m, k, eta);
     let e0 = sim.potential_energy();
-    let power = |sim: &Simulation| {
+    let power = |sim: &VerletSim| {
         sim.integrator
             .dissipation()
             .expect("dashpots")
@@ -198,8 +198,8 @@ fn dashpots_conserve_momentum_and_only_remove_kinetic_energy() {
         }
     }
     let forces: Vec<Box<dyn Force>> = vec![Box::new(springs)];
-    let mut sim = Simulation::new(state, integrator, ForceSet::new(forces), 1e6);
-    let momentum = |s: &Simulation| -> [f64; 3] {
+    let mut sim = VerletSim::new(state, integrator, ForceSet::new(forces), 1e6);
+    let momentum = |s: &VerletSim| -> [f64; 3] {
         let mut p = [0.0; 3];
         for v in &s.state.v {
             for k in 0..3 {
@@ -257,7 +257,7 @@ fn anisotropic_drag_decays_the_axial_and_normal_velocity_at_their_own_rates() {
         ));
         let mut state = State::at_rest(tube(rings, per_ring));
         state.v.iter_mut().for_each(|v| *v = v0);
-        let mut sim = Simulation::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
+        let mut sim = VerletSim::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
         sim.advance(1000, 0).expect("stable");
         let expect = (-rate * sim.state.time).exp();
         for v in &sim.state.v {
@@ -277,7 +277,7 @@ fn anisotropic_drag_decays_the_axial_and_normal_velocity_at_their_own_rates() {
     }
 }
 
-fn build(sets: &[&str]) -> network::hydra::Network {
+fn build(sets: &[&str]) -> hydra::network::Network {
     workspace_tests::default_network(sets)
 }
 
@@ -365,7 +365,7 @@ fn beads_frozen_later_get_no_velocity_from_a_dashpot() {
     ));
     let mut state = State::at_rest(vec![[0.0; 3], [1.5, 0.0, 0.0]]);
     integrator.set_frozen(vec![true, false], &mut state);
-    let mut sim = Simulation::new(state, integrator, ForceSet::new(forces), 1e6);
+    let mut sim = VerletSim::new(state, integrator, ForceSet::new(forces), 1e6);
     sim.advance(200, 0).expect("stable");
     assert_eq!(sim.state.v[0], [0.0; 3]);
     assert_eq!(sim.state.x[0], [0.0; 3]);

@@ -60,8 +60,8 @@ fn independent_reader_validates_every_file_kind() {
     );
 
     // The analysis of the default run validates against its JSON Schema.
-    let rec = record::hydra::read(&run).expect("read");
-    let result = analyze::hydra::run::analyze(&rec, "run.mcap").expect("analyze");
+    let rec = hydra::record::read(&run).expect("read");
+    let result = hydra::analyze::run::analyze(&rec, "run.mcap").expect("analyze");
     let json = dir.join("result.json");
     std::fs::write(&json, serde_json::to_string_pretty(&result).expect("json")).expect("write");
     let lines = check(std::slice::from_ref(&json), &[]);

@@ -157,7 +157,7 @@ fn default_hydra_tip_trajectory_agrees_with_lammps() {
         })
         .collect();
     // somersault, same network and time step, the tip sampled at the same steps
-    let mut sim = runner::hydra::assemble(&net, Vec::new());
+    let mut sim = hydra::run::assemble(&net, Vec::new());
     let basal = net.basal_ring();
     let tip = |x: &[[f64; 3]]| {
         let mut m = [0.0; 3];

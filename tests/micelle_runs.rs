@@ -3,7 +3,7 @@
 //! independence, walls, bit-identical resume. The layer stress is in `micelle_stress.rs`.
 
 use integrate::Vec3;
-use integrate::langevin::{LangevinParams, MicelleSim, MicelleState, zone};
+use integrate::langevin::{LangevinParams, LangevinSim, LangevinState, zone};
 use integrate::layers::{LayerThermostat, Layers, ThermostatMode};
 use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
@@ -28,14 +28,14 @@ fn langevin_without_interactions_gives_equipartition() {
         kt,
         mass: 2.0,
     };
-    let state = MicelleState {
+    let state = LangevinState {
         x,
         v: vec![[0.0; 3]; n],
         zone: vec![zone::FREE; n],
         step: 0,
         time: 0.0,
     };
-    let mut sim = MicelleSim::new(state, forces, bx, params, NoiseSource::new(3, 1), None);
+    let mut sim = LangevinSim::new(state, forces, bx, params, NoiseSource::new(3, 1), None);
     // from rest: 10 relaxation times (m/Γ = 2) of burn-in
     for _ in 0..2000 {
         sim.step().expect("step");
@@ -322,7 +322,7 @@ fn a_stretch_of_steps_with_the_workers_awake_gives_the_bits_of_single_steps() {
 fn a_wall_frozen_monomer_moves_exactly_with_its_wall() {
     let spec = small_spec();
     let sys = micelle::build::build(&spec).expect("build");
-    let state = MicelleState {
+    let state = LangevinState {
         x: sys.x.clone(),
         v: sys.v.clone(),
         zone: vec![zone::FREE; sys.x.len()],

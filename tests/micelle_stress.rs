@@ -3,7 +3,7 @@
 //! sheared run that records the stress and the bond measurements.
 
 use integrate::Vec3;
-use integrate::langevin::{LangevinParams, MicelleSim, MicelleState, zone};
+use integrate::langevin::{LangevinParams, LangevinSim, LangevinState, zone};
 use integrate::noise::NoiseSource;
 use integrate::pair::forces::PairForces;
 use integrate::pair::potential::{CutoffShift, PairParams, PairPotential};
@@ -188,14 +188,14 @@ fn the_pressure_of_an_ideal_gas_is_rho_kt() {
         kt,
         mass,
     };
-    let state = MicelleState {
+    let state = LangevinState {
         x,
         v: vec![[0.0; 3]; n],
         zone: vec![zone::FREE; n],
         step: 0,
         time: 0.0,
     };
-    let mut sim = MicelleSim::new(state, forces, bx, params, NoiseSource::new(4, 1), None);
+    let mut sim = LangevinSim::new(state, forces, bx, params, NoiseSource::new(4, 1), None);
     let layers = Layers {
         z0: 0.0,
         thickness: l / 4.0,

@@ -1,8 +1,8 @@
 //! Model tests: the built network (section 2.1), the equal-energy normalisation (chapter 3),
 //! the pose, k_eff (fig. 2.3), the τ collapse (fig. 2.6) and the default run's outcome.
 
-use network::hydra::{Family, Region};
-use trajectory::hydra::MemorySink;
+use hydra::network::{Family, Region};
+use hydra::trajectory::MemorySink;
 use workspace_tests::{default_network, default_spec};
 
 #[test]
@@ -42,7 +42,7 @@ fn engine_pose_energy(sets: &[&str]) -> f64 {
     let mut sets = sets.to_vec();
     sets.push("environment.gravity=false");
     let net = default_network(&sets);
-    let sim = runner::hydra::assemble(&net, Vec::new());
+    let sim = hydra::run::assemble(&net, Vec::new());
     sim.forces
         .breakdown(&sim.state.x)
         .filter(|(n, _)| *n == "springs")
@@ -79,7 +79,7 @@ fn stored_energy_is_equal_for_every_alpha() {
 #[test]
 fn pose_has_the_specified_angle_strain_and_floor_contacts() {
     let net = default_network(&[]);
-    let c = analyze::hydra::geometry::ring_centres(&net, &net.positions);
+    let c = hydra::analyze::geometry::ring_centres(&net, &net.positions);
     let d = [c[1][0] - c[0][0], c[1][2] - c[0][2]];
     let angle = d[1].atan2(d[0]).to_degrees();
     assert!((angle - 45.0).abs() < 1e-9, "shoulder angle {angle}");
@@ -101,7 +101,7 @@ fn pose_has_the_specified_angle_strain_and_floor_contacts() {
     };
     assert!((lowest(0) - contact).abs() < 1e-9 && (lowest(49) - contact).abs() < 1e-9);
     // The released pose starts clean.
-    assert!(analyze::hydra::geometry::check(&net, &net.positions).is_clean());
+    assert!(hydra::analyze::geometry::check(&net, &net.positions).is_clean());
 }
 
 #[test]
@@ -109,28 +109,27 @@ fn time_step_is_chosen_from_the_stiffest_spring() {
     let net = default_network(&[]);
     assert!((net.plan.time_step - 0.25 * net.report.stability_limit).abs() < 1e-15);
     let spec = default_spec(&["integrator.time_step=1.0"]);
-    let err = model_build::hydra::build(&spec).expect_err("dt above the limit");
+    let err = hydra::build::build(&spec).expect_err("dt above the limit");
     assert!(err.to_string().contains("integrator.time_step"), "{err}");
 }
 
 /// k_eff / k_ind of a uniform (alpha = 1) straight tube stretched to `strain`.
 fn keff_ratio(strain: f64, k_scale: f64) -> f64 {
     let spec = default_spec(&["elasticity.alpha=1", "environment.gravity=false"]);
-    let net = model_build::hydra::build(&spec).expect("build");
+    let net = hydra::build::build(&spec).expect("build");
     let units = spec.units.derive().expect("units");
-    let geometry = model_build::hydra::topology::Geometry::from_spec(&spec, &units);
-    let straight = model_build::hydra::pose::straight_tube(&geometry, 5.0);
+    let geometry = hydra::build::topology::Geometry::from_spec(&spec, &units);
+    let straight = hydra::build::pose::straight_tube(&geometry, 5.0);
     let springs: Vec<_> = net
         .springs
         .iter()
-        .map(|s| network::hydra::Spring {
+        .map(|s| hydra::network::Spring {
             stiffness: s.stiffness * k_scale,
             ..*s
         })
         .collect();
-    let r = runner::hydra::stretch::effective_stiffness(
-        &net, &springs, &straight, strain, 1e-9, 400_000,
-    );
+    let r =
+        hydra::run::stretch::effective_stiffness(&net, &springs, &straight, strain, 1e-9, 400_000);
     assert!(
         r.residual_force < 1e-9,
         "strain {strain}: not relaxed ({} after {} steps)",
@@ -229,7 +228,7 @@ fn tau_collapse_same_drag_to_energy_ratio_gives_the_same_motion() {
 fn default_run_contracts_then_rises_to_stand_inverted_without_defects() {
     let net = default_network(&[]);
     let mut sink = MemorySink::default();
-    let outcome = runner::hydra::run(
+    let outcome = hydra::run::run(
         &net,
         &mut sink,
         &runner::RunOptions::default(),
@@ -250,8 +249,8 @@ fn default_run_contracts_then_rises_to_stand_inverted_without_defects() {
         h_end > h_at_contraction + 5.0,
         "tip height {h_at_contraction} after contraction, {h_end} at the end"
     );
-    let shape = analyze::hydra::geometry::check(&net, &outcome.state.x);
+    let shape = hydra::analyze::geometry::check(&net, &outcome.state.x);
     assert!(shape.is_clean(), "final shape: {shape:?}");
-    let verdict = analyze::hydra::stand::verdict(&net, s);
+    let verdict = hydra::analyze::stand::verdict(&net, s);
     assert!(verdict.stands, "{verdict:?}");
 }

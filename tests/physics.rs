@@ -7,7 +7,7 @@ use integrate::force::{Force, ForceSet};
 use integrate::gravity::ConstantForce;
 use integrate::springs::HarmonicSprings;
 use integrate::verlet::{DampedVerlet, ForceIndices};
-use integrate::{Simulation, State};
+use integrate::{State, VerletSim};
 
 /// A bead on a spring to an anchored bead, along x: largest deviation from the analytic
 /// damped oscillation over 0 ≤ t ≤ 10.
@@ -19,7 +19,7 @@ fn damped_spring_error(dt: f64, variant: ForceIndices) -> f64 {
     let integrator =
         DampedVerlet::new(dt, vec![m, m], vec![0.0, gamma], vec![true, false], variant);
     let state = State::at_rest(vec![[0.0; 3], [l0 + u0, 0.0, 0.0]]);
-    let mut sim = Simulation::new(state, integrator, ForceSet::new(forces), 1e6);
+    let mut sim = VerletSim::new(state, integrator, ForceSet::new(forces), 1e6);
     let beta = gamma / (2.0 * m);
     let wd = (k / m - beta * beta).sqrt();
     let exact =
@@ -78,7 +78,7 @@ fn free_bead_in_stokes_drag_decays_exponentially() {
     );
     let mut state = State::at_rest(vec![[0.0; 3]]);
     state.v[0] = [v0, 0.0, 0.0];
-    let mut sim = Simulation::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
+    let mut sim = VerletSim::new(state, integrator, ForceSet::new(Vec::new()), 1e6);
     let steps = 800; // t = 8 = 2 m/γ
     sim.advance(steps, 0).expect("stable");
     let t = sim.state.time;
@@ -120,7 +120,7 @@ fn bead_under_gravity_comes_to_rest_at_the_floor_minimum() {
         vec![false],
         ForceIndices::Corrected,
     );
-    let mut sim = Simulation::new(
+    let mut sim = VerletSim::new(
         State::at_rest(vec![[0.0, 0.0, 0.5]]),
         integrator,
         ForceSet::new(forces),
@@ -166,7 +166,7 @@ fn undamped_tube(fraction: f64, steps: u64, variant: &str) -> (Vec<f64>, f64, f6
         "environment.floor.epsilon=0",
         &format!("integrator.stability_fraction={fraction}"),
     ]);
-    let mut sim = runner::hydra::assemble(&net, Vec::new());
+    let mut sim = hydra::run::assemble(&net, Vec::new());
     let mut energies = Vec::with_capacity(steps as usize);
     for _ in 0..steps {
         if sim.step().is_err() {
@@ -236,9 +236,9 @@ fn stretches_of_fused_steps_give_the_same_bits_as_single_steps() {
     // run per bead, a long stretch on coordinate arrays (every force has a column form), and a
     // stretch with columns switched off fuses the per-bead passes
     let net = workspace_tests::default_network(&[]);
-    let mut single = runner::hydra::assemble(&net, Vec::new());
-    let mut fused = runner::hydra::assemble(&net, Vec::new());
-    let mut columns = runner::hydra::assemble(&net, Vec::new());
+    let mut single = hydra::run::assemble(&net, Vec::new());
+    let mut fused = hydra::run::assemble(&net, Vec::new());
+    let mut columns = hydra::run::assemble(&net, Vec::new());
     for _ in 0..257 {
         single.step().expect("single steps");
     }
@@ -300,7 +300,7 @@ fn a_force_without_a_column_form_keeps_the_run_per_bead() {
         }
     }
     let net = workspace_tests::default_network(&[]);
-    let mut sim = runner::hydra::assemble(&net, vec![Box::new(Nudge)]);
+    let mut sim = hydra::run::assemble(&net, vec![Box::new(Nudge)]);
     let before = sim.state.clone();
     let run = sim.integrator.run_columns(
         &mut sim.state,
@@ -323,7 +323,7 @@ fn a_blow_up_on_columns_is_caught_at_the_step_and_bead_of_the_per_bead_path() {
     // a time step far beyond the stiffest spring's stability limit
     let net = workspace_tests::default_network(&[]);
     let blow = |columns: bool| {
-        let mut sim = runner::hydra::assemble(&net, Vec::new());
+        let mut sim = hydra::run::assemble(&net, Vec::new());
         sim.integrator.dt *= 40.0;
         sim.integrator.use_columns = columns;
         let err = sim.advance_to(100_000).expect_err("blows up");
@@ -349,7 +349,7 @@ fn bounds_checked_inside_a_column_run_stop_it_where_the_per_bead_checks_do() {
     // report the step, bead and state that stepping per bead with the checks outside reports
     let net = workspace_tests::default_network(&[]);
     let run = |columns: bool, bound: f64| {
-        let mut sim = runner::hydra::assemble(&net, Vec::new());
+        let mut sim = hydra::run::assemble(&net, Vec::new());
         sim.integrator.use_columns = columns;
         sim.bound = bound;
         // past the contraction (the extent then grows as the tube rises), with checks counted
@@ -371,7 +371,7 @@ fn bounds_checked_inside_a_column_run_stop_it_where_the_per_bead_checks_do() {
     assert!(same_bits(&state.x, &reference.x), "the stretches differ");
     // the bound: between the largest extent of the checks so far and the first check that
     // beats it (after the first check, when the run ever beats its first checks)
-    let mut probe = runner::hydra::assemble(&net, Vec::new());
+    let mut probe = hydra::run::assemble(&net, Vec::new());
     probe.advance_to(1_037).expect("the contraction");
     let extents: Vec<f64> = (1..=50)
         .map(|k| {
@@ -517,7 +517,7 @@ fn a_tube_numbered_ring_by_ring_is_evaluated_position_by_position_in_dense_bands
     );
     // the natural order needs generic springs where rings close; the plan has none
     let default = workspace_tests::default_network(&[]);
-    let mut tube = runner::hydra::springs_of(&default);
+    let mut tube = hydra::run::springs_of(&default);
     let order = tube
         .bead_order(default.bead_count())
         .expect("the default tube is permuted");
@@ -559,13 +559,13 @@ fn a_force_that_takes_only_the_natural_order_keeps_the_columns_natural() {
         }
     }
     let net = workspace_tests::default_network(&[]);
-    let mut sim = runner::hydra::assemble(&net, vec![Box::new(Pull)]);
+    let mut sim = hydra::run::assemble(&net, vec![Box::new(Pull)]);
     let (mut order, mut slot_of) = (Vec::new(), Vec::new());
     assert!(
         !sim.forces
             .agree_order(net.bead_count(), &mut order, &mut slot_of)
     );
-    let mut single = runner::hydra::assemble(&net, vec![Box::new(Pull)]);
+    let mut single = hydra::run::assemble(&net, vec![Box::new(Pull)]);
     single.integrator.use_columns = false;
     sim.advance_to(300).expect("columns");
     single.advance_to(300).expect("per bead");

@@ -1,8 +1,8 @@
 //! Recording: a run written to MCAP reads back bit for bit, and a cut-off file is recovered.
 
-use record::writer::{Recorder, RunHeader, RunStatus};
+use hydra::record::writer::{Recorder, RunHeader, RunStatus};
+use hydra::trajectory::{MemorySink, Observables, StateFrame};
 use trajectory::Sink;
-use trajectory::hydra::{MemorySink, Observables, StateFrame};
 
 /// Feeds a recorder and a memory sink together.
 struct Both<'a> {
@@ -39,14 +39,14 @@ fn short_run(path: &std::path::Path) -> MemorySink {
             net.spec_toml.clone().into_bytes(),
         )],
         time_unit_s: net.units.time_s,
-        scene: Some(record::hydra::scene_style(&net)),
+        scene: Some(hydra::record::scene_style(&net)),
     };
     let mut recorder = Recorder::create(path, &header).expect("create");
     let mut both = Both {
         recorder: &mut recorder,
         memory: MemorySink::default(),
     };
-    let outcome = runner::hydra::run(
+    let outcome = hydra::run::run(
         &net,
         &mut both,
         &runner::RunOptions::default(),
@@ -74,7 +74,7 @@ fn states_read_back_bit_for_bit() {
         !Recorder::partial_path(&path).exists(),
         "the .part file is renamed on finish"
     );
-    let rec = record::hydra::read(&path).expect("read");
+    let rec = hydra::record::read(&path).expect("read");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()
@@ -97,7 +97,7 @@ fn states_read_back_bit_for_bit() {
     // Cut the file in the middle: what was in complete chunks is recovered, and it says so.
     let bytes = std::fs::read(&path).expect("bytes");
     let cut = &bytes[..bytes.len() / 2];
-    let partial = record::hydra::read_bytes(cut, "cut.mcap").expect("recover");
+    let partial = hydra::record::read_bytes(cut, "cut.mcap").expect("recover");
     assert!(!partial.finished && partial.damage.is_some());
     assert!(!partial.states.is_empty() && partial.states.len() < rec.states.len());
     for (a, b) in partial.states.iter().zip(&rec.states) {
@@ -157,8 +157,8 @@ fn check_layout(
 fn shipped_foxglove_layouts_name_recorded_topics_and_fields() {
     let hydra = check_layout(
         "data/foxglove/hydra-layout.json",
-        &[record::hydra::TOPIC_SCENE],
-        record::hydra::TOPIC_OBSERVABLES,
+        &[hydra::record::TOPIC_SCENE],
+        hydra::record::TOPIC_OBSERVABLES,
         serde_json::to_value(schemars::schema_for!(Observables)).expect("schema"),
     );
     assert!(hydra >= 5, "energies and tip plots");
@@ -182,10 +182,10 @@ fn fuzz_findings_stay_fixed() {
     for entry in std::fs::read_dir(&dir).expect("fuzz fixtures").flatten() {
         let bytes = std::fs::read(entry.path()).expect("fixture");
         let name = entry.path().display().to_string();
-        let _ = record::hydra::read_bytes(&bytes, &name);
-        let _ = network::hydra::file::from_bytes(&bytes, &name);
+        let _ = hydra::record::read_bytes(&bytes, &name);
+        let _ = hydra::network::file::from_bytes(&bytes, &name);
         if let Ok(text) = std::str::from_utf8(&bytes) {
-            let _ = spec::hydra::HydraSpec::from_toml(text, &name, &[]);
+            let _ = hydra::spec::HydraSpec::from_toml(text, &name, &[]);
         }
         n += 1;
     }

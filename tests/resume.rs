@@ -1,8 +1,8 @@
 //! Checkpoint and resume: a run continued from a checkpoint (through its file format) hands the
 //! sink exactly the states and observables, bit for bit, that the uninterrupted run does.
 
+use hydra::trajectory::{Checkpoint, MemorySink};
 use std::sync::{Arc, Mutex};
-use trajectory::hydra::{Checkpoint, MemorySink};
 
 fn bits(v: &[[f64; 3]]) -> Vec<u64> {
     v.iter().flatten().map(|x| x.to_bits()).collect()
@@ -16,12 +16,12 @@ fn check(name: &str, sets: &[&str]) {
         ..Default::default()
     };
     let mut whole = MemorySink::default();
-    runner::hydra::run(&net, &mut whole, &options, &mut |_, _| {}).expect("uninterrupted run");
+    hydra::run::run(&net, &mut whole, &options, &mut |_, _| {}).expect("uninterrupted run");
 
     // the same run, checkpointing every 7 000 steps; keep the checkpoint at step 14 000
     let kept: Arc<Mutex<Option<Checkpoint>>> = Arc::new(Mutex::new(None));
     let keep = kept.clone();
-    let save: Arc<runner::CheckpointFn<runner::hydra::Checkpoint>> =
+    let save: Arc<runner::CheckpointFn<hydra::run::Checkpoint>> =
         Arc::new(move |cp: &Checkpoint| {
             if cp.step == 14_000 {
                 *keep.lock().map_err(|e| e.to_string())? = Some(cp.clone());
@@ -34,7 +34,7 @@ fn check(name: &str, sets: &[&str]) {
         ..Default::default()
     };
     let mut first = MemorySink::default();
-    runner::hydra::run(&net, &mut first, &with_checkpoints, &mut |_, _| {})
+    hydra::run::run(&net, &mut first, &with_checkpoints, &mut |_, _| {})
         .expect("run with checkpoints");
     assert_eq!(
         first.observables, whole.observables,
@@ -50,10 +50,10 @@ fn check(name: &str, sets: &[&str]) {
     let dir = std::env::temp_dir().join(format!("somersault-ckpt-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp");
     let path = dir.join("run.ckpt");
-    record::checkpoint::write(&cp, &path).expect("write");
-    let cp = record::checkpoint::read(&path).expect("read");
+    hydra::record::checkpoint::write(&cp, &path).expect("write");
+    let cp = hydra::record::checkpoint::read(&path).expect("read");
     let mut resumed = MemorySink::default();
-    runner::hydra::resume(&cp, &mut resumed, &options, &mut |_, _| {}).expect("resume");
+    hydra::run::resume(&cp, &mut resumed, &options, &mut |_, _| {}).expect("resume");
 
     let later: Vec<_> = whole.states.iter().filter(|s| s.step > 14_000).collect();
     assert!(!later.is_empty());
@@ -83,7 +83,7 @@ fn check(name: &str, sets: &[&str]) {
     // a truncated checkpoint is refused as damaged, with the lengths
     let bytes = std::fs::read(&path).expect("bytes");
     std::fs::write(&path, &bytes[..bytes.len() / 2]).expect("cut");
-    let err = record::checkpoint::read(&path).expect_err("truncated");
+    let err = hydra::record::checkpoint::read(&path).expect_err("truncated");
     assert!(
         err.to_string().contains("damaged") && err.to_string().contains("length mismatch"),
         "{err}"

@@ -1,8 +1,8 @@
 //! Spec fixtures: every good spec loads and builds; every bad spec fails with an error that names
 //! the file, the field and what is allowed (stated in the fixture's `# expect-…` header).
 
+use hydra::spec::HydraSpec;
 use micelle::spec::MicelleSpec;
-use spec::hydra::HydraSpec;
 use std::path::{Path, PathBuf};
 
 fn fixtures(kind: &str) -> Vec<PathBuf> {
@@ -43,7 +43,7 @@ fn good_specs_load_and_build() {
             continue;
         }
         let spec = HydraSpec::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-        model_build::hydra::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        hydra::build::build(&spec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }
 
@@ -58,7 +58,7 @@ fn failure(path: &Path) -> (String, Option<String>) {
     }
     match HydraSpec::load(path, &[]) {
         Err(e) => (e.to_string(), e.field().map(String::from)),
-        Ok(spec) => match model_build::hydra::build(&spec) {
+        Ok(spec) => match hydra::build::build(&spec) {
             Err(e) => (format!("{shown}: {e}"), e.field().map(String::from)),
             Ok(_) => (String::new(), Some("-".into())),
         },

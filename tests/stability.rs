@@ -9,24 +9,24 @@
 //! The blow-ups of the sweep happened within the first 3 su (the contraction's impact on the
 //! floor), so a 15 su run covers them.
 
-use spec::hydra::MAX_STABILITY_FRACTION;
-use trajectory::hydra::MemorySink;
+use hydra::spec::MAX_STABILITY_FRACTION;
+use hydra::trajectory::MemorySink;
 use workspace_tests::default_spec;
 
 /// The first 15 su of the default spec with `sets`: `Ok` if it did not blow up.
 fn short_run(sets: &[&str]) -> Result<(), String> {
     let spec = default_spec(sets);
-    let net = model_build::hydra::build(&spec).map_err(|e| format!("{sets:?}: {e}"))?;
+    let net = hydra::build::build(&spec).map_err(|e| format!("{sets:?}: {e}"))?;
     let steps = (15.0 / net.plan.time_step).ceil() as u64;
     run_for(&net, steps)
 }
 
-fn run_for(net: &network::hydra::Network, steps: u64) -> Result<(), String> {
+fn run_for(net: &hydra::network::Network, steps: u64) -> Result<(), String> {
     let options = runner::RunOptions {
         steps: Some(steps),
         ..Default::default()
     };
-    runner::hydra::run(net, &mut MemorySink::default(), &options, &mut |_, _| {})
+    hydra::run::run(net, &mut MemorySink::default(), &options, &mut |_, _| {})
         .map(|_| ())
         .map_err(|e| e.to_string())
 }
@@ -61,13 +61,13 @@ fn every_accepted_stability_fraction_is_stable_on_the_thesis_grid() {
 #[test]
 fn the_steps_that_blew_up_are_refused_naming_the_field_and_the_bound() {
     let path = workspace_tests::root().join("data/hydra/default.toml");
-    let err = spec::hydra::HydraSpec::load(&path, &["integrator.stability_fraction=0.7".into()])
+    let err = hydra::spec::HydraSpec::load(&path, &["integrator.stability_fraction=0.7".into()])
         .expect_err("0.7 is above the measured bound");
     assert_eq!(err.field(), Some("integrator.stability_fraction"));
     assert!(err.to_string().contains("(0, 0.25]"), "{err}");
 
     let spec = default_spec(&["integrator.time_step=0.02"]);
-    let err = model_build::hydra::build(&spec).expect_err("0.02 su is above the measured bound");
+    let err = hydra::build::build(&spec).expect_err("0.02 su is above the measured bound");
     assert_eq!(err.field(), Some("integrator.time_step"));
     let message = err.to_string();
     assert!(
@@ -113,7 +113,7 @@ fn drag_does_not_lower_the_linear_limit_of_the_scheme() {
             ForceIndices::Corrected,
         );
         let start = [[0.0; 3], [rest + 0.1, 0.0, 0.0]];
-        let mut sim = integrate::Simulation::new(
+        let mut sim = integrate::VerletSim::new(
             integrate::State::at_rest(start.to_vec()),
             integrator,
             ForceSet::new(forces),
@@ -143,10 +143,8 @@ const BEYOND_THE_SWEEP: [&[&str]; 7] = [
     &["elasticity.alpha=1", "elasticity.strain_split=\"uniform\""],
 ];
 
-fn checked(
-    sets: &[&str],
-) -> Result<model_build::hydra::trial::Checked, model_build::hydra::BuildError> {
-    model_build::hydra::trial::build_checked(&default_spec(sets), &mut runner::hydra::trial::trial)
+fn checked(sets: &[&str]) -> Result<hydra::build::trial::Checked, hydra::build::BuildError> {
+    hydra::build::trial::build_checked(&default_spec(sets), &mut hydra::run::trial::trial)
 }
 
 #[test]
@@ -154,8 +152,8 @@ fn the_trial_lowers_every_auto_step_that_blows_up_and_the_lowered_one_runs() {
     let mut failures = Vec::new();
     for sets in BEYOND_THE_SWEEP {
         // the class is real: the plain build's step blows up within the trial's 20 su
-        let plain = model_build::hydra::build(&default_spec(sets)).expect("builds");
-        let steps = model_build::hydra::trial::trial_steps(20.0, &plain);
+        let plain = hydra::build::build(&default_spec(sets)).expect("builds");
+        let steps = hydra::build::trial::trial_steps(20.0, &plain);
         if run_for(&plain, steps).is_ok() {
             failures.push(format!(
                 "{sets:?}: no longer blows up at 0.25 (update the list)"
@@ -192,11 +190,11 @@ fn an_explicit_step_is_refused_exactly_when_its_run_blows_up_in_the_trial() {
     // blows up there, and accepts the others
     let mut refused = 0;
     for sets in BEYOND_THE_SWEEP {
-        let auto = model_build::hydra::build(&default_spec(sets)).expect("builds");
+        let auto = hydra::build::build(&default_spec(sets)).expect("builds");
         let dt = format!("integrator.time_step={}", auto.plan.time_step * 0.999);
         let sets: Vec<&str> = sets.iter().copied().chain([dt.as_str()]).collect();
-        let plain = model_build::hydra::build(&default_spec(&sets)).expect("builds");
-        let blows = run_for(&plain, model_build::hydra::trial::trial_steps(20.0, &plain)).is_err();
+        let plain = hydra::build::build(&default_spec(&sets)).expect("builds");
+        let blows = run_for(&plain, hydra::build::trial::trial_steps(20.0, &plain)).is_err();
         match checked(&sets) {
             Err(err) => {
                 assert!(
@@ -224,10 +222,10 @@ fn the_trial_leaves_the_default_and_the_thesis_grid_untouched() {
     ] {
         let c = checked(sets).expect("passes");
         assert!(c.retries.is_empty(), "{sets:?}: {:?}", c.retries);
-        let plain = model_build::hydra::build(&default_spec(sets)).expect("builds");
+        let plain = hydra::build::build(&default_spec(sets)).expect("builds");
         assert_eq!(
-            network::hydra::file::to_bytes(&c.net),
-            network::hydra::file::to_bytes(&plain),
+            hydra::network::file::to_bytes(&c.net),
+            hydra::network::file::to_bytes(&plain),
             "{sets:?}"
         );
     }
@@ -244,7 +242,7 @@ fn the_trial_settings_are_range_checked() {
         ("integrator.trial_duration=-1", "integrator.trial_duration"),
         ("integrator.trial_retries=100", "integrator.trial_retries"),
     ] {
-        let err = spec::hydra::HydraSpec::load(&path, &[set.into()]).expect_err(set);
+        let err = hydra::spec::HydraSpec::load(&path, &[set.into()]).expect_err(set);
         assert_eq!(err.field(), Some(field), "{err}");
     }
 }

@@ -11,30 +11,30 @@ pub fn root() -> PathBuf {
 }
 
 /// The default Hydra spec with overrides.
-pub fn default_spec(sets: &[&str]) -> spec::hydra::HydraSpec {
+pub fn default_spec(sets: &[&str]) -> hydra::spec::HydraSpec {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    match spec::hydra::HydraSpec::load(&root().join("data/hydra/default.toml"), &sets) {
+    match hydra::spec::HydraSpec::load(&root().join("data/hydra/default.toml"), &sets) {
         Ok(s) => s,
         Err(e) => panic!("default spec with {sets:?}: {e}"),
     }
 }
 
 /// Builds the default network with overrides.
-pub fn default_network(sets: &[&str]) -> network::hydra::Network {
-    match model_build::hydra::build(&default_spec(sets)) {
+pub fn default_network(sets: &[&str]) -> hydra::network::Network {
+    match hydra::build::build(&default_spec(sets)) {
         Ok(n) => n,
         Err(e) => panic!("build with {sets:?}: {e}"),
     }
 }
 
 /// Runs `net` into an MCAP file at `path` with the standard Hydra header, finished.
-pub fn record_run(net: &network::hydra::Network, path: &std::path::Path) {
+pub fn record_run(net: &hydra::network::Network, path: &std::path::Path) {
     let mut recorder =
-        match record::writer::Recorder::create(path, &record::hydra::header(net, None)) {
+        match hydra::record::writer::Recorder::create(path, &hydra::record::header(net, None)) {
             Ok(r) => r,
             Err(e) => panic!("create {}: {e}", path.display()),
         };
-    let outcome = match runner::hydra::run(
+    let outcome = match hydra::run::run(
         net,
         &mut recorder,
         &runner::RunOptions::default(),
@@ -43,7 +43,7 @@ pub fn record_run(net: &network::hydra::Network, path: &std::path::Path) {
         Ok(o) => o,
         Err(e) => panic!("run: {e}"),
     };
-    let status = record::writer::RunStatus {
+    let status = hydra::record::writer::RunStatus {
         outcome: "completed".into(),
         steps: outcome.steps,
         message: String::new(),
@@ -54,9 +54,9 @@ pub fn record_run(net: &network::hydra::Network, path: &std::path::Path) {
 }
 
 /// Runs `net` with default options into memory.
-pub fn run_in_memory(net: &network::hydra::Network) -> trajectory::hydra::MemorySink {
-    let mut sink = trajectory::hydra::MemorySink::default();
-    if let Err(e) = runner::hydra::run(
+pub fn run_in_memory(net: &hydra::network::Network) -> hydra::trajectory::MemorySink {
+    let mut sink = hydra::trajectory::MemorySink::default();
+    if let Err(e) = hydra::run::run(
         net,
         &mut sink,
         &runner::RunOptions::default(),
@@ -269,7 +269,7 @@ pub fn micelle_system_v4(sys: &micelle::system::MicelleSystem) -> Vec<u8> {
 
 /// The postcard layout of `net` in network formats 2 and 3 (before the network carried its
 /// label), to write the files of older builds.
-pub fn legacy_network(net: &network::hydra::Network) -> Vec<u8> {
+pub fn legacy_network(net: &hydra::network::Network) -> Vec<u8> {
     let body = (
         (
             net.rings,

@@ -32,16 +32,7 @@ fn sources(sub: &str) -> Vec<PathBuf> {
 #[test]
 fn schemas_are_current() {
     let dir = workspace_tests::root().join("schemas");
-    let mut all = vec![
-        (
-            "hydra-spec.schema.json",
-            spec::schema::pretty::<spec::hydra::HydraSpec>(),
-        ),
-        (
-            analyze::hydra::result::SCHEMA_FILE,
-            analyze::hydra::result::schema_json(),
-        ),
-    ];
+    let mut all = hydra::schemas();
     all.extend(micelle::schemas());
     for (name, text) in all {
         let path = dir.join(name);
@@ -257,7 +248,7 @@ fn crate_boundaries_hold() {
 }
 
 /// The crates of the models, each whole in one crate on top of the generic stages.
-const MODEL_CRATES: [&str; 1] = ["micelle"];
+const MODEL_CRATES: [&str; 2] = ["hydra", "micelle"];
 /// The generic stages: they know no model.
 const STAGE_CRATES: [&str; 8] = [
     "spec",

@@ -10,7 +10,7 @@ fn custom_force_example_runs_and_the_current_moves_the_tip_sideways() {
             .output()
             .expect("run example");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let rec = record::hydra::read(&out).expect("recording");
+        let rec = hydra::record::read(&out).expect("recording");
         assert!(rec.finished);
         rec.observables.last().expect("observables").tip_y
     };

@@ -5,5 +5,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = record::hydra::read_bytes(data, "fuzz.mcap");
+    let _ = hydra::record::read_bytes(data, "fuzz.mcap");
 });

@@ -6,11 +6,11 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = network::hydra::file::from_bytes(data, "fuzz.net");
+    let _ = hydra::network::file::from_bytes(data, "fuzz.net");
     let sealed = network::frame::seal(
-        &network::hydra::file::MAGIC,
-        network::hydra::file::FORMAT_VERSION,
+        &hydra::network::file::MAGIC,
+        hydra::network::file::FORMAT_VERSION,
         data,
     );
-    let _ = network::hydra::file::from_bytes(&sealed, "fuzz.net");
+    let _ = hydra::network::file::from_bytes(&sealed, "fuzz.net");
 });

@@ -6,12 +6,12 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = spec::hydra::HydraSpec::from_toml(text, "fuzz.toml", &[]);
+        let _ = hydra::spec::HydraSpec::from_toml(text, "fuzz.toml", &[]);
         let mid = (0..=text.len() / 2)
             .rev()
             .find(|&i| text.is_char_boundary(i))
             .unwrap_or(0);
         let (head, tail) = text.split_at(mid);
-        let _ = spec::hydra::HydraSpec::from_toml(tail, "fuzz.toml", &[head.to_string()]);
+        let _ = hydra::spec::HydraSpec::from_toml(tail, "fuzz.toml", &[head.to_string()]);
     }
 });

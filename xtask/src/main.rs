@@ -79,16 +79,7 @@ pub fn root() -> PathBuf {
 fn write_schemas() -> Result<(), String> {
     let dir = root().join("schemas");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut all = vec![
-        (
-            "hydra-spec.schema.json",
-            spec::schema::pretty::<spec::hydra::HydraSpec>(),
-        ),
-        (
-            analyze::hydra::result::SCHEMA_FILE,
-            analyze::hydra::result::schema_json(),
-        ),
-    ];
+    let mut all = hydra::schemas();
     all.extend(micelle::schemas());
     for (name, text) in all {
         let path = dir.join(name);

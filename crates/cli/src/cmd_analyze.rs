@@ -177,9 +177,9 @@ fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
     let analysed = read_and_analyse(
         file,
         args.readable_prefix,
-        record::hydra::read,
+        hydra::record::read,
         |rec, source| {
-            analyze::hydra::run::analyze(rec, source)
+            hydra::analyze::run::analyze(rec, source)
                 .map_err(|e| format!("{e}{}", recorded_status(rec)))
         },
     );
@@ -192,8 +192,8 @@ fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
         }
     };
     let series = [
-        analyze::hydra::csv::observables(&rec.observables),
-        analyze::hydra::csv::bending(&result.bending.samples),
+        hydra::analyze::csv::observables(&rec.observables),
+        hydra::analyze::csv::bending(&result.bending.samples),
     ];
     if !args.json {
         print_summary(&result);
@@ -202,7 +202,7 @@ fn analyze(file: &Path, args: &AnalyzeArgs) -> Result<(), Failure> {
 }
 
 /// The human-readable headline numbers of a Hydra result.
-fn print_summary(r: &analyze::hydra::result::AnalysisResult) {
+fn print_summary(r: &hydra::analyze::result::AnalysisResult) {
     if !r.recording.finished {
         say(&format!(
             "note: the recording was not finished ({}); numbers cover what was recovered",

@@ -29,7 +29,7 @@ pub fn build(spec: &Path, out: &Path, sets: &[String], force: bool) -> Result<()
         return build_micelle(spec, out, sets);
     }
     let (_, net) = source::build_spec(spec, sets)?;
-    network::hydra::file::write(&net, out).map_err(|e| Failure::new(Exit::Io, e.to_string()))?;
+    hydra::network::file::write(&net, out).map_err(|e| Failure::new(Exit::Io, e.to_string()))?;
     let r = &net.report;
     say(&format!(
         "built {}: {} beads, {} springs, k0 = {:.6} su, alpha = {}, stored energy {:.3} su (shoulder {:.3}), dt = {:.5} su, {} steps, elastogravity M g L^2/B = {:.3}",

@@ -117,7 +117,7 @@ fn write_frames(
     let hydra_rec = if micelle {
         None
     } else {
-        Some(opened(record::hydra::read(file), file)?)
+        Some(opened(hydra::record::read(file), file)?)
     };
     let micelle_rec = if micelle {
         Some(opened(micelle::record::read(file), file)?)
@@ -125,7 +125,7 @@ fn write_frames(
         None
     };
     let (particles, unit) = if let Some(rec) = hydra_rec.as_ref().filter(|r| !r.states.is_empty()) {
-        let net = analyze::hydra::run::network_of(rec, &shown).map_err(|e| e.to_string())?;
+        let net = hydra::analyze::run::network_of(rec, &shown).map_err(|e| e.to_string())?;
         let (layout, labels) = hydra_layout(&net);
         let ms_per_su = net.units.time_s * 1e3;
         for (i, s) in rec.states.iter().enumerate() {
@@ -207,11 +207,11 @@ fn opened<F, O>(
 }
 
 /// Hydra: `C` body, `O` shoulder; columns region, ring, anchored.
-fn hydra_layout(net: &network::hydra::Network) -> (Layout, Vec<String>) {
+fn hydra_layout(net: &hydra::network::Network) -> (Layout, Vec<String>) {
     let n = net.bead_count();
     let region = |b| match net.region_of(b) {
-        network::hydra::Region::Shoulder => ("O", "shoulder"),
-        network::hydra::Region::Body => ("C", "body"),
+        hydra::network::Region::Shoulder => ("O", "shoulder"),
+        hydra::network::Region::Body => ("C", "body"),
     };
     let layout = Layout {
         properties: "species:S:1:pos:R:3:vel:R:3:region:S:1:ring:I:1:anchored:L:1",

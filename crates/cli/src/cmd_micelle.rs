@@ -241,7 +241,7 @@ pub fn run(start: Start, args: &RunArgs) -> Result<(), Failure> {
                 exit::of_run_error(&e, stop.terminated()),
                 format!(
                     "{e}; also: {f} (the unfinished trajectory is kept as {})",
-                    record::writer::Recorder::partial_path(out).display()
+                    record::file::McapFile::partial_path(out).display()
                 ),
             ));
         }

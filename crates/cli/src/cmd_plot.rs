@@ -117,7 +117,7 @@ fn panels(input: &Path, readable_prefix: bool) -> Result<Vec<Panel>, String> {
             return micelle_profiles(&result, &shown);
         }
     } else {
-        let rec = record::hydra::read(input).map_err(|e| e.to_string())?;
+        let rec = hydra::record::read(input).map_err(|e| e.to_string())?;
         refuse_damaged(&rec, input, Some(readable_prefix))?;
         if !rec.observables.is_empty() {
             return Ok(hydra_recording(&rec.observables));
@@ -138,13 +138,13 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
     let is_hydra = value.get("format_version").is_some() && value.get("contraction").is_some();
     let is_micelle = value.get("monomers").is_some() && value.get("profile").is_some();
     if is_hydra {
-        let result: analyze::hydra::result::AnalysisResult = serde_json::from_value(value)
+        let result: hydra::analyze::result::AnalysisResult = serde_json::from_value(value)
             .map_err(|e| format!("{shown}: not a Hydra analysis result: {e}"))?;
-        if result.format_version != analyze::hydra::result::RESULT_VERSION {
+        if result.format_version != hydra::analyze::result::RESULT_VERSION {
             return Err(format!(
                 "{shown}: format_version = {}: this build reads {}",
                 result.format_version,
-                analyze::hydra::result::RESULT_VERSION
+                hydra::analyze::result::RESULT_VERSION
             ));
         }
         Ok(hydra_result(&result))
@@ -168,8 +168,8 @@ fn result_panels(input: &Path) -> Result<Vec<Panel>, String> {
     }
 }
 
-fn hydra_recording(obs: &[trajectory::hydra::Observables]) -> Vec<Panel> {
-    let curve = |f: fn(&trajectory::hydra::Observables) -> f64| -> Vec<(f64, f64)> {
+fn hydra_recording(obs: &[hydra::trajectory::Observables]) -> Vec<Panel> {
+    let curve = |f: fn(&hydra::trajectory::Observables) -> f64| -> Vec<(f64, f64)> {
         obs.iter().map(|o| (o.time_ms, f(o))).collect()
     };
     vec![
@@ -203,7 +203,7 @@ fn vertical(name: String, x: f64, (y0, y1): (f64, f64)) -> Series {
     Series::new(name, vec![(x, y0), (x, y1)]).dashed()
 }
 
-fn hydra_result(r: &analyze::hydra::result::AnalysisResult) -> Vec<Panel> {
+fn hydra_result(r: &hydra::analyze::result::AnalysisResult) -> Vec<Panel> {
     let bending: Vec<(f64, f64)> = r
         .bending
         .samples

@@ -12,9 +12,9 @@ use crate::tee::{Columns, Keep, Tee};
 use crate::text_out::{self, TextOut};
 use crate::thermo::{self, Thermo, TimeUnit};
 use crate::{console, source, summary};
-use record::writer::{Recorder, RunStatus};
+use hydra::record::writer::{Recorder, RunStatus};
+use hydra::trajectory::Observables;
 use std::path::Path;
-use trajectory::hydra::Observables;
 
 /// The thermo columns of a Hydra run (step, rate and ETA are added by [`Thermo`]).
 const THERMO_COLUMNS: &[&str] = &[
@@ -84,7 +84,7 @@ struct Opened {
 fn open_outputs(
     input: &Path,
     args: &RunArgs,
-    header: impl FnOnce() -> record::writer::RunHeader,
+    header: impl FnOnce() -> hydra::record::writer::RunHeader,
 ) -> Result<Opened, String> {
     // `run` refused `-` for --out and --log, and --json with --csv -, before any work
     let checkpoint = match (args.checkpoint_every, args.out) {
@@ -116,7 +116,7 @@ fn open_outputs(
         }
     };
     if let Some(c) = &mut csv
-        && let Err(e) = c.write(analyze::hydra::csv::OBSERVABLES_HEADER)
+        && let Err(e) = c.write(hydra::analyze::csv::OBSERVABLES_HEADER)
     {
         let shown = c.shown();
         if let Some(c) = csv {
@@ -249,7 +249,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
             (net, text, None)
         }
         Source::Checkpoint(path) => {
-            let cp = record::checkpoint::read(path).map_err(|e| e.to_string())?;
+            let cp = hydra::record::checkpoint::read(path).map_err(|e| e.to_string())?;
             (cp.network.clone(), None, Some(cp))
         }
     };
@@ -288,7 +288,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
         None => thermo::default_every(until.saturating_sub(first)),
     };
     let opened = open_outputs(input, args, || {
-        let mut header = record::hydra::header(&net, spec_text.as_deref());
+        let mut header = hydra::record::header(&net, spec_text.as_deref());
         if let Some((map, _)) = &resumed {
             header
                 .metadata
@@ -312,7 +312,7 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
         opened.csv.map(|c| {
             (
                 c,
-                analyze::hydra::csv::observables_row as fn(&Observables) -> String,
+                hydra::analyze::csv::observables_row as fn(&Observables) -> String,
             )
         }),
         thermo,
@@ -321,13 +321,13 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     );
     let checkpoint_fn: Option<(
         u64,
-        std::sync::Arc<runner::CheckpointFn<runner::hydra::Checkpoint>>,
+        std::sync::Arc<runner::CheckpointFn<hydra::run::Checkpoint>>,
     )> = match (args.checkpoint_every, args.out) {
         (Some(every), Some(out)) => {
             let path = out.with_extension("ckpt");
-            let save: std::sync::Arc<runner::CheckpointFn<runner::hydra::Checkpoint>> =
-                std::sync::Arc::new(move |cp: &runner::hydra::Checkpoint| {
-                    record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
+            let save: std::sync::Arc<runner::CheckpointFn<hydra::run::Checkpoint>> =
+                std::sync::Arc::new(move |cp: &hydra::run::Checkpoint| {
+                    hydra::record::checkpoint::write(cp, &path).map_err(|e| Box::new(e) as _)
                 });
             Some((every, save))
         }
@@ -342,8 +342,8 @@ fn run(source: Source, args: &RunArgs) -> Result<(), Failure> {
     let bar = tee.thermo.bar();
     let mut progress = |k: u64, _total: u64| bar.set_position(k);
     let outcome = match &checkpoint {
-        Some(cp) => runner::hydra::resume(cp, &mut tee, &options, &mut progress),
-        None => runner::hydra::run(&net, &mut tee, &options, &mut progress),
+        Some(cp) => hydra::run::resume(cp, &mut tee, &options, &mut progress),
+        None => hydra::run::run(&net, &mut tee, &options, &mut progress),
     };
     let elapsed = started.elapsed().as_secs_f64();
     let mut ending = match &outcome {

@@ -120,9 +120,13 @@ impl Input {
         }
         file.read_to_end(&mut bytes).map_err(cannot)?;
         let binary = [
-            (network::hydra::file::MAGIC, Stage::Built, Model::Hydra),
+            (hydra::network::file::MAGIC, Stage::Built, Model::Hydra),
             (micelle::system::MAGIC, Stage::Built, Model::Micelle),
-            (record::checkpoint::MAGIC, Stage::Checkpoint, Model::Hydra),
+            (
+                hydra::record::checkpoint::MAGIC,
+                Stage::Checkpoint,
+                Model::Hydra,
+            ),
             (
                 micelle::record::checkpoint::MAGIC,
                 Stage::Checkpoint,

@@ -69,7 +69,7 @@ pub fn check_threads(threads: Option<usize>) -> Result<(), String> {
 /// Checks `--steps` against the step limit and says what a Hydra run from step `from` is
 /// expected to need (wall time, memory), to be printed before its first step.
 pub fn start_hydra(
-    net: &network::hydra::Network,
+    net: &hydra::network::Network,
     steps: Option<u64>,
     from: u64,
 ) -> Result<String, String> {
@@ -77,7 +77,8 @@ pub fn start_hydra(
     let relax = if from == 0 { net.plan.relax_steps } else { 0 };
     let steps = steps.unwrap_or(net.plan.steps).saturating_sub(from) + relax;
     let beads = net.bead_count() as f64;
-    let seconds = spec::estimate::wall_time(steps as f64, beads, budget::HYDRA_BEAD_STEPS_PER_S);
+    let seconds =
+        spec::estimate::wall_time(steps as f64, beads, hydra::estimate::HYDRA_BEAD_STEPS_PER_S);
     // the sizes counted on the network (no spec is read after the build)
     let p = &net.plan;
     let samples = p
@@ -89,7 +90,7 @@ pub fn start_hydra(
     let memory = format!(
         ", memory ~{}",
         budget::bytes(
-            spec::estimate::hydra_memory_of(
+            hydra::estimate::hydra_memory_of(
                 net.bead_count() as f64,
                 net.springs.len() as f64,
                 samples as f64
@@ -101,7 +102,7 @@ pub fn start_hydra(
         "estimate: {steps} steps of {} beads{memory}, wall time ~{} (at {:.1e} bead-steps/s, measured on the default run)",
         net.bead_count(),
         budget::duration(seconds),
-        budget::HYDRA_BEAD_STEPS_PER_S
+        hydra::estimate::HYDRA_BEAD_STEPS_PER_S
     ))
 }
 

@@ -25,7 +25,7 @@ impl Output {
         Self {
             path: path.to_path_buf(),
             role: role.to_string(),
-            partial: Some(record::writer::Recorder::partial_path(path)),
+            partial: Some(record::file::McapFile::partial_path(path)),
         }
     }
 }

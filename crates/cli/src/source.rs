@@ -1,8 +1,8 @@
 //! Loading what a Hydra command is given: a spec (TOML) or a built network file (which model a
 //! file is, `kind.rs` says).
 
-use network::hydra::Network;
-use spec::hydra::HydraSpec;
+use hydra::network::Network;
+use hydra::spec::HydraSpec;
 use std::path::Path;
 
 /// Refuses `--set` for a built file (`what`: "network", "micelle system"): overrides apply
@@ -22,7 +22,7 @@ pub fn load_spec(path: &Path, sets: &[String]) -> Result<HydraSpec, String> {
     HydraSpec::load(path, sets).map_err(|e| e.to_string())
 }
 
-/// Whether a built network's step is checked by the trial of `model_build::hydra::trial`.
+/// Whether a built network's step is checked by the trial of `hydra::build::trial`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Trial {
     /// Check it (the default of every verb).
@@ -38,7 +38,7 @@ impl Trial {
     }
 }
 
-/// Builds the network of a spec, its step checked by the trial of `model_build::hydra::trial`; an auto
+/// Builds the network of a spec, its step checked by the trial of `hydra::build::trial`; an auto
 /// step the trial lowered is said on stderr.
 pub fn build_spec(path: &Path, sets: &[String]) -> Result<(HydraSpec, Network), String> {
     build_spec_with(path, sets, Trial::Check)
@@ -53,7 +53,7 @@ fn build_spec_with(
     if trial == Trial::Skip {
         spec.integrator.trial_duration = 0.0;
     }
-    let checked = model_build::hydra::trial::build_checked(&spec, &mut runner::hydra::trial::trial)
+    let checked = hydra::build::trial::build_checked(&spec, &mut hydra::run::trial::trial)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     for r in &checked.retries {
         eprintln!(
@@ -72,13 +72,13 @@ fn build_spec_with(
 /// Checks a built network's step by the same trial (a network file does not carry its spec's
 /// `trial_duration`: the default is used).
 fn trial_network(net: &Network, path: &Path) -> Result<(), String> {
-    let steps = model_build::hydra::trial::trial_steps(spec::hydra::DEFAULT_TRIAL_DURATION, net);
-    runner::hydra::trial::trial(net, steps).map_err(|failure| {
+    let steps = hydra::build::trial::trial_steps(hydra::spec::DEFAULT_TRIAL_DURATION, net);
+    hydra::run::trial::trial(net, steps).map_err(|failure| {
         format!(
             "{}: the network's time step {} su blows up in the trial of its first {} su: {failure}; rebuild it from its spec with a smaller integrator.stability_fraction or time_step = 0 (auto)",
             path.display(),
             net.plan.time_step,
-            spec::hydra::DEFAULT_TRIAL_DURATION
+            hydra::spec::DEFAULT_TRIAL_DURATION
         )
     })
 }
@@ -90,9 +90,9 @@ pub fn network_from(
     trial: Trial,
 ) -> Result<(Network, Option<String>), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    if network::hydra::file::looks_like_network(&bytes) {
+    if hydra::network::file::looks_like_network(&bytes) {
         refuse_sets(path, sets, "network")?;
-        let net = network::hydra::file::from_bytes(&bytes, &path.display().to_string())
+        let net = hydra::network::file::from_bytes(&bytes, &path.display().to_string())
             .map_err(|e| e.to_string())?;
         if trial == Trial::Check {
             trial_network(&net, path)?;

@@ -19,7 +19,7 @@ pub struct Staged {
 impl Staged {
     /// Creates `PATH.part`, failing if it exists (another run may be writing it).
     pub fn create(path: &Path) -> Result<Self, String> {
-        let partial = record::writer::Recorder::partial_path(path);
+        let partial = record::file::McapFile::partial_path(path);
         let file = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -101,7 +101,7 @@ impl Staged {
 /// step: creates its temporary name exclusively, then removes it (the checkpoint itself is
 /// written atomically each time by `record::checkpoint`).
 pub fn probe(path: &Path) -> Result<(), String> {
-    let partial = record::writer::Recorder::partial_path(path);
+    let partial = record::file::McapFile::partial_path(path);
     std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)

@@ -3,9 +3,9 @@
 
 use crate::console::{self, Verbosity};
 use crate::ending::Ending;
-use network::hydra::Network;
+use hydra::network::Network;
+use hydra::trajectory::Observables;
 use std::path::Path;
-use trajectory::hydra::Observables;
 
 /// What a finished Hydra run leaves for its summary.
 pub struct Run<'a> {
@@ -93,7 +93,7 @@ pub fn print(run: &Run) {
             s.potential_shoulder
         ));
     }
-    let geometry = analyze::hydra::geometry::check(net, run.final_x);
+    let geometry = hydra::analyze::geometry::check(net, run.final_x);
     console::say(&format!(
         "final shape: {} (inverted rings {:?}, flipped axial springs {}, kinks {:?}, largest bend {:.1} deg)",
         if geometry.is_clean() {
@@ -106,7 +106,7 @@ pub fn print(run: &Run) {
         geometry.kinks,
         geometry.max_bend_deg
     ));
-    let v = analyze::hydra::stand::verdict(net, series);
+    let v = hydra::analyze::stand::verdict(net, series);
     let answer = if run.ending.complete() {
         if v.stands { "yes" } else { "no" }.to_string()
     } else {
@@ -134,8 +134,8 @@ pub fn print(run: &Run) {
 
 /// Prints the summary as one JSON object on stdout (whatever the verbosity: it was asked for).
 pub fn json(run: &Run) -> Result<(), String> {
-    let geometry = analyze::hydra::geometry::check(run.net, run.final_x);
-    let v = analyze::hydra::stand::verdict(run.net, run.series);
+    let geometry = hydra::analyze::geometry::check(run.net, run.final_x);
+    let v = hydra::analyze::stand::verdict(run.net, run.series);
     let last = run.series.last();
     let value = serde_json::json!({
         "format_version": 1,

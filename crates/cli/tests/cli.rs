@@ -35,7 +35,7 @@ fn inspect(path: &Path) -> String {
 
 /// Starts the default run writing to `out`, and waits until its `.part` file holds `bytes`.
 fn start_default_run(out: &Path, bytes: u64) -> std::process::Child {
-    let partial = record::writer::Recorder::partial_path(out);
+    let partial = record::file::McapFile::partial_path(out);
     let mut child = Command::new(exe())
         .args(["run", "--quiet", "--out"])
         .arg(out)
@@ -63,7 +63,7 @@ fn start_default_run(out: &Path, bytes: u64) -> std::process::Child {
 fn sigkill_leaves_every_finished_chunk_readable() {
     let dir = tmp("kill");
     let out = dir.join("run.mcap");
-    let partial = record::writer::Recorder::partial_path(&out);
+    let partial = record::file::McapFile::partial_path(&out);
     let mut child = start_default_run(&out, 1_500_000);
     // kill without warning once a few chunks are on disk
     child.kill().expect("SIGKILL");
@@ -75,7 +75,7 @@ fn sigkill_leaves_every_finished_chunk_readable() {
     let summary = inspect(&partial);
     assert!(summary.contains("state: recovered"), "{summary}");
     assert!(summary.contains("status: none recorded"), "{summary}");
-    let rec = record::hydra::read(&partial).expect("reader recovers");
+    let rec = hydra::record::read(&partial).expect("reader recovers");
     assert!(!rec.finished && !rec.states.is_empty() && !rec.observables.is_empty());
     // what was recovered is a prefix of the run: states in order, from step 0
     assert_eq!(rec.states[0].step, 0);

@@ -116,7 +116,7 @@ fn thermo_lines_and_the_log_leave_the_trajectory_bit_identical() {
                 .is_some_and(|w| w.parse::<u64>().is_ok())
         })
         .count();
-    let rec = record::hydra::read(&dir.join("watched.mcap")).expect("read");
+    let rec = hydra::record::read(&dir.join("watched.mcap")).expect("read");
     assert!(
         rows > 20 && rows <= rec.observables.len(),
         "{rows} thermo lines for {} samples",
@@ -343,7 +343,7 @@ fn a_hydra_resume_reports_the_steps_it_ran_and_records_its_checkpoint() {
     assert_eq!(summary["first_step"], 2000);
     assert_eq!(summary["steps_run"], 1000);
     assert_eq!(summary["outcome"], "truncated");
-    let rec = record::hydra::read(&dir.join("b.mcap")).expect("b.mcap");
+    let rec = hydra::record::read(&dir.join("b.mcap")).expect("b.mcap");
     let from = &rec.metadata["resumed_from"];
     assert_eq!(from["from_step"], "2000");
     assert_eq!(from["checkpoint"], "a.ckpt");
@@ -354,7 +354,7 @@ fn a_hydra_resume_reports_the_steps_it_ran_and_records_its_checkpoint() {
         &["run", &spec, "--steps", "3000", "-q", "-o", "c.mcap"],
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let whole = record::hydra::read(&dir.join("c.mcap")).expect("c.mcap");
+    let whole = hydra::record::read(&dir.join("c.mcap")).expect("c.mcap");
     assert_eq!(whole.states.last(), rec.states.last());
     assert_eq!(whole.states.last().map(|s| s.step), Some(3000));
     let _ = std::fs::remove_dir_all(&dir);

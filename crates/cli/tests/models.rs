@@ -468,16 +468,16 @@ fn outputs_of_earlier_builds_still_read() {
     let dir = tmp("old");
     hydra_run(&dir);
     // a Hydra recording of the first builds had no run.kind: analysed as Hydra
-    let net = network::hydra::file::read(&dir.join("h.net")).expect("network");
-    let rec = record::hydra::read(&dir.join("h.mcap")).expect("recording");
-    let mut header = record::hydra::header(&net, None);
+    let net = hydra::network::file::read(&dir.join("h.net")).expect("network");
+    let rec = hydra::record::read(&dir.join("h.mcap")).expect("recording");
+    let mut header = hydra::record::header(&net, None);
     for (name, map) in &mut header.metadata {
         if name == "run" {
             assert!(map.remove("kind").is_some());
         }
     }
     let old = dir.join("old.mcap");
-    let mut writer = record::writer::Recorder::create(&old, &header).expect("create");
+    let mut writer = hydra::record::writer::Recorder::create(&old, &header).expect("create");
     use trajectory::Sink;
     for o in &rec.observables {
         writer.observables(o).expect("observables");
@@ -487,7 +487,7 @@ fn outputs_of_earlier_builds_still_read() {
     }
     let status = rec.status().expect("status");
     writer
-        .finish(&record::writer::RunStatus {
+        .finish(&hydra::record::writer::RunStatus {
             outcome: status["outcome"].clone(),
             steps: status["steps"].parse().expect("steps"),
             message: status["message"].clone(),

@@ -51,7 +51,7 @@ fn refused(o: &Output, needles: &[&str]) {
 }
 
 fn part(p: &Path) -> PathBuf {
-    record::writer::Recorder::partial_path(p)
+    record::file::McapFile::partial_path(p)
 }
 
 /// A short finished run (and its checkpoint) to feed to `analyze` and `resume`.
@@ -308,7 +308,7 @@ fn two_runs_on_one_out_never_share_a_file() {
         "{}",
         stderr(&won)
     );
-    let rec = record::hydra::read(&out).expect("the winner's file reads");
+    let rec = hydra::record::read(&out).expect("the winner's file reads");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()
@@ -352,7 +352,7 @@ fn a_full_disk_is_reported_with_its_os_cause_and_the_part_stays_recoverable() {
         !out.exists(),
         "a failed run must not appear under the final name"
     );
-    let rec = record::hydra::read(&part(&out)).expect("the .part reads");
+    let rec = hydra::record::read(&part(&out)).expect("the .part reads");
     assert!(!rec.finished);
     assert!(rec.metadata.contains_key("run") && !rec.states.is_empty());
     assert_eq!(rec.states[0].step, 0);
@@ -403,11 +403,11 @@ fn status_line(csv: &Path) -> String {
 fn the_csv_holds_everything_up_to_a_blow_up_with_its_status() {
     let dir = tmp("csv-blow-up");
     // a network whose time step is far beyond the stiffest spring's stability limit
-    let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
-    let mut net = model_build::hydra::build(&spec).expect("build");
+    let spec = hydra::spec::HydraSpec::load(&default_spec(), &[]).expect("spec");
+    let mut net = hydra::build::build(&spec).expect("build");
     net.plan.time_step *= 40.0;
     let file = dir.join("unstable.net");
-    network::hydra::file::write(&net, &file).expect("write network");
+    hydra::network::file::write(&net, &file).expect("write network");
     let (out, csv) = (dir.join("b.mcap"), dir.join("b.csv"));
     // without --no-trial the step check refuses it up front, naming the trial
     let checked = somersault(&[&"run", &file, &"--quiet", &"--out", &out, &"--csv", &csv]);
@@ -566,7 +566,7 @@ fn overflowing_run_is_a_readable_blow_up(dir: &Path, input: &Path, sets: &[&str]
     // every bead is finite: the message blames the observable, not a bead
     assert!(!stderr(&o).contains(", bead "), "{}", stderr(&o));
     assert_eq!(o.status.code(), Some(4), "a blow-up exits 4");
-    let rec = record::hydra::read(&out).expect("our reader reads what we wrote");
+    let rec = hydra::record::read(&out).expect("our reader reads what we wrote");
     assert!(rec.finished && rec.damage.is_none());
     assert_eq!(
         rec.status()
@@ -610,13 +610,13 @@ fn an_observable_that_overflows_stops_the_run_as_a_blow_up_and_the_file_reads() 
     refused(&o, &["units.sim_stiffness"]);
     assert!(!dir.join("refused.mcap").exists() && !part(&dir.join("refused.mcap")).exists());
     // through a network file, which no spec range check sees: every spring 1e200 times stiffer
-    let spec = spec::hydra::HydraSpec::load(&default_spec(), &[]).expect("spec");
-    let mut net = model_build::hydra::build(&spec).expect("build");
+    let spec = hydra::spec::HydraSpec::load(&default_spec(), &[]).expect("spec");
+    let mut net = hydra::build::build(&spec).expect("build");
     for s in &mut net.springs {
         s.stiffness *= 1e200;
     }
     let file = dir.join("stiff.net");
-    network::hydra::file::write(&net, &file).expect("write network");
+    hydra::network::file::write(&net, &file).expect("write network");
     overflowing_run_is_a_readable_blow_up(&dir, &file, &[]);
     let _ = std::fs::remove_dir_all(&dir);
 }

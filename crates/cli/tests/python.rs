@@ -132,7 +132,7 @@ fn a_hydra_run_loads_in_python_and_ase_as_the_rust_reader_reads_it() {
     // `-o -` writes the same text to standard output, and the summary to stderr
     let piped = somersault(&[&"export", &"xyz", &run, &"-o", &"-"]);
     assert_eq!(piped.stdout, std::fs::read(&xyz).expect("xyz"));
-    let rec = record::hydra::read(&run).expect("read");
+    let rec = hydra::record::read(&run).expect("read");
     assert!(rec.states.len() > 5, "{} states", rec.states.len());
     let r = python_report(&run, &xyz);
     let last = rec.states.last().expect("a state");
@@ -220,6 +220,6 @@ fn export_xyz_refuses_a_damaged_recording_and_writes_nothing() {
         "{err}"
     );
     assert!(!xyz.exists());
-    assert!(!record::writer::Recorder::partial_path(&xyz).exists());
+    assert!(!record::file::McapFile::partial_path(&xyz).exists());
     std::fs::remove_dir_all(&dir).ok();
 }

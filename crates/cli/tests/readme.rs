@@ -127,7 +127,7 @@ fn the_using_it_block_of_the_readme_runs_as_written() {
         log.contains("Step") && log.contains("# status: truncated after 1000 steps"),
         "{log}"
     );
-    let rest = record::hydra::read(&dir.join("rest.mcap")).expect("rest.mcap");
+    let rest = hydra::record::read(&dir.join("rest.mcap")).expect("rest.mcap");
     let status = rest.status().expect("status");
     assert_eq!(status.get("outcome").map(String::as_str), Some("truncated"));
     assert!(

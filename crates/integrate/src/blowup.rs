@@ -29,7 +29,7 @@ fn at_bead(bead: Option<usize>) -> String {
 }
 
 /// The bounds test of one bead: |x|² (summed x, y, z) at most `b2` and not NaN, every
-/// velocity component finite. Shared by [`crate::Simulation::check_bounds`] and the check inside a
+/// velocity component finite. Shared by [`crate::VerletSim::check_bounds`] and the check inside a
 /// column run ([`crate::verlet::BoundsCheck`]), which must agree bead for bead.
 pub(crate) fn within_bound(x: Vec3, v: Vec3, b2: f64) -> bool {
     let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];

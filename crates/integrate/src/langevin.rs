@@ -15,10 +15,10 @@
 //! 6. B: v += ½Δt F/m;
 //! 7. the layer thermostat, every `every` steps;
 //! 8. step and time advance; every [`crate::FINITE_CHECK_EVERY`] steps positions and velocities
-//!    are checked (non-finite, or a speed beyond [`MicelleSim::speed_bound`]).
+//!    are checked (non-finite, or a speed beyond [`LangevinSim::speed_bound`]).
 //!
 //! Steps 1, 5 (list check, gather, the two slab phases, scatter) and 6 are parallel regions on
-//! rayon; [`MicelleSim::advance`] runs a stretch of steps with the workers kept awake between
+//! rayon; [`LangevinSim::advance`] runs a stretch of steps with the workers kept awake between
 //! them ([`crate::awake`]).
 //!
 //! Frozen wall particles keep their velocity (zero at the bottom, the wall speed along x at
@@ -50,7 +50,7 @@ const CHUNK: usize = 512;
 
 /// Positions, velocities and zones of all particles.
 #[derive(Debug, Clone, PartialEq)]
-pub struct MicelleState {
+pub struct LangevinState {
     /// Positions.
     pub x: Vec<Vec3>,
     /// Velocities.
@@ -88,9 +88,9 @@ pub struct LangevinParams {
 }
 
 /// A micelle simulation: state, pair forces, box, walls and thermostat.
-pub struct MicelleSim {
+pub struct LangevinSim {
     /// The state.
-    pub state: MicelleState,
+    pub state: LangevinState,
     /// Pair forces (with the neighbour list).
     pub forces: PairForces,
     /// The box.
@@ -119,7 +119,7 @@ pub struct MicelleSim {
     layer_flow: Vec<Vec3>,
 }
 
-impl MicelleSim {
+impl LangevinSim {
     /// Assembles a simulation and evaluates the forces of the initial state.
     ///
     /// `list_reference`: the positions the neighbour list of a checkpointed run was last built
@@ -127,7 +127,7 @@ impl MicelleSim {
     /// (and folds positions back into the box at the same steps). `None` for a fresh start:
     /// positions are folded into the box and the list is built from them.
     pub fn new(
-        state: MicelleState,
+        state: LangevinState,
         forces: PairForces,
         bx: SimBox,
         params: LangevinParams,
@@ -355,7 +355,7 @@ impl MicelleSim {
         Ok(())
     }
 
-    /// Advances `n` steps ([`MicelleSim::step`] each), stopping at the first blow-up, with the
+    /// Advances `n` steps ([`LangevinSim::step`] each), stopping at the first blow-up, with the
     /// pool's other workers kept awake between the steps' parallel regions
     /// ([`crate::awake::awake`]): the same bits as `n` calls of `step`, sooner on several
     /// threads. Use it for stretches between observations.

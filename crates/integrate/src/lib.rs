@@ -1,8 +1,8 @@
 //! Forces and integrators: the physics engine, with no file I/O.
 //!
-//! Two engines: a [`Simulation`] (`simulation.rs`: a [`State`] plus damped velocity Verlet,
+//! Two engines: a [`VerletSim`] (`simulation.rs`: a [`State`] plus damped velocity Verlet,
 //! [`verlet::DampedVerlet`], plus a [`force::ForceSet`] of conservative forces; the per-step
-//! order is in its module doc) moves a bead network; [`langevin::MicelleSim`] (BAOAB with
+//! order is in its module doc) moves a bead network; [`langevin::LangevinSim`] (BAOAB with
 //! frozen walls, pair forces from [`pair`], the layer thermostat of [`layers`]) moves
 //! particles with two-body potentials. Both stop a run that goes wrong with a [`BlowUp`]
 //! (`blowup.rs`).
@@ -29,7 +29,7 @@ pub mod stress;
 pub mod verlet;
 
 pub use blowup::{BlowUp, FINITE_CHECK_EVERY};
-pub use simulation::{Simulation, State};
+pub use simulation::{State, VerletSim};
 
 /// A 3-vector.
 pub type Vec3 = [f64; 3];

@@ -1,6 +1,6 @@
 //! The damped velocity Verlet simulation of a bead network (Hydra's engine).
 //!
-//! A [`Simulation`] is a [`State`] plus an integrator ([`verlet::DampedVerlet`]) plus a
+//! A [`VerletSim`] is a [`State`] plus an integrator ([`verlet::DampedVerlet`]) plus a
 //! [`crate::force::ForceSet`] of conservative forces. Velocity-dependent drag belongs to the
 //! integrator, because eq. 2.17 treats it semi-implicitly.
 //!
@@ -55,7 +55,7 @@ impl State {
 }
 
 /// A state, an integrator and forces.
-pub struct Simulation {
+pub struct VerletSim {
     /// The current state.
     pub state: State,
     /// The integrator.
@@ -66,7 +66,7 @@ pub struct Simulation {
     pub bound: f64,
 }
 
-impl Simulation {
+impl VerletSim {
     /// Assembles a simulation and evaluates the forces of the initial state.
     pub fn new(
         state: State,

@@ -37,7 +37,7 @@ pub enum ColumnRun {
     Unavailable,
 }
 
-/// The check of [`crate::Simulation::check_bounds`] made inside a column run, so that a long
+/// The check of [`crate::VerletSim::check_bounds`] made inside a column run, so that a long
 /// run need not leave its coordinate arrays for it: every bead within `radius` of the origin
 /// with finite velocities (the same test, `blowup::within_bound`), at the steps
 /// `origin + k · every` (k ≥ 1).
@@ -310,7 +310,7 @@ impl DampedVerlet {
 
     /// Steps to `target` as [`DampedVerlet::steps`] does, with the positions checked for
     /// finiteness at the multiples of `check_every` (the checks of
-    /// [`crate::Simulation::advance_to`], stopping there with [`ColumnRun::NotFinite`]) and the
+    /// [`crate::VerletSim::advance_to`], stopping there with [`ColumnRun::NotFinite`]) and the
     /// bounds at the steps of `bounds` if given (stopping with [`ColumnRun::OutOfBounds`]),
     /// but on coordinate arrays: the state and
     /// forces are copied into columns once, every force works on them

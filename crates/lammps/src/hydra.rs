@@ -9,7 +9,7 @@
 //! consistent, so the trajectories agree to O(Δt). The optional relaxation before the release
 //! (`pose.relax_steps`) is not exported.
 
-use network::hydra::Network;
+use hydra::network::Network;
 use std::fmt::Write;
 
 /// Why a network cannot be written for LAMMPS as it is.

@@ -23,7 +23,7 @@ use crate::system::MicelleSystem;
 use crate::trajectory::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
 use instance::drive;
 use integrate::langevin::{
-    FrictionReference, LangevinParams, MicelleSim, MicelleState, Walls, zone,
+    FrictionReference, LangevinParams, LangevinSim, LangevinState, Walls, zone,
 };
 use integrate::layers::{LayerMoments, LayerThermostat, Layers, ThermostatMode};
 use integrate::noise::NoiseSource;
@@ -44,7 +44,7 @@ pub type MicelleRunOptions = RunOptions<MicelleCheckpoint>;
 #[derive(Debug, Clone)]
 pub struct MicelleOutcome {
     /// The final state.
-    pub state: MicelleState,
+    pub state: LangevinState,
     /// Neighbour-list builds.
     pub list_builds: u64,
 }
@@ -102,9 +102,9 @@ pub fn layers(sys: &MicelleSystem) -> Layers {
 /// `list` is the neighbour-list reference and build count of a checkpoint.
 pub fn assemble(
     sys: &MicelleSystem,
-    state: MicelleState,
+    state: LangevinState,
     list: Option<(&[[f64; 3]], u64)>,
-) -> MicelleSim {
+) -> LangevinSim {
     let bx = SimBox {
         lengths: sys.box_lengths,
         periodic: [true; 3],
@@ -122,7 +122,7 @@ pub fn assemble(
     if shearing {
         bx.periodic[2] = false;
     }
-    let mut sim = MicelleSim::new(
+    let mut sim = LangevinSim::new(
         state,
         pair_forces(sys),
         bx,
@@ -146,7 +146,7 @@ pub fn assemble(
 
 /// Ends the capped warm-up that [`assemble`] starts a fresh run with: full forces and the
 /// run's friction from here on.
-pub fn end_warmup(sim: &mut MicelleSim, sys: &MicelleSystem) {
+pub fn end_warmup(sim: &mut LangevinSim, sys: &MicelleSystem) {
     sim.force_cap = None;
     sim.params.friction = sys.plan.friction;
     sim.refresh();
@@ -154,13 +154,13 @@ pub fn end_warmup(sim: &mut MicelleSim, sys: &MicelleSystem) {
 
 /// Starts the shear on a simulation at the end of its equilibration, as a run does at that
 /// step: walls (freezing the monomers inside them), layers, thermostat, friction reference.
-pub fn start_shear(sim: &mut MicelleSim, sys: &MicelleSystem) {
+pub fn start_shear(sim: &mut LangevinSim, sys: &MicelleSystem) {
     configure_shear(sim, sys, true);
 }
 
 /// Switches a simulation to the shear configuration; `freeze` freezes the monomers now inside
 /// the walls (at the start of the shear; a resumed run has its zones already).
-fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, freeze: bool) {
+fn configure_shear(sim: &mut LangevinSim, sys: &MicelleSystem, freeze: bool) {
     let c = cadence(sys);
     let walls = Walls {
         thickness: sys.plan.wall_thickness,
@@ -183,8 +183,8 @@ fn configure_shear(sim: &mut MicelleSim, sys: &MicelleSystem, freeze: bool) {
 
 /// The state a run of `sys` starts from: the built positions and velocities, every monomer
 /// free, step 0.
-pub fn initial_state(sys: &MicelleSystem) -> MicelleState {
-    MicelleState {
+pub fn initial_state(sys: &MicelleSystem) -> LangevinState {
+    LangevinState {
         x: sys.x.clone(),
         v: sys.v.clone(),
         zone: vec![zone::FREE; sys.x.len()],
@@ -216,7 +216,7 @@ pub fn resume<S: Sink<MicelleFrame, MicelleObservables>>(
     drive(&cp.system, run, Start::After, sink, options, progress)
 }
 
-fn frame(sim: &MicelleSim) -> MicelleFrame {
+fn frame(sim: &LangevinSim) -> MicelleFrame {
     MicelleFrame {
         step: sim.state.step,
         time: sim.state.time,
@@ -228,7 +228,7 @@ fn frame(sim: &MicelleSim) -> MicelleFrame {
 
 /// Adds one profile sample (free monomers per layer) to the block.
 fn sample_profile(
-    sim: &MicelleSim,
+    sim: &LangevinSim,
     sys: &MicelleSystem,
     l: &Layers,
     moments: &mut LayerMoments,
@@ -253,7 +253,7 @@ fn sample_profile(
 
 /// Adds one stress sample (the pressure tensor per layer, and its kinetic part) to the block.
 fn sample_stress(
-    sim: &mut MicelleSim,
+    sim: &mut LangevinSim,
     l: &Layers,
     stress: &mut LayerStress,
     block: &mut ProfileBlock,
@@ -275,7 +275,7 @@ fn sample_stress(
 }
 
 fn observe(
-    sim: &mut MicelleSim,
+    sim: &mut LangevinSim,
     sys: &MicelleSystem,
     c: &Cadence,
     l: &Layers,
@@ -387,7 +387,7 @@ struct Structure {
 
 /// Bond length and alignment (whole box, and per layer under shear), the branched fraction
 /// per layer (under shear), and the bond-angle correlation along the linear chains.
-fn structure(sim: &MicelleSim, l: &Layers, bonds: &[(u32, u32)], shearing: bool) -> Structure {
+fn structure(sim: &LangevinSim, l: &Layers, bonds: &[(u32, u32)], shearing: bool) -> Structure {
     use crate::{orientation, persistence};
     let grid = orientation::LayerGrid {
         z0: l.z0,

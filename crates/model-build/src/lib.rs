@@ -1,12 +1,8 @@
-//! Spec → built system, one module per model: [`hydra`] (a [`network::hydra::Network`] from a
-//! [`spec::hydra::HydraSpec`]: topology, pose, equal-energy normalisation, environment, the
-//! step trial; the micelles build in `micelle::build`), and the [`CODE_VERSION`] every built
-//! file and run records.
+//! The build stage, spec → built system: what every model's build shares, the
+//! [`CODE_VERSION`] every built file and run records. Each model builds in its own crate
+//! (`hydra::build`: a bead network from a Hydra spec; `micelle::build`: a micelle system).
 //!
-//! Architecture invariant: model-build produces data. It does not integrate (the optional
-//! pre-release relaxation is done by the runner) and does no file I/O.
-
-pub mod hydra;
+//! Architecture invariant: model-build knows no model, produces data and does no file I/O.
 
 /// The code version recorded in built networks and runs.
 pub const CODE_VERSION: &str = concat!(

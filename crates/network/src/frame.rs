@@ -1,4 +1,4 @@
-//! Framed postcard files, shared by network files, checkpoints and the micelle system: a
+//! Framed postcard files, shared by every model's built-system files and checkpoints: a
 //! 24-byte header, then the postcard payload.
 //!
 //! | bytes  | field                                   |

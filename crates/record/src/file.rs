@@ -1,6 +1,6 @@
 //! One MCAP file being written: created as `PATH.part` with its metadata and attachments,
 //! messages appended to channels, then finished with a `status` record and renamed to `PATH`.
-//! Shared by the Hydra and micelle recorders.
+//! Shared by every model's recorder.
 //!
 //! The `.part` file is created exclusively and locked (an advisory `flock`) for as long as it is
 //! open, so a second writer given the same name fails at once instead of sharing the file, and

@@ -1,34 +1,29 @@
-//! MCAP trajectories.
+//! MCAP trajectories and checkpoint files, for every model.
 //!
-//! One run writes one MCAP file ([`writer::Recorder`]): chunked and zstd-compressed, written
-//! as the run goes, to `NAME.part` until [`writer::Recorder::finish`] writes the summary and
-//! renames it, so a half-written file is never passed off as complete. A run killed at any
-//! moment leaves every finished chunk readable; [`reader::read`] recovers them and says so.
+//! A run writes one MCAP file through [`file::McapFile`]: chunked and zstd-compressed, written
+//! as the run goes, to `NAME.part` until it finishes and is renamed, so a half-written file is
+//! never passed off as complete. A run killed at any moment leaves every finished chunk
+//! readable; [`reader::read`] recovers them and says so, decoding the state and observables
+//! topics a model names ([`reader::Topics`]); [`guard`] checks every length and CRC first.
+//! Shared by every model: the full-precision state messages ([`state`], protobuf with their
+//! descriptor in the file), the scene ([`scene`], `foxglove.SceneUpdate`), the checkpoint
+//! framing ([`checkpoint`]), and the generic recorder and checkpoints of a `model::Model`
+//! ([`model`]). Each model's channels and metadata are its crate's (`hydra::record`,
+//! `micelle::record`).
 //!
-//! Channels (topics) and encodings:
-//! - [`hydra::TOPIC_STATE`]: full-precision [`trajectory::hydra::StateFrame`]s as `somersault.HydraState`
-//!   (protobuf, its descriptor stored in the file; see [`state`]);
-//! - [`hydra::TOPIC_OBSERVABLES`]: [`trajectory::hydra::Observables`] as JSON with a JSON Schema, one message
-//!   per sample, for Foxglove's Plot panel;
-//! - [`hydra::TOPIC_SCENE`]: `foxglove.SceneUpdate` (protobuf, the `foxglove` crate's schema):
-//!   beads as spheres coloured by region, springs as lines, the floor.
+//! Metadata records: `run` (resolved spec, seed, code version, the model's `kind`), `units`,
+//! `build`, and `status` (written last; absent in a file that was cut off).
 //!
-//! Log times are physical time in nanoseconds (simulation time × the time unit), so Foxglove's
-//! timeline reads in real milliseconds. Metadata records: `run` (resolved spec, seed, code
-//! version), `units`, `build`, and `status` (written last; absent in a file that was cut off).
-//!
-//! Architecture invariant: record knows data types and file layout, not physics; it never
-//! runs the integrator.
+//! Architecture invariant: record knows no model, data types and file layout, not physics; it
+//! never runs the integrator (`tests/tidy.rs`).
 
 pub mod checkpoint;
 pub mod file;
 pub mod guard;
-pub mod hydra;
 pub mod model;
 pub mod reader;
 pub mod scene;
 pub mod state;
-pub mod writer;
 
 /// Message encoding of state frames.
 pub const STATE_ENCODING: &str = state::ENCODING;

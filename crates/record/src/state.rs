@@ -24,7 +24,6 @@
 use prost::Message;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
-use trajectory::hydra::StateFrame;
 
 /// Message encoding of the state channels (format 2 on).
 pub const ENCODING: &str = "protobuf";
@@ -153,21 +152,6 @@ pub fn rows(m: &StateMessage) -> Result<Rows, String> {
     Ok((x, v))
 }
 
-/// Decodes a `somersault.HydraState` message.
-pub fn decode_hydra(data: &[u8]) -> Result<StateFrame, String> {
-    let m = StateMessage::decode(data).map_err(|e| e.to_string())?;
-    if !m.zone.is_empty() {
-        return Err("a Hydra state has no field `zone`; this is a micelle state".into());
-    }
-    let (x, v) = rows(&m)?;
-    Ok(StateFrame {
-        step: m.step,
-        time: m.time,
-        x,
-        v,
-    })
-}
-
 fn field(name: &str, number: i32, ty: Type, label: Label) -> FieldDescriptorProto {
     FieldDescriptorProto {
         name: Some(name.into()),
@@ -217,23 +201,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_hydra_state_round_trips_bit_for_bit() {
-        let frame = StateFrame {
-            step: 7,
-            time: 0.1 + 0.2,
-            x: vec![[1.0, -0.0, f64::MIN_POSITIVE], [3.5, 1e300, -2.25]],
-            v: vec![[0.1, 0.2, 0.3], [-1.0, 5e-324, 9.0]],
-        };
+    fn a_state_round_trips_bit_for_bit() {
+        let (step, time) = (7, 0.1 + 0.2);
+        let x = vec![[1.0, -0.0, f64::MIN_POSITIVE], [3.5, 1e300, -2.25]];
+        let v = vec![[0.1, 0.2, 0.3], [-1.0, 5e-324, 9.0]];
         let mut buf = Vec::new();
         StateMessage::default()
-            .encode_state(frame.step, frame.time, &frame.x, &frame.v, &[], &mut buf)
+            .encode_state(step, time, &x, &v, &[], &mut buf)
             .expect("encode");
-        let back = decode_hydra(&buf).expect("decode");
-        assert_eq!(back.step, frame.step);
-        assert_eq!(back.time.to_bits(), frame.time.to_bits());
+        let back = StateMessage::decode(buf.as_slice()).expect("decode");
+        assert_eq!(back.step, step);
+        assert_eq!(back.time.to_bits(), time.to_bits());
+        assert!(back.zone.is_empty(), "no zones given, none written");
+        let (bx, bv) = rows(&back).expect("rows");
         let bits = |a: &[[f64; 3]]| a.iter().flatten().map(|f| f.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&back.x), bits(&frame.x));
-        assert_eq!(bits(&back.v), bits(&frame.v));
+        assert_eq!(bits(&bx), bits(&x));
+        assert_eq!(bits(&bv), bits(&v));
     }
 
     #[test]
@@ -247,7 +230,7 @@ mod tests {
             vz: vec![0.0; 2],
             ..Default::default()
         };
-        let err = decode_hydra(&m.encode_to_vec()).expect_err("short z");
+        let err = rows(&m).expect_err("short z");
         assert!(err.contains("field `z` holds 1 values"), "{err}");
     }
 

@@ -1,19 +1,17 @@
 //! Runs a built model: the glue between a built system, the engine and the writers. Each model
-//! is an instance of [`model::Model`] driven by the one generic runner ([`model::run::run`]):
-//! Hydra in [`hydra`] (its network assembled into an [`integrate::Simulation`], [`hydra::run()`],
-//! [`hydra::resume`], the stretch experiment, the step trial; the micelles' is `micelle::run`).
-//! What is common to both is here: the [`RunOptions`] of a run, its [`RunError`], and the way
-//! through the generic runner with a stop flag.
+//! is an instance of [`model::Model`] driven by the one generic runner ([`model::run::run`])
+//! in its own crate (`hydra::run`, `micelle::run`). What is common to every model is here:
+//! the [`RunOptions`] of a run, its [`RunError`], and the way through the generic runner with a
+//! stop flag ([`through_runner`]).
 //!
-//! Architecture invariant: no file formats here (the sink owns them), no spec parsing.
-
-pub mod hydra;
+//! Architecture invariant: no model, no file formats here (the sink owns them), no spec
+//! parsing.
 
 use integrate::BlowUp;
 use model::run::{Outcome, Start};
 
-/// Options of one run of either model; `C` is the model's checkpoint ([`trajectory::hydra::Checkpoint`]
-/// for Hydra, `micelle::trajectory::MicelleCheckpoint` for micelles).
+/// Options of one run of any model; `C` is the model's checkpoint (e.g.
+/// `hydra::trajectory::Checkpoint`).
 pub struct RunOptions<C> {
     /// Stop at this step instead of the plan's end.
     pub steps: Option<u64>,
@@ -60,7 +58,7 @@ pub enum RunError {
         step: u64,
         /// Its time.
         time: f64,
-        /// The model's time unit (`su` for Hydra, `τ` for the micelles).
+        /// The model's time unit (e.g. `su`, `τ`).
         unit: &'static str,
     },
     /// A writer failed.

@@ -18,13 +18,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// micelle spec needs ~40 MiB and the default Hydra ~20 MiB.
 pub const DEFAULT_MEMORY_BYTES: u64 = 4 << 30;
 /// The default step limit: 10⁹ steps, about 3 h of the default Hydra (at the measured
-/// [`HYDRA_BEAD_STEPS_PER_S`]) and 2 days of the default micelle system on one core.
+/// `hydra::estimate::HYDRA_BEAD_STEPS_PER_S`) and 2 days of the default micelle system on one
+/// core.
 pub const DEFAULT_STEPS: u64 = 1_000_000_000;
-
-/// Hydra throughput used for wall-time estimates [bead-steps/s]: the default spec run with
-/// `somersault run data/hydra/default.toml --out …` (recording and observables included),
-/// 397 064 steps of 500 beads in 4.1 s on the 2-core development machine, under load.
-pub const HYDRA_BEAD_STEPS_PER_S: f64 = 4.8e7;
 
 static MEMORY: AtomicU64 = AtomicU64::new(DEFAULT_MEMORY_BYTES);
 static STEPS: AtomicU64 = AtomicU64::new(DEFAULT_STEPS);

@@ -2,11 +2,13 @@
 //!
 //! A spec is loaded in three steps, each with its own error that names the file and the
 //! field: parse the TOML, apply `--set path=value` overrides ([`overrides`]), deserialize into
-//! the typed spec (unknown fields are refused), then [`hydra::HydraSpec::validate`] checks every
-//! number against its allowed range. Every spec kind has a JSON Schema generated from these types
+//! the typed spec (unknown fields are refused), then the model's spec type checks every number
+//! against its allowed range (with [`Checker`]). Each model's spec types are its crate's
+//! (`hydra::spec`, `micelle::spec`); every spec kind has a JSON Schema generated from them
 //! ([`schema`]) and kept in `schemas/`.
 //!
-//! Architecture invariant: specs are data. This crate does not build networks or run anything.
+//! Architecture invariant: specs are data; this crate knows no model, and does not build or
+//! run anything.
 
 // Field docs carry units in brackets (`[su]`, `[σ]`); they are text, and they also become the
 // JSON Schema descriptions, so they are not escaped for rustdoc.
@@ -14,7 +16,6 @@
 
 pub mod budget;
 pub mod estimate;
-pub mod hydra;
 pub mod overrides;
 pub mod schema;
 

@@ -1,7 +1,6 @@
 //! The one [`Sink`] trait every model's writers implement and its runner feeds, generic over
-//! the model's state frame `F` and observables sample `O` (Hydra: [`crate::hydra::StateFrame`] and
-//! [`crate::hydra::Observables`]; the micelles: `micelle::trajectory::MicelleFrame` and
-//! `MicelleObservables`), and [`Memory`], the sink that keeps everything.
+//! the model's state frame `F` and observables sample `O` (e.g. `hydra::trajectory::StateFrame`
+//! and `Observables`), and [`Memory`], the sink that keeps everything.
 
 /// Receives what a run produces. Each call may fail (a full disk); the runner stops at the
 /// first failure and reports it.

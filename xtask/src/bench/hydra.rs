@@ -8,8 +8,8 @@ use std::time::Instant;
 
 pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String> {
     let path = crate::root().join("data/hydra/default.toml");
-    let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
-    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let net = hydra::build::build(&spec).map_err(|e| e.to_string())?;
     let steps = o.hydra_steps;
     let dir = std::env::temp_dir().join(format!("somersault-bench-h-{}", std::process::id()));
     if o.lammps {
@@ -22,7 +22,7 @@ pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String>
         )?;
     }
     let mut ours = || {
-        let mut sim = runner::hydra::assemble(&net, Vec::new());
+        let mut sim = hydra::run::assemble(&net, Vec::new());
         let t0 = Instant::now();
         sim.advance(steps, 100).map_err(|e| e.to_string())?;
         Ok(t0.elapsed().as_secs_f64())
@@ -85,13 +85,13 @@ pub(super) fn hydra(o: &Options, md: &mut String) -> Result<Option<f64>, String>
 /// The Hydra run's flat profile (one more run under `perf record`) and how full the spring
 /// bands are, for "what bounds it".
 pub(super) fn hydra_profile(
-    net: &network::hydra::Network,
+    net: &hydra::network::Network,
     steps: u64,
     median: f64,
     md: &mut String,
 ) {
     use integrate::force::Force;
-    let mut springs = runner::hydra::springs_of(net);
+    let mut springs = hydra::run::springs_of(net);
     let mut f = vec![[0.0; 3]; net.bead_count()];
     springs.accumulate(&net.positions, &mut f);
     // band elements per step (springs in bands plus fillers), for the kernel's time per element
@@ -163,15 +163,15 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
                 format!("environment.density_excess={}", d as f64 * 0.02),
                 format!("integrator.duration={}", o.sweep_duration),
             ];
-            let spec = spec::hydra::HydraSpec::load(&path, &sets).map_err(|e| e.to_string())?;
-            nets.push(model_build::hydra::build(&spec).map_err(|e| e.to_string())?);
+            let spec = hydra::spec::HydraSpec::load(&path, &sets).map_err(|e| e.to_string())?;
+            nets.push(hydra::build::build(&spec).map_err(|e| e.to_string())?);
         }
     }
     let sweep = || {
         let t0 = Instant::now();
         nets.par_iter().try_for_each(|net| {
-            let mut sink = trajectory::hydra::MemorySink::default();
-            runner::hydra::run(net, &mut sink, &Default::default(), &mut |_, _| {})
+            let mut sink = hydra::trajectory::MemorySink::default();
+            hydra::run::run(net, &mut sink, &Default::default(), &mut |_, _| {})
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         })?;
@@ -212,9 +212,9 @@ pub(super) fn sweep(o: &Options, md: &mut String) -> Result<Option<f64>, String>
 /// are taken in turn. Returns the best gain of a lane layout over one run per pass.
 pub(super) fn lanes(o: &Options, md: &mut String) -> Result<f64, String> {
     let path = crate::root().join("data/hydra/default.toml");
-    let spec = spec::hydra::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
-    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
-    let mut springs = runner::hydra::springs_of(&net);
+    let spec = hydra::spec::HydraSpec::load(&path, &[]).map_err(|e| e.to_string())?;
+    let net = hydra::build::build(&spec).map_err(|e| e.to_string())?;
+    let mut springs = hydra::run::springs_of(&net);
     let elements = springs
         .band_elements_for(net.bead_count())
         .ok_or("the default network has no spring bands")? as f64;
@@ -277,8 +277,8 @@ pub(super) fn variants(md: &mut String) -> Result<(), String> {
     let span = 100.0;
     let mut nets = Vec::new();
     for var in &v.variant {
-        let spec = spec::hydra::HydraSpec::load(&path, &var.sets).map_err(|e| e.to_string())?;
-        let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
+        let spec = hydra::spec::HydraSpec::load(&path, &var.sets).map_err(|e| e.to_string())?;
+        let net = hydra::build::build(&spec).map_err(|e| e.to_string())?;
         nets.push((var.name.clone(), net));
     }
     let mut timers: Vec<Box<dyn FnMut() -> Result<f64, String> + '_>> = nets
@@ -286,7 +286,7 @@ pub(super) fn variants(md: &mut String) -> Result<(), String> {
         .map(|(_, net)| {
             let steps = (span / net.plan.time_step).round() as u64;
             Box::new(move || {
-                let mut sim = runner::hydra::assemble(net, Vec::new());
+                let mut sim = hydra::run::assemble(net, Vec::new());
                 let t0 = Instant::now();
                 sim.advance(steps, 100).map_err(|e| e.to_string())?;
                 Ok(t0.elapsed().as_secs_f64())

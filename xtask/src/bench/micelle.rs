@@ -20,7 +20,7 @@ pub(super) struct Ratios {
 /// `--no-lammps`, a LAMMPS input of `steps` steps from the same state in a temporary folder.
 struct Prepared {
     sys: micelle::system::MicelleSystem,
-    start: integrate::langevin::MicelleState,
+    start: integrate::langevin::LangevinState,
     dir: std::path::PathBuf,
     lammps_note: String,
 }
@@ -192,7 +192,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
 }
 
 /// The pair forces alone, on 1 and 2 threads: `steps / 5` evaluations (at least one) on the
-/// equilibrated state with its neighbour list current, as `MicelleSim` calls them each step
+/// equilibrated state with its neighbour list current, as `LangevinSim` calls them each step
 /// (positions into slot order, the two slab phases, forces back to particle order), against
 /// LAMMPS's `Pair` time per step in the runs above; with the system's tables (the default
 /// spec's, and LAMMPS's form) and with the analytic potentials (the spec without
@@ -200,7 +200,7 @@ pub(super) fn micelle(o: &Options, md: &mut String) -> Result<Ratios, String> {
 /// (2 threads, the system's potentials), medians.
 fn pair_alone(
     sys: &micelle::system::MicelleSystem,
-    start: &integrate::langevin::MicelleState,
+    start: &integrate::langevin::LangevinState,
     steps: u64,
     reps: usize,
     lammps_pair: &[Vec<f64>; 2],
@@ -222,7 +222,7 @@ fn pair_alone(
     let skip = vec![false; n];
     let timed = |forces: &mut PairForces, threads: usize| -> Result<f64, String> {
         let mut f = vec![[0.0; 3]; n];
-        // the other workers kept polling between the regions, as `MicelleSim::advance` does
+        // the other workers kept polling between the regions, as `LangevinSim::advance` does
         pool(threads)?.install(|| {
             integrate::awake::awake(|| {
                 let t0 = Instant::now();
@@ -320,7 +320,7 @@ static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(
 
 /// The production run against the bare loop, on 2 threads: the default spec's shear phase
 /// (walls, layer thermostat) for `micelle_steps` steps from the same equilibrated state, bare
-/// (`MicelleSim::advance` in one stretch) and through the runner with the default cadences,
+/// (`LangevinSim::advance` in one stretch) and through the runner with the default cadences,
 /// recorded to an MCAP file with a checkpoint half way, as `somersault micelle run` records.
 /// Returns the production run's share of the bare loop's speed (medians).
 pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
@@ -414,7 +414,7 @@ pub(super) fn production(o: &Options, md: &mut String) -> Result<f64, String> {
     let c = &spec.output;
     let _ = writeln!(
         md,
-        "\n## Micelle production run\n\nThe same system's shear phase (frozen walls, moving top wall, layer thermostat), {steps} steps from a state equilibrated for {equilibration} steps (untimed), 2 threads; {} repetitions of each, taken in turn. The bare loop is `MicelleSim::advance` in one stretch; the production run is the runner as `somersault micelle run` drives it, with the default spec's cadences (a profile sample every {} steps, observables with chain statistics every {}, a scene every {}, the state every {} and at the end) recorded to an MCAP file, plus a checkpoint half way.\n\n| run | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|\n| bare shear loop | {bare_min:.2} | {bare_med:.2} | {:.3e} |\n| production run | {prod_min:.2} | {prod_med:.2} | {:.3e} |\n\nThe production run goes at {:.1} % of the bare loop's speed.",
+        "\n## Micelle production run\n\nThe same system's shear phase (frozen walls, moving top wall, layer thermostat), {steps} steps from a state equilibrated for {equilibration} steps (untimed), 2 threads; {} repetitions of each, taken in turn. The bare loop is `LangevinSim::advance` in one stretch; the production run is the runner as `somersault micelle run` drives it, with the default spec's cadences (a profile sample every {} steps, observables with chain statistics every {}, a scene every {}, the state every {} and at the end) recorded to an MCAP file, plus a checkpoint half way.\n\n| run | min [s] | median [s] | monomer-steps/s (median) |\n|---|---|---|---|\n| bare shear loop | {bare_min:.2} | {bare_med:.2} | {:.3e} |\n| production run | {prod_min:.2} | {prod_med:.2} | {:.3e} |\n\nThe production run goes at {:.1} % of the bare loop's speed.",
         o.reps,
         spec.analysis.profile_every,
         c.observables_every,

@@ -68,7 +68,7 @@ pub fn evaluate(ctx: &Ctx) -> Result<Vec<Row>, String> {
 /// The simulated time of the context's runs \[su\]: the base spec's duration under the context's
 /// overrides (`--quick` shortens it).
 pub fn run_length(ctx: &Ctx) -> Option<f64> {
-    spec::hydra::HydraSpec::load(&ctx.base, &ctx.all_sets(&[]))
+    hydra::spec::HydraSpec::load(&ctx.base, &ctx.all_sets(&[]))
         .ok()
         .map(|s| s.integrator.duration)
 }

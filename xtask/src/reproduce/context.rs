@@ -141,10 +141,10 @@ impl Ctx {
 
     /// The network a run with these overrides starts from (built, not run), for numbers a
     /// figure derives from the model itself.
-    pub fn network(&self, sets: &[String]) -> Result<network::hydra::Network, String> {
-        let spec = spec::hydra::HydraSpec::load(&self.base, &self.all_sets(sets))
+    pub fn network(&self, sets: &[String]) -> Result<hydra::network::Network, String> {
+        let spec = hydra::spec::HydraSpec::load(&self.base, &self.all_sets(sets))
             .map_err(|e| e.to_string())?;
-        model_build::hydra::build(&spec).map_err(|e| e.to_string())
+        hydra::build::build(&spec).map_err(|e| e.to_string())
     }
 
     /// The output of a run with these overrides (plus the --quick ones); None while collecting.

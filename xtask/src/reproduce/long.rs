@@ -339,7 +339,7 @@ fn second_leg(name: &str, dirs: &Dirs, window: &Path) -> Result<(MicelleResult, 
         let cp = micelle::record::checkpoint::read(window).map_err(|e| e.to_string())?;
         let sys = &cp.system;
         let end = sys.plan.equilibration_steps + sys.plan.shear_steps;
-        let partial = record::writer::Recorder::partial_path(&path);
+        let partial = record::file::McapFile::partial_path(&path);
         if partial.exists() && !record::file::McapFile::is_held(&partial) {
             std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
         }

@@ -226,7 +226,7 @@ fn run(ctx: &Ctx, base: &Path, name: &str, sets: &[String]) -> Result<Outcome, S
     // runs/ is this tool's cache: a `.part` a killed reproduction left is redone from the
     // start, so it is deleted here (the recorder never overwrites one); one that another
     // reproduction is writing now is left alone and the recorder's exclusive create refuses
-    let partial = record::writer::Recorder::partial_path(&path);
+    let partial = record::file::McapFile::partial_path(&path);
     if partial.exists() && !record::file::McapFile::is_held(&partial) {
         std::fs::remove_file(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
         eprintln!("  deleted {} (left by a killed run)", partial.display());

@@ -7,7 +7,7 @@ use std::fmt::Write;
 
 /// The parameters that decide the outcome, read from the base spec.
 fn setup(ctx: &Ctx) -> String {
-    let Ok(spec) = spec::hydra::HydraSpec::load(&ctx.base, &[]) else {
+    let Ok(spec) = hydra::spec::HydraSpec::load(&ctx.base, &[]) else {
         return String::new();
     };
     format!(

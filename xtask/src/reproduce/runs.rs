@@ -1,6 +1,6 @@
 //! Runs: requests, the cache keyed by the resolved spec and code version, parallel execution.
 
-use analyze::hydra::result::AnalysisResult;
+use hydra::analyze::result::AnalysisResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -63,11 +63,11 @@ pub struct Output {
 /// text it was built from, so that specs differing only in fields with no effect, such as the
 /// gravity reading of a run without gravity, share one run), the code version and what is kept.
 /// A spec that does not build is keyed by its text (its run records the build error).
-pub fn key_of(spec: &spec::hydra::HydraSpec, request: &Request) -> String {
-    match model_build::hydra::build(spec) {
+pub fn key_of(spec: &hydra::spec::HydraSpec, request: &Request) -> String {
+    match hydra::build::build(spec) {
         Ok(mut net) => {
             net.spec_toml.clear();
-            let bytes = network::hydra::file::to_bytes(&net);
+            let bytes = hydra::network::file::to_bytes(&net);
             key(&fnv_hex(&bytes), request)
         }
         Err(_) => key(&spec.to_toml(), request),
@@ -101,7 +101,7 @@ pub fn key(resolved: &str, request: &Request) -> String {
 pub struct Resolved {
     pub key: String,
     pub request: Request,
-    pub spec: spec::hydra::HydraSpec,
+    pub spec: hydra::spec::HydraSpec,
 }
 
 /// Runs by key (identical runs merged) and the key of every request.
@@ -113,7 +113,7 @@ pub fn resolve(base: &Path, requests: &[Request]) -> Result<ResolvedRuns, String
     let mut out = BTreeMap::new();
     let mut keys = Vec::with_capacity(requests.len());
     for r in requests {
-        let spec = spec::hydra::HydraSpec::load(base, &r.sets).map_err(|e| e.to_string())?;
+        let spec = hydra::spec::HydraSpec::load(base, &r.sets).map_err(|e| e.to_string())?;
         let key = key_of(&spec, r);
         keys.push(key.clone());
         out.entry(key.clone()).or_insert(Resolved {
@@ -163,15 +163,15 @@ fn run_one(r: &Resolved) -> Output {
         cpu_seconds: None,
         retried: None,
     };
-    let net = match model_build::hydra::build(&r.spec) {
+    let net = match hydra::build::build(&r.spec) {
         Ok(n) => n,
         Err(e) => {
             out.error = Some(format!("build: {e}"));
             return out;
         }
     };
-    let mut sink = trajectory::hydra::MemorySink::default();
-    if let Err(e) = runner::hydra::run(
+    let mut sink = hydra::trajectory::MemorySink::default();
+    if let Err(e) = hydra::run::run(
         &net,
         &mut sink,
         &runner::RunOptions::default(),
@@ -179,17 +179,17 @@ fn run_one(r: &Resolved) -> Output {
     ) {
         out.error = Some(e.to_string());
     }
-    let mut rec = record::hydra::HydraRecording {
+    let mut rec = hydra::record::HydraRecording {
         observables: sink.observables,
         states: sink.states,
         ..Default::default()
     };
     rec.attachments.insert(
-        record::hydra::NETWORK_ATTACHMENT.to_string(),
-        network::hydra::file::to_bytes(&net),
+        hydra::record::NETWORK_ATTACHMENT.to_string(),
+        hydra::network::file::to_bytes(&net),
     );
     rec.finished = out.error.is_none();
-    match analyze::hydra::run::analyze(&rec, &r.key) {
+    match hydra::analyze::run::analyze(&rec, &r.key) {
         Ok(mut result) => {
             if !r.request.series {
                 result.bending.samples.clear();

@@ -31,7 +31,7 @@ pub struct Declared<'a> {
 
 /// Planned work of one run: (steps × beads, dissipative?); `None` if it does not build.
 fn work(r: &Resolved) -> Option<(f64, bool)> {
-    let net = model_build::hydra::build(&r.spec).ok()?;
+    let net = hydra::build::build(&r.spec).ok()?;
     let steps = (net.plan.steps + net.plan.relax_steps) as f64;
     let dissipative = !net.damping.dashpots.is_empty() || !net.damping.axial_drag.is_empty();
     Some((steps * net.positions.len() as f64, dissipative))

@@ -9,7 +9,7 @@ use super::{
 };
 use crate::system::MicelleSystem;
 use crate::trajectory::{MicelleCheckpoint, MicelleFrame, MicelleObservables, ProfileBlock};
-use integrate::langevin::{MicelleSim, MicelleState};
+use integrate::langevin::{LangevinSim, LangevinState};
 use integrate::layers::{LayerMoments, Layers};
 use integrate::stress::LayerStress;
 use model::Clock;
@@ -73,7 +73,7 @@ impl MicelleResume {
 /// A running micelle simulation with its measurements' accumulators.
 pub struct MicelleRun {
     /// The simulation.
-    pub sim: MicelleSim,
+    pub sim: LangevinSim,
     block: ProfileBlock,
     moments: LayerMoments,
     stress: LayerStress,
@@ -82,7 +82,7 @@ pub struct MicelleRun {
 }
 
 impl MicelleRun {
-    pub(super) fn new(sys: &MicelleSystem, sim: MicelleSim, block: ProfileBlock) -> Self {
+    pub(super) fn new(sys: &MicelleSystem, sim: LangevinSim, block: ProfileBlock) -> Self {
         Self {
             sim,
             block,
@@ -187,7 +187,7 @@ impl model::Model for Micelles {
             .then_some((state.list_reference.as_slice(), state.list_builds));
         let sim = assemble(
             sys,
-            MicelleState {
+            LangevinState {
                 x: f.x,
                 v: f.v,
                 zone: f.zone,

@@ -478,7 +478,7 @@ pub fn fig_a2(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         curves.iter().find(|c| c.0 == "alpha 1"),
         curves.iter().find(|c| c.0 == "alpha 3"),
     ) {
-        let peak = |s: &[analyze::hydra::bending::BendingSample]| {
+        let peak = |s: &[hydra::analyze::bending::BendingSample]| {
             s.iter().map(|b| b.energy).fold(0.0, f64::max)
         };
         ctx.fact(
@@ -522,7 +522,7 @@ struct DecayScales {
 }
 
 /// Why one exponential may not fit a decay: how fast it falls first, and how slowly at the end.
-fn decay_time_scales(tail: &[&analyze::hydra::bending::BendingSample]) -> Option<DecayScales> {
+fn decay_time_scales(tail: &[&hydra::analyze::bending::BendingSample]) -> Option<DecayScales> {
     let (first, last) = (tail.first()?, tail.last()?);
     let early = tail
         .iter()

@@ -483,7 +483,7 @@ pub fn fig3_6(ctx: &mut Ctx) -> Result<FigureDoc, String> {
 
 /// Total axial tension of the junction springs at the network's initial pose \[su\]: Σ k (d − l₀)
 /// over the springs that cross from the shoulder to the body.
-fn junction_tension(net: &network::hydra::Network) -> f64 {
+fn junction_tension(net: &hydra::network::Network) -> f64 {
     net.springs
         .iter()
         .filter(|s| s.junction)

@@ -18,23 +18,21 @@ pub fn fig2_3(ctx: &mut Ctx) -> Result<FigureDoc, String> {
         "elasticity.alpha=1".to_string(),
         "environment.gravity=false".to_string(),
     ];
-    let spec = spec::hydra::HydraSpec::load(&ctx.base, &sets).map_err(|e| e.to_string())?;
-    let net = model_build::hydra::build(&spec).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&ctx.base, &sets).map_err(|e| e.to_string())?;
+    let net = hydra::build::build(&spec).map_err(|e| e.to_string())?;
     let units = spec.units.derive().map_err(|e| e.to_string())?;
-    let geometry = model_build::hydra::topology::Geometry::from_spec(&spec, &units);
-    let straight = model_build::hydra::pose::straight_tube(&geometry, 5.0);
+    let geometry = hydra::build::topology::Geometry::from_spec(&spec, &units);
+    let straight = hydra::build::pose::straight_tube(&geometry, 5.0);
     let measure = |strain: f64, scale: f64| {
         let springs: Vec<_> = net
             .springs
             .iter()
-            .map(|s| network::hydra::Spring {
+            .map(|s| hydra::network::Spring {
                 stiffness: s.stiffness * scale,
                 ..*s
             })
             .collect();
-        runner::hydra::stretch::effective_stiffness(
-            &net, &springs, &straight, strain, 1e-9, 400_000,
-        )
+        hydra::run::stretch::effective_stiffness(&net, &springs, &straight, strain, 1e-9, 400_000)
     };
     let k0 = net.report.k0;
     let strains = ctx.manifest.fig2_3.strains.clone();
@@ -187,7 +185,7 @@ pub fn fig2_5(ctx: &mut Ctx) -> Result<FigureDoc, String> {
 
 /// The time unit in ms, from the base spec.
 pub fn ms_per_su(ctx: &Ctx) -> Result<f64, String> {
-    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
     Ok(spec.units.derive().map_err(|e| e.to_string())?.time_s * 1e3)
 }
 
@@ -312,20 +310,20 @@ fn thesis_keff_band(curve: &[(f64, f64)]) -> Result<Vec<Series>, String> {
 
 /// Joules per simulation energy unit (Table 2.2, derived by the units crate).
 pub fn j_per_su(ctx: &Ctx) -> Result<f64, String> {
-    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
     Ok(spec.units.derive().map_err(|e| e.to_string())?.energy_j)
 }
 
 /// Newtons per simulation force unit: energy unit over length unit (Table 2.2).
 pub fn n_per_su(ctx: &Ctx) -> Result<f64, String> {
-    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
     let u = spec.units.derive().map_err(|e| e.to_string())?;
     Ok(u.energy_j / u.length_m)
 }
 
 /// Metres per second per simulation velocity unit: length unit over time unit (Table 2.2).
 pub fn m_per_s_per_su(ctx: &Ctx) -> Result<f64, String> {
-    let spec = spec::hydra::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
+    let spec = hydra::spec::HydraSpec::load(&ctx.base, &[]).map_err(|e| e.to_string())?;
     let u = spec.units.derive().map_err(|e| e.to_string())?;
     Ok(u.length_m / u.time_s)
 }
