@@ -269,6 +269,10 @@ fn the_stages_know_no_model_crate() {
         forbid(krate, &MODEL_CRATES);
         for path in sources(&format!("crates/{krate}/src")) {
             let text = std::fs::read_to_string(&path).unwrap_or_default();
+            // the one exception: the state descriptor of recording format 2 lists the message
+            // names the two thesis models' files were written with, and every recording's
+            // bytes depend on it
+            let descriptor = path.ends_with("crates/record/src/state.rs");
             for model in MODEL_CRATES {
                 let file = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
                 assert!(
@@ -276,6 +280,16 @@ fn the_stages_know_no_model_crate() {
                     "{}: a module of model `{model}` in the stage crate `{krate}` (it belongs to crates/{model})",
                     path.display()
                 );
+                for line in text.lines().map(str::trim) {
+                    if line.starts_with("//") || descriptor {
+                        continue;
+                    }
+                    assert!(
+                        !line.to_lowercase().contains(model),
+                        "{}: `{line}` names model `{model}` in the stage crate `{krate}` (a model's code is in crates/{model})",
+                        path.display()
+                    );
+                }
             }
         }
     }

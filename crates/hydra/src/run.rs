@@ -12,13 +12,13 @@
 
 pub mod assemble;
 pub mod observe;
-pub mod run;
+pub mod entry;
 pub mod stretch;
 pub mod trial;
 
 pub use crate::trajectory::Checkpoint;
 pub use assemble::{GROUP_BODY, GROUP_SHOULDER, assemble, dissipation_of, forces_of, springs_of};
-pub use run::{RunOutcome, resume, run};
+pub use entry::{RunOutcome, resume, run};
 
 use crate::network::Network;
 use integrate::{BlowUp, State, VerletSim};

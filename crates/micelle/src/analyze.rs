@@ -2,7 +2,7 @@
 //! statistics, the layer profiles of v_x, temperature and density with their deviation from
 //! the linear shear profile ([`profile`]), the layer stress and the flow curve ([`stress`]),
 //! bond extension, alignment and branching per layer and the persistence length. The
-//! measurements of one configuration are `micelle_model`'s; this module gathers them over a
+//! measurements of one configuration are the crate's own (`chains`, `orientation`, `persistence`); this module gathers them over a
 //! recording ([`result`]).
 
 pub mod csv;
