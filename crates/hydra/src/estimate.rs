@@ -7,9 +7,9 @@ use crate::spec::HydraSpec;
 use spec::budget::Estimate;
 use spec::estimate::RECORDER_BYTES;
 
-/// Hydra throughput used for wall-time estimates [bead-steps/s]: the default spec run with
-/// `somersault run data/hydra/default.toml --out …` (recording and observables included),
-/// 397 064 steps of 500 beads in 4.1 s on the 2-core development machine, under load.
+/// Hydra throughput used for wall-time estimates [bead-steps/s]: the default spec's run with
+/// its recording (where and how it was measured: `docs/performance-bounds.md`, "The rates of
+/// the estimates").
 pub const HYDRA_BEAD_STEPS_PER_S: f64 = 4.8e7;
 
 /// Bytes per Hydra bead: positions, velocities, three force arrays, masses, drag, anchors,

@@ -3,14 +3,14 @@
 //!
 //! Arrays that start at the same address modulo 4 KiB make the CPU's store-to-load check see
 //! false dependencies between a loop's stores into one array and its next loads from another
-//! ("4K aliasing"), which slowed the spring kernel 2–4× in a microbenchmark on this machine:
+//! ("4K aliasing"; its cost on the spring kernel is measured in `docs/performance-bounds.md`):
 //! separately allocated 500-bead arrays land 16 bytes apart modulo 4 KiB, the worst case. So
 //! each array starts [`STAGGER`] doubles further along modulo [`PERIOD`] than the one before,
 //! and every layout starts on a 4 KiB boundary, so that the k-th array of any layout sits at
 //! the same place modulo 4 KiB: the integrator's position columns (its first three arrays) and
 //! the spring plan's own position arrays (its first three) coincide, and the plan's force
-//! arrays keep the same distance from either. (Vector stores that straddle cache lines also
-//! cost the kernel about 8 % in a microbenchmark; 4 KiB alignment avoids those too.) A
+//! arrays keep the same distance from either. (Vector stores that straddle cache lines cost the
+//! kernel too; 4 KiB alignment avoids those as well.) A
 //! `Vec<f64>` is only 8- or 16-byte aligned, so the boundary is found in the buffer
 //! (`align_offset`, no unsafe code) and a clone, whose buffer lands elsewhere, moves its layout
 //! onto its own boundary before use.

@@ -17,10 +17,13 @@ const BYTES_PER_CELL: f64 = 16.0;
 /// list's scratch rows are sized by the longest row.
 const ROW_CLUSTERING: f64 = 3.0;
 
-/// Micelle throughput per thread used for wall-time estimates [monomer-steps/s]: the default
-/// system on one thread in `docs/performance.md` (3.13·10⁶; 5.36·10⁶ on two: each extra
-/// thread adds 0.71 of one, which the estimate applies).
+/// Micelle throughput of one thread used for wall-time estimates [monomer-steps/s]: the
+/// default system (where and how it was measured: `docs/performance-bounds.md`, "The rates of
+/// the estimates").
 pub const MICELLE_MONOMER_STEPS_PER_S: f64 = 3.13e6;
+/// What each thread after the first adds to the micelle throughput, as a share of one thread's
+/// (measured on two threads: `docs/performance-bounds.md`, "The rates of the estimates").
+pub const EXTRA_THREAD_SHARE: f64 = 0.71;
 
 /// Number of monomers of a micelle spec, round(ρV) made even (as `model_build::micelle`), as
 /// a float since a spec can ask for more than memory holds.
@@ -147,9 +150,9 @@ pub fn micelle_steps(spec: &MicelleSpec) -> f64 {
     spec.equilibration.steps as f64 + spec.shear.steps as f64
 }
 
-/// Micelle item-steps per second on `threads` threads: the measured one-thread rate, 0.71 of
-/// it for every further thread (`docs/performance.md`: 3.13·10⁶ on 1, 5.36·10⁶ on 2).
+/// Micelle item-steps per second on `threads` threads: the measured one-thread rate, and
+/// [`EXTRA_THREAD_SHARE`] of it for every further thread.
 pub fn micelle_rate(threads: usize) -> f64 {
     let extra = threads.saturating_sub(1) as f64;
-    MICELLE_MONOMER_STEPS_PER_S * (1.0 + 0.71 * extra)
+    MICELLE_MONOMER_STEPS_PER_S * (1.0 + EXTRA_THREAD_SHARE * extra)
 }

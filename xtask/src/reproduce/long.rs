@@ -130,8 +130,9 @@ fn write_legs(dir: &Path, legs: &[Leg]) -> Result<(), String> {
 /// Runs (or continues) every case of `cases` (name, `--set` overrides on the spec at `base`)
 /// and stores the results of those that reach the end under `results`; returns the names of
 /// the cases stored. The cases run side by side, as many at once as there are threads (one
-/// thread each on two cores: a case's pair loop scales 1.5× from 1 to 2 threads, so two cases
-/// on one thread each finish sooner than one after the other on two); a run's bits do not
+/// thread each on two cores: a case's pair loop scales less than twofold from 1 to 2 threads,
+/// `docs/performance.md`, so two cases on one thread each finish sooner than one after the
+/// other on two); a run's bits do not
 /// depend on its thread count, so the results are those of one case at a time.
 pub fn run(
     base: &Path,
