@@ -11,8 +11,8 @@
 //! checkpoint, progress.
 
 pub mod assemble;
-pub mod observe;
 pub mod entry;
+pub mod observe;
 pub mod stretch;
 pub mod trial;
 

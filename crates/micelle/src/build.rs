@@ -10,8 +10,7 @@ use crate::spec::MicelleSpec;
 use crate::system::{
     CutoffShift, MicellePlan, MicelleSampling, MicelleSystem, PairTerms, TYPE_A, TYPE_B,
 };
-use rand_chacha::ChaCha8Rng;
-use rand_core::{Rng, SeedableRng};
+use model_build::{maxwell, placement, random};
 
 /// Why a micelle system could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -62,8 +61,29 @@ pub fn terms(spec: &MicelleSpec) -> (PairTerms, PairTerms, CutoffShift) {
 /// Builds the system of `spec`.
 pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
     let n = monomer_count(spec);
-    let x = place(spec, n)?;
-    let v = maxwell(spec, n);
+    let s = &spec.system;
+    // sized with the spec's memory estimate: never more cells than monomers, however small
+    // the separation
+    let cells = crate::estimate::placement_cells(spec);
+    let x = placement::place(
+        &mut random::stream(spec.seed, random::PLACEMENT),
+        s.box_lengths,
+        s.min_separation,
+        cells,
+        n,
+    )
+    .map_err(|e| MicelleBuildError::Placement {
+        placed: e.placed,
+        wanted: e.wanted,
+        min_separation: s.min_separation,
+        attempts: e.attempts,
+    })?;
+    let v = maxwell::velocities(
+        &mut random::stream(spec.seed, random::VELOCITIES),
+        n,
+        s.kt,
+        s.mass,
+    );
     let types = (0..n)
         .map(|i| if i % 2 == 0 { TYPE_A } else { TYPE_B })
         .collect();
@@ -122,108 +142,4 @@ pub fn build(spec: &MicelleSpec) -> Result<MicelleSystem, MicelleBuildError> {
         sampling,
         spec_toml: spec.to_toml(),
     })
-}
-
-fn rng(seed: u64, purpose: u64) -> ChaCha8Rng {
-    let mut key = [0u8; 32];
-    key[..8].copy_from_slice(&seed.to_le_bytes());
-    key[8..16].copy_from_slice(&purpose.to_le_bytes());
-    key[16..].copy_from_slice(b"somersault build");
-    ChaCha8Rng::from_seed(key)
-}
-
-fn uniform(r: &mut ChaCha8Rng) -> f64 {
-    (r.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// Random sequential addition on a hash grid of cells ≥ the minimum separation.
-fn place(spec: &MicelleSpec, n: usize) -> Result<Vec<[f64; 3]>, MicelleBuildError> {
-    let l = spec.system.box_lengths;
-    let d = spec.system.min_separation;
-    let mut r = rng(spec.seed, 1);
-    // sized with the spec's memory estimate: never more cells than monomers, however small d
-    let cells = crate::estimate::placement_cells(spec);
-    let ncell = cells[0] * cells[1] * cells[2];
-    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); ncell];
-    let mut x: Vec<[f64; 3]> = Vec::with_capacity(n);
-    let cell_of = |p: &[f64; 3]| -> [usize; 3] {
-        [0, 1, 2].map(|k| ((p[k] / l[k] * cells[k] as f64) as usize).min(cells[k] - 1))
-    };
-    let max_attempts = 1000 * n as u64 + 1000;
-    let mut attempts = 0u64;
-    while x.len() < n {
-        attempts += 1;
-        if attempts > max_attempts {
-            return Err(MicelleBuildError::Placement {
-                placed: x.len(),
-                wanted: n,
-                min_separation: d,
-                attempts,
-            });
-        }
-        let p = [
-            uniform(&mut r) * l[0],
-            uniform(&mut r) * l[1],
-            uniform(&mut r) * l[2],
-        ];
-        let c = cell_of(&p);
-        let mut ok = true;
-        'search: for dz in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let q = [
-                        (c[0] as i64 + dx).rem_euclid(cells[0] as i64) as usize,
-                        (c[1] as i64 + dy).rem_euclid(cells[1] as i64) as usize,
-                        (c[2] as i64 + dz).rem_euclid(cells[2] as i64) as usize,
-                    ];
-                    for &j in &grid[q[0] + cells[0] * (q[1] + cells[1] * q[2])] {
-                        let o = x[j as usize];
-                        let mut r2 = 0.0;
-                        for k in 0..3 {
-                            let mut dk = p[k] - o[k];
-                            dk -= l[k] * (dk / l[k]).round();
-                            r2 += dk * dk;
-                        }
-                        if r2 < d * d {
-                            ok = false;
-                            break 'search;
-                        }
-                    }
-                }
-            }
-        }
-        if ok {
-            grid[c[0] + cells[0] * (c[1] + cells[1] * c[2])].push(x.len() as u32);
-            x.push(p);
-        }
-    }
-    Ok(x)
-}
-
-/// Maxwell velocities at k_BT with the total momentum removed.
-fn maxwell(spec: &MicelleSpec, n: usize) -> Vec<[f64; 3]> {
-    let mut r = rng(spec.seed, 2);
-    let s = (spec.system.kt / spec.system.mass).sqrt();
-    let mut normal = || {
-        let u1 = 1.0 - uniform(&mut r);
-        let u2 = uniform(&mut r);
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    };
-    let mut v: Vec<[f64; 3]> = (0..n)
-        .map(|_| [normal() * s, normal() * s, normal() * s])
-        .collect();
-    if n > 0 {
-        let mut mean = [0.0; 3];
-        for vi in &v {
-            for k in 0..3 {
-                mean[k] += vi[k] / n as f64;
-            }
-        }
-        for vi in &mut v {
-            for k in 0..3 {
-                vi[k] -= mean[k];
-            }
-        }
-    }
-    v
 }

@@ -1,8 +1,15 @@
-//! The build stage, spec → built system: what every model's build shares, the
-//! [`CODE_VERSION`] every built file and run records. Each model builds in its own crate
-//! (`hydra::build`: a bead network from a Hydra spec; `micelle::build`: a micelle system).
+//! The build stage, spec → built system: what every model's build shares. The
+//! [`CODE_VERSION`] every built file and run records, seeded random streams ([`random`]: one
+//! per purpose, the same on every machine), random sequential addition of particles in a
+//! periodic box ([`placement`]) and Maxwell velocities ([`maxwell`]). Each model builds in its
+//! own crate with these (`hydra::build`: a bead network from a Hydra spec; `micelle::build`: a
+//! micelle system).
 //!
 //! Architecture invariant: model-build knows no model, produces data and does no file I/O.
+
+pub mod maxwell;
+pub mod placement;
+pub mod random;
 
 /// The code version recorded in built networks and runs.
 pub const CODE_VERSION: &str = concat!(
