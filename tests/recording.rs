@@ -183,6 +183,8 @@ fn fuzz_findings_stay_fixed() {
         let bytes = std::fs::read(entry.path()).expect("fixture");
         let name = entry.path().display().to_string();
         let _ = hydra::record::read_bytes(&bytes, &name);
+        let _ = micelle::record::read_bytes(&bytes, &name);
+        let _ = record::reader::list_bytes(&bytes, &name);
         let _ = hydra::network::file::from_bytes(&bytes, &name);
         if let Ok(text) = std::str::from_utf8(&bytes) {
             let _ = hydra::spec::HydraSpec::from_toml(text, &name, &[]);
