@@ -269,6 +269,10 @@ pub fn run(args: Args) -> Result<(), String> {
             None => missing += 1,
         }
     }
+    // listed by what was run, not by the runs' cache keys (hashes that change with the code
+    // version), so that two builds' reports list them in the same order
+    failed.sort();
+    retried.sort();
     if missing > 0 {
         return Err(format!(
             "{missing} of {} runs are missing from {} (run the missing shards, or without --merge)",
